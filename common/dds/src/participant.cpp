@@ -1,0 +1,97 @@
+#include "tactile/dds/participant.hpp"
+
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
+#include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
+
+namespace tactile::dds {
+
+namespace fdds = eprosima::fastdds::dds;
+using eprosima::fastrtps::types::ReturnCode_t;
+
+void check(ReturnCode_t rc, const char* what, const char* file, int line) {
+  if (rc == ReturnCode_t::RETCODE_OK) return;
+  throw DdsError(std::string(what) + " failed with return code " + std::to_string(rc()) + " at " + file + ":" +
+                 std::to_string(line));
+}
+
+ParticipantCore::~ParticipantCore() {
+  if (participant == nullptr) return;
+  participant->delete_contained_entities();
+  fdds::DomainParticipantFactory::get_instance()->delete_participant(participant);
+}
+
+Participant::Participant(const ParticipantOptions& options) : core_(std::make_shared<ParticipantCore>()) {
+  auto* factory = fdds::DomainParticipantFactory::get_instance();
+  core_->domain = options.domain ? *options.domain : domain_from_environment();
+  core_->name = options.name;
+  if (core_->domain < 0 || core_->domain > 232) {
+    throw InvalidInput("domain id " + std::to_string(core_->domain) + " is outside 0..232");
+  }
+  if (!options.profile.empty()) {
+    core_->participant = factory->create_participant_with_profile(core_->domain, options.profile);
+    if (core_->participant == nullptr) {
+      throw DdsError("cannot create a participant from XML profile '" + options.profile +
+                     "' (is it defined in FASTRTPS_DEFAULT_PROFILES_FILE?)");
+    }
+  } else {
+    fdds::DomainParticipantQos qos = factory->get_default_participant_qos();
+    qos.name(options.name);
+    core_->participant = factory->create_participant(core_->domain, qos);
+    if (core_->participant == nullptr) {
+      throw DdsError("cannot create a DDS participant on domain " + std::to_string(core_->domain));
+    }
+  }
+  core_->publisher = core_->participant->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
+  core_->subscriber = core_->participant->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
+  if (core_->publisher == nullptr || core_->subscriber == nullptr) {
+    throw DdsError("cannot create the publisher/subscriber of participant '" + options.name + "'");
+  }
+}
+
+fdds::Topic* Participant::topic(const std::string& ros_name, fdds::TypeSupport type) {
+  const std::string wire = ros_topic(ros_name);
+  std::lock_guard<std::mutex> lock(core_->mutex);
+  auto it = core_->topics.find(wire);
+  if (it != core_->topics.end()) {
+    if (it->second->get_type_name() != type.get_type_name()) {
+      throw DdsError("topic '" + ros_name + "' is already used with type " + it->second->get_type_name() +
+                     ", not " + type.get_type_name());
+    }
+    return it->second;
+  }
+  type.register_type(core_->participant);
+  fdds::Topic* t = core_->participant->create_topic(wire, type.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
+  if (t == nullptr) throw DdsError("cannot create topic '" + wire + "' of type " + type.get_type_name());
+  core_->topics.emplace(wire, t);
+  return t;
+}
+
+namespace {
+template <class Q>
+void apply(Q& qos, const QosSpec& q) {
+  qos.reliability().kind = q.reliable ? fdds::RELIABLE_RELIABILITY_QOS : fdds::BEST_EFFORT_RELIABILITY_QOS;
+  qos.durability().kind = q.transient_local ? fdds::TRANSIENT_LOCAL_DURABILITY_QOS : fdds::VOLATILE_DURABILITY_QOS;
+  qos.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
+  qos.history().depth = q.depth;
+}
+}  // namespace
+
+fdds::DataWriterQos writer_qos(const fdds::Publisher& pub, const QosSpec& q) {
+  fdds::DataWriterQos qos = pub.get_default_datawriter_qos();
+  apply(qos, q);
+  // Large samples (camera images) are fragmented; asynchronous publishing keeps write() from blocking on
+  // flow control and is required for reliable fragmented data.
+  qos.publish_mode().kind = fdds::ASYNCHRONOUS_PUBLISH_MODE;
+  qos.endpoint().history_memory_policy = eprosima::fastrtps::rtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE;
+  return qos;
+}
+
+fdds::DataReaderQos reader_qos(const fdds::Subscriber& sub, const QosSpec& q) {
+  fdds::DataReaderQos qos = sub.get_default_datareader_qos();
+  apply(qos, q);
+  qos.endpoint().history_memory_policy = eprosima::fastrtps::rtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE;
+  return qos;
+}
+
+}  // namespace tactile::dds

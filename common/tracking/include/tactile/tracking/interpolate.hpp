@@ -1,0 +1,76 @@
+#pragma once
+// Interpolation of marker displacements onto the field grid: the one piece of code every producer of
+// fields uses (the displacement pipeline, the dataset tool from ground-truth markers, the simulator).
+//
+// Definition (Lagrangian): cell (r, c) holds the displacement in pixels, current - reference, of the gel
+// point whose REFERENCE position is grid point (r, c). The sample sites are the markers' reference
+// positions, so the interpolation weights depend only on the reference and on which markers are valid,
+// and are computed once and reused for every frame.
+//
+// Method: thin-plate spline (kernel r^2 log r plus an affine part) through the valid markers' displacements,
+// with optional smoothing. It reproduces any affine motion (translation, rotation by small angles, uniform
+// dilation) exactly, extrapolates smoothly (affinely) outside the markers' hull, so no NaN ever appears,
+// and degrades gracefully when markers are missing: a missing marker only removes one sample site.
+// Fewer than 3 valid markers (or collinear ones): inverse-distance weighting; none: a zero field.
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <vector>
+
+#include <opencv2/core/types.hpp>
+
+#include "tactile/core/field.hpp"
+#include "tactile/tracking/grid.hpp"
+
+namespace tactile::tracking {
+
+struct InterpolationOptions {
+  /// Thin-plate smoothing (regularisation) in units of the squared grid half-diagonal; 0 = exact
+  /// interpolation through the markers. Small values (1e-4..1e-2) suppress marker jitter.
+  double smoothing = 0.0;
+  bool operator==(const InterpolationOptions&) const = default;
+};
+
+/// Interpolation weights for one reference and one set of valid markers, applied to any number of frames.
+/// Cost: construction O(n^3 + n^2 * cells) (about 1-3 ms for 180 markers), apply O(n * cells).
+class FieldInterpolator {
+ public:
+  FieldInterpolator() = default;
+  /// reference: the markers' reference positions (px); valid: one flag per marker (empty = all valid).
+  /// Throws InvalidInput if valid has another length than reference, a reference position of a valid
+  /// marker is not finite, or the grid is invalid.
+  FieldInterpolator(std::span<const cv::Point2f> reference, std::span<const uint8_t> valid, const GridSpec& grid,
+                    InterpolationOptions options = {});
+
+  /// Field of the displacements current - reference. current must have the reference's length (throws
+  /// InvalidInput otherwise); entries of invalid markers are ignored; a non-finite current position of a
+  /// valid marker throws InvalidInput.
+  Field apply(std::span<const cv::Point2f> current) const;
+  void apply(std::span<const cv::Point2f> current, Field& out) const;
+  /// Same, from displacements (current - reference) given directly.
+  void apply_displacements(std::span<const cv::Point2f> displacement, Field& out) const;
+
+  const GridSpec& grid() const { return grid_; }
+  size_t markers() const { return reference_.size(); }
+  size_t valid_markers() const { return index_.size(); }
+  /// True if built for this reference, validity and grid (used to reuse weights).
+  bool matches(std::span<const cv::Point2f> reference, std::span<const uint8_t> valid, const GridSpec& grid,
+               const InterpolationOptions& options) const;
+
+ private:
+  struct Weights;
+  std::vector<cv::Point2f> reference_;
+  std::vector<uint8_t> valid_;
+  std::vector<int> index_;  // indices of valid markers, in weight column order
+  GridSpec grid_;
+  InterpolationOptions options_;
+  std::shared_ptr<const Weights> weights_;  // immutable once built: copies share it
+};
+
+/// The standalone form: the field of current - reference at the grid points (see the definition above).
+/// Reuses the weights of the previous call on the same thread when reference, valid, grid and options
+/// are unchanged, so calling it per frame of one episode costs only the apply step.
+Field interpolate_field(std::span<const cv::Point2f> reference, std::span<const cv::Point2f> current,
+                        std::span<const uint8_t> valid, const GridSpec& grid, InterpolationOptions options = {});
+
+}  // namespace tactile::tracking

@@ -1,0 +1,56 @@
+#pragma once
+// The per-frame displacement pipeline: camera frame -> markers (detect + track) -> 30x30 field.
+// Used by the displacement service, tactile-track, tactile-view and the dataset tool.
+#include <optional>
+
+#include <opencv2/core.hpp>
+
+#include "tactile/core/field.hpp"
+#include "tactile/tracking/detector.hpp"
+#include "tactile/tracking/grid.hpp"
+#include "tactile/tracking/interpolate.hpp"
+#include "tactile/tracking/tracker.hpp"
+
+namespace tactile::tracking {
+
+struct PipelineOptions {
+  DetectorOptions detector;
+  TrackerOptions tracker;
+  InterpolationOptions interpolation;
+  /// Field grid; nullopt: GridSpec::inset(image size) of the reference image.
+  std::optional<GridSpec> grid;
+};
+
+struct FrameResult {
+  /// The field of the frame. NoReference / BadInput: a zero field (do not publish it as a measurement);
+  /// Covered: the last positions held, so the last field; otherwise measured.
+  Field field;
+  TrackingStats stats;
+};
+
+class Pipeline {
+ public:
+  explicit Pipeline(PipelineOptions options = {});
+
+  /// Processes one frame (8-bit grey, BGR, BGRA or 16-bit grey). Never throws for a bad frame: the
+  /// result then has status BadInput and a message.
+  FrameResult process(const cv::Mat& image);
+  void process(const cv::Mat& image, FrameResult& out);
+  /// Take a new reference over the next frames.
+  void request_reference() { tracker_.request_reference(); }
+
+  const MarkerTracker& tracker() const { return tracker_; }
+  MarkerTracker& tracker() { return tracker_; }
+  /// The grid in use (nullopt before the first reference when none was configured).
+  std::optional<GridSpec> grid() const;
+  const PipelineOptions& options() const { return options_; }
+
+ private:
+  PipelineOptions options_;
+  MarkerTracker tracker_;
+  FieldInterpolator interpolator_;
+  uint64_t interpolator_version_ = 0;
+  std::optional<GridSpec> grid_;
+};
+
+}  // namespace tactile::tracking

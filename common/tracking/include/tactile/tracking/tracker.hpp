@@ -1,0 +1,136 @@
+#pragma once
+// Frame-to-frame marker tracking against a reference.
+//
+// Reference: markers are detected on the whole first frame, then followed through the next
+// reference_frames - 1 frames; a marker is kept if it was found in every one of them and never moved more
+// than max_reference_motion px from its mean (the scene behind the clear gel moves, markers do not),
+// and if it is not closer than half the median marker spacing to a stronger marker (spots of the scene
+// between markers). The reference position is the mean over the frames.
+//
+// Tracking, per frame, reading only small windows around predictions:
+//  1. predict each marker at its last position plus its last step (constant velocity);
+//  2. refine it within search_fraction * spacing of the prediction (see MarkerDetector::refine);
+//  3. markers not found get a second try at a prediction corrected by their tracked neighbours' residuals
+//     (handles the onset of fast slip);
+//  4. gating: the step must agree with the neighbours' median step within gate_fraction * spacing;
+//  5. one-to-one: two markers ending closer than half the spacing (one blob) -> the one farther from its
+//     prediction is dropped for this frame;
+//  6. markers not found are filled from their reference neighbours' displacements (inverse-distance
+//     weights) and flagged; they are searched again at the filled position next frame (recovery).
+// If fewer than half the markers are found the whole frame is searched and a global shift voted between
+// detections and predictions (status Jump when that recovers them); if fewer than covered_fraction are
+// found the sensor is taken as covered: positions are held and searched again next frame.
+#include <cstdint>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "tactile/tracking/detector.hpp"
+
+namespace tactile::tracking {
+
+enum class TrackingStatus : uint8_t {
+  NoReference = 0,  // reference being taken (or no markers found to take it)
+  Ok = 1,
+  Covered = 2,   // (almost) no markers visible: positions held
+  Jump = 3,      // a sudden large motion of the marker set (recovered by a whole-frame search, or a big step)
+  BadInput = 4,  // the frame was unusable (empty, wrong type or size); nothing changed
+};
+/// "no_reference", "ok", "covered", "jump", "bad_input".
+std::string_view status_name(TrackingStatus s);
+
+struct TrackerOptions {
+  /// Frames over which the reference is taken (>= 1).
+  int reference_frames = 10;
+  /// Markers moving more than this (px, at 640 px width; scaled with the image width) from their mean during
+  /// the reference frames are dropped.
+  float max_reference_motion = 0.8f;
+  /// Fewer markers than this in the reference: no reference (retried on the next frames).
+  int min_markers = 4;
+  /// Search radius around the prediction, as a fraction of the median marker spacing.
+  float search_fraction = 0.3f;
+  /// Largest disagreement of a marker's step with its neighbours' median step, fraction of the spacing.
+  float gate_fraction = 0.3f;
+  /// Below this fraction of markers found, the sensor counts as covered.
+  float covered_fraction = 0.2f;
+  /// Below this fraction found, a whole-frame search for a global shift is tried.
+  float reacquire_fraction = 0.5f;
+  /// A median step above this fraction of the spacing is reported as Jump.
+  float jump_fraction = 0.4f;
+  /// Neighbours used for gating and filling.
+  int neighbours = 6;
+};
+
+struct TrackingStats {
+  TrackingStatus status = TrackingStatus::NoReference;
+  int tracked = 0;   // markers found in this frame
+  int filled = 0;    // markers estimated from their neighbours
+  int expected = 0;  // markers in the reference
+  int reference_frames_left = 0;
+  float median_step = 0.f;  // px, median motion of the found markers since the last frame
+  std::string message;      // why, for BadInput / Covered / Jump / NoReference
+};
+
+class MarkerTracker {
+ public:
+  explicit MarkerTracker(TrackerOptions options = {}, DetectorOptions detector = {});
+
+  /// Processes one frame (8-bit grey, or anything to_grey() accepts). Never throws for bad frames: an
+  /// empty, wrongly typed or wrongly sized image (after a reference exists) gives status BadInput.
+  TrackingStats update(const cv::Mat& image);
+  /// Take a new reference over the next reference_frames frames (a different image size is then accepted).
+  void request_reference();
+  /// Use the given positions as the reference (for example known marker positions) for images of this
+  /// size, without a reference phase. Throws InvalidInput for an empty list, non-finite positions or a
+  /// bad size.
+  void set_reference(std::span<const cv::Point2f> reference, cv::Size image);
+
+  bool has_reference() const { return !reference_.empty(); }
+  /// Increases every time a new reference is installed.
+  uint64_t reference_version() const { return reference_version_; }
+  cv::Size image_size() const { return image_size_; }
+  std::span<const cv::Point2f> reference() const { return reference_; }
+  /// Current positions (found or filled), one per reference marker.
+  std::span<const cv::Point2f> positions() const { return positions_; }
+  /// 1 if the marker was found in the last frame, 0 if filled.
+  std::span<const uint8_t> tracked() const { return tracked_; }
+  float spacing() const { return spacing_; }
+  float marker_radius() const { return radius_; }
+  const TrackingStats& last_stats() const { return stats_; }
+  const TrackerOptions& options() const { return options_; }
+  const MarkerDetector& detector() const { return detector_; }
+
+ private:
+  void collect_reference(const cv::Mat& grey);
+  void finish_reference();
+  void install_reference(std::vector<cv::Point2f> ref, const cv::Mat* grey);
+  void track(const cv::Mat& grey);
+  int track_pass(const cv::Mat& grey, std::span<const cv::Point2f> predicted, std::vector<cv::Point2f>& found,
+                 std::vector<uint8_t>& ok) const;
+  void enforce_consistency(std::span<const cv::Point2f> predicted, std::vector<cv::Point2f>& found,
+                           std::vector<uint8_t>& ok) const;
+  bool vote_shift(const cv::Mat& grey, std::span<const cv::Point2f> predicted, cv::Point2f& shift) const;
+  void fill(const std::vector<cv::Point2f>& found, const std::vector<uint8_t>& ok);
+
+  TrackerOptions options_;
+  MarkerDetector detector_;
+  TrackingStats stats_;
+  cv::Size image_size_{};
+  float radius_ = 0.f;
+  float spacing_ = 0.f;
+  uint64_t reference_version_ = 0;
+  // Reference phase.
+  bool collecting_ = true;
+  int collected_ = 0;
+  std::vector<std::vector<cv::Point2f>> candidates_;  // per candidate, its position in each frame so far
+  std::vector<float> candidate_contrast_;
+  // Tracking state.
+  std::vector<cv::Point2f> reference_, positions_, previous_;
+  std::vector<uint8_t> tracked_;
+  std::vector<std::vector<int>> neighbours_;
+};
+
+}  // namespace tactile::tracking

@@ -1,0 +1,450 @@
+#include "tactile/tracking/tracker.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+#include "tactile/core/error.hpp"
+
+namespace tactile::tracking {
+
+namespace {
+float dist(cv::Point2f a, cv::Point2f b) { return std::hypot(a.x - b.x, a.y - b.y); }
+
+float median_of(std::vector<float>& v) {
+  if (v.empty()) return 0.f;
+  const size_t m = v.size() / 2;
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(m), v.end());
+  return v[m];
+}
+
+cv::Point2f median_point(std::vector<float>& xs, std::vector<float>& ys) {
+  return {median_of(xs), median_of(ys)};
+}
+
+// Median nearest-neighbour distance of a point set (O(n^2), n is a few hundred at most).
+float median_spacing(const std::vector<cv::Point2f>& p) {
+  std::vector<float> nn;
+  for (size_t i = 0; i < p.size(); ++i) {
+    float best = 1e30f;
+    for (size_t j = 0; j < p.size(); ++j) {
+      if (i != j) best = std::min(best, dist(p[i], p[j]));
+    }
+    if (best < 1e30f) nn.push_back(best);
+  }
+  return median_of(nn);
+}
+}  // namespace
+
+std::string_view status_name(TrackingStatus s) {
+  switch (s) {
+    case TrackingStatus::NoReference: return "no_reference";
+    case TrackingStatus::Ok: return "ok";
+    case TrackingStatus::Covered: return "covered";
+    case TrackingStatus::Jump: return "jump";
+    case TrackingStatus::BadInput: return "bad_input";
+  }
+  return "unknown";
+}
+
+MarkerTracker::MarkerTracker(TrackerOptions options, DetectorOptions detector)
+    : options_(options), detector_(detector) {
+  if (options_.reference_frames < 1) {
+    throw InvalidInput("TrackerOptions: reference_frames " + std::to_string(options_.reference_frames) +
+                       " must be >= 1");
+  }
+  if (options_.search_fraction <= 0 || options_.gate_fraction <= 0 || options_.neighbours < 1) {
+    throw InvalidInput("TrackerOptions: search_fraction, gate_fraction and neighbours must be positive");
+  }
+  stats_.reference_frames_left = options_.reference_frames;
+}
+
+void MarkerTracker::request_reference() {
+  collecting_ = true;
+  collected_ = 0;
+  candidates_.clear();
+  candidate_contrast_.clear();
+  stats_.reference_frames_left = options_.reference_frames;
+}
+
+TrackingStats MarkerTracker::update(const cv::Mat& image) {
+  cv::Mat grey;
+  try {
+    grey = to_grey(image);
+  } catch (const Error& e) {
+    stats_.status = TrackingStatus::BadInput;
+    stats_.message = e.what();
+    return stats_;
+  }
+  if (grey.cols < 16 || grey.rows < 16) {
+    stats_.status = TrackingStatus::BadInput;
+    stats_.message = "image " + std::to_string(grey.cols) + "x" + std::to_string(grey.rows) + " is too small";
+    return stats_;
+  }
+  if (collecting_) {
+    if (collected_ > 0 && grey.size() != image_size_) request_reference();  // size changed mid-reference
+    collect_reference(grey);
+    return stats_;
+  }
+  if (grey.size() != image_size_) {
+    stats_.status = TrackingStatus::BadInput;
+    stats_.message = "image " + std::to_string(grey.cols) + "x" + std::to_string(grey.rows) +
+                     " differs from the reference's " + std::to_string(image_size_.width) + "x" +
+                     std::to_string(image_size_.height) + " (request a new reference to change size)";
+    return stats_;
+  }
+  track(grey);
+  return stats_;
+}
+
+void MarkerTracker::collect_reference(const cv::Mat& grey) {
+  stats_ = TrackingStats{};
+  stats_.status = TrackingStatus::NoReference;
+  if (collected_ == 0) {
+    image_size_ = grey.size();
+    radius_ = detector_.radius_for(grey.cols);
+    auto dets = detector_.detect(grey);
+    candidates_.clear();
+    candidate_contrast_.clear();
+    for (const auto& d : dets) {
+      candidates_.push_back({d.position});
+      candidate_contrast_.push_back(d.contrast);
+    }
+    if (static_cast<int>(candidates_.size()) < options_.min_markers) {
+      stats_.message = "reference: " + std::to_string(candidates_.size()) + " markers found, need " +
+                       std::to_string(options_.min_markers);
+      stats_.reference_frames_left = options_.reference_frames;
+      candidates_.clear();
+      return;  // try again on the next frame
+    }
+    std::vector<cv::Point2f> first;
+    for (const auto& c : candidates_) first.push_back(c.front());
+    spacing_ = median_spacing(first);
+    if (spacing_ <= 0) spacing_ = 8.f * radius_;
+  } else {
+    const float search = std::max(1.f, 0.25f * spacing_);
+    std::vector<std::vector<cv::Point2f>> kept;
+    std::vector<float> kept_contrast;
+    for (size_t i = 0; i < candidates_.size(); ++i) {
+      auto d = detector_.refine(grey, candidates_[i].back(), search, radius_);
+      if (!d) continue;  // lost during the reference: not a steady marker
+      candidates_[i].push_back(d->position);
+      kept.push_back(std::move(candidates_[i]));
+      kept_contrast.push_back(candidate_contrast_[i]);
+    }
+    candidates_ = std::move(kept);
+    candidate_contrast_ = std::move(kept_contrast);
+  }
+  ++collected_;
+  stats_.expected = static_cast<int>(candidates_.size());
+  stats_.tracked = stats_.expected;
+  stats_.reference_frames_left = options_.reference_frames - collected_;
+  stats_.message = "taking reference";
+  if (collected_ >= options_.reference_frames) finish_reference();
+}
+
+void MarkerTracker::finish_reference() {
+  const float max_motion = options_.max_reference_motion * static_cast<float>(image_size_.width) / 640.f;
+  std::vector<cv::Point2f> mean;
+  std::vector<float> contrast;
+  for (size_t i = 0; i < candidates_.size(); ++i) {
+    const auto& h = candidates_[i];
+    cv::Point2f m(0, 0);
+    for (const auto& p : h) m += p;
+    m *= 1.f / static_cast<float>(h.size());
+    float dev = 0;
+    for (const auto& p : h) dev = std::max(dev, dist(p, m));
+    if (dev <= max_motion) {
+      mean.push_back(m);
+      contrast.push_back(candidate_contrast_[i]);
+    }
+  }
+  // Spots of the scene seen between the markers: closer than half the spacing to a stronger marker.
+  const float spacing = median_spacing(mean);
+  std::vector<size_t> order(mean.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return contrast[a] > contrast[b]; });
+  std::vector<cv::Point2f> ref;
+  for (size_t k : order) {
+    bool close = false;
+    for (const auto& r : ref) {
+      if (dist(r, mean[k]) < 0.5f * spacing) {
+        close = true;
+        break;
+      }
+    }
+    if (!close) ref.push_back(mean[k]);
+  }
+  // A stable, human-friendly order: row bands of half a spacing, then x.
+  const float band = std::max(1.f, 0.5f * spacing);
+  std::sort(ref.begin(), ref.end(), [band](const cv::Point2f& a, const cv::Point2f& b) {
+    const int ra = static_cast<int>(std::floor(a.y / band)), rb = static_cast<int>(std::floor(b.y / band));
+    return ra != rb ? ra < rb : a.x < b.x;
+  });
+  candidates_.clear();
+  candidate_contrast_.clear();
+  collected_ = 0;
+  if (static_cast<int>(ref.size()) < options_.min_markers) {
+    stats_.status = TrackingStatus::NoReference;
+    stats_.message = "reference: only " + std::to_string(ref.size()) + " steady markers, need " +
+                     std::to_string(options_.min_markers) + "; retrying";
+    stats_.reference_frames_left = options_.reference_frames;
+    return;
+  }
+  install_reference(std::move(ref), nullptr);
+}
+
+void MarkerTracker::install_reference(std::vector<cv::Point2f> ref, const cv::Mat*) {
+  reference_ = std::move(ref);
+  positions_ = reference_;
+  previous_ = reference_;
+  tracked_.assign(reference_.size(), 1);
+  spacing_ = median_spacing(reference_);
+  if (spacing_ <= 0) spacing_ = 8.f * radius_;
+  const size_t n = reference_.size();
+  const size_t k = std::min(static_cast<size_t>(options_.neighbours), n > 0 ? n - 1 : 0);
+  neighbours_.assign(n, {});
+  std::vector<std::pair<float, int>> d(n);
+  for (size_t i = 0; i < n; ++i) {
+    for (size_t j = 0; j < n; ++j) d[j] = {i == j ? 1e30f : dist(reference_[i], reference_[j]), static_cast<int>(j)};
+    std::partial_sort(d.begin(), d.begin() + static_cast<std::ptrdiff_t>(k), d.end());
+    for (size_t m = 0; m < k; ++m) neighbours_[i].push_back(d[m].second);
+  }
+  collecting_ = false;
+  ++reference_version_;
+  stats_ = TrackingStats{};
+  stats_.status = TrackingStatus::Ok;
+  stats_.expected = static_cast<int>(n);
+  stats_.tracked = static_cast<int>(n);
+  stats_.message = "reference taken";
+}
+
+void MarkerTracker::set_reference(std::span<const cv::Point2f> reference, cv::Size image) {
+  if (reference.empty()) throw InvalidInput("MarkerTracker::set_reference: empty marker list");
+  if (image.width < 16 || image.height < 16) {
+    throw InvalidInput("MarkerTracker::set_reference: image size " + std::to_string(image.width) + "x" +
+                       std::to_string(image.height) + " is too small");
+  }
+  for (size_t i = 0; i < reference.size(); ++i) {
+    if (!std::isfinite(reference[i].x) || !std::isfinite(reference[i].y)) {
+      throw InvalidInput("MarkerTracker::set_reference: position of marker " + std::to_string(i) + " is not finite");
+    }
+  }
+  image_size_ = image;
+  radius_ = detector_.radius_for(image.width);
+  candidates_.clear();
+  collected_ = 0;
+  install_reference({reference.begin(), reference.end()}, nullptr);
+}
+
+int MarkerTracker::track_pass(const cv::Mat& grey, std::span<const cv::Point2f> predicted,
+                              std::vector<cv::Point2f>& found, std::vector<uint8_t>& ok) const {
+  const float search = std::max(1.f, options_.search_fraction * spacing_);
+  int count = 0;
+  for (size_t i = 0; i < predicted.size(); ++i) {
+    if (ok[i]) {
+      ++count;
+      continue;
+    }
+    auto d = detector_.refine(grey, predicted[i], search, radius_);
+    if (d && dist(d->position, predicted[i]) <= search + radius_) {
+      found[i] = d->position;
+      ok[i] = 1;
+      ++count;
+    }
+  }
+  return count;
+}
+
+void MarkerTracker::enforce_consistency(std::span<const cv::Point2f> predicted, std::vector<cv::Point2f>& found,
+                                        std::vector<uint8_t>& ok) const {
+  const size_t n = reference_.size();
+  // Gating against the neighbours' median step (identity safety under fast slip).
+  const float gate = options_.gate_fraction * spacing_;
+  std::vector<uint8_t> keep = ok;
+  std::vector<float> xs, ys;
+  for (size_t i = 0; i < n; ++i) {
+    if (!ok[i]) continue;
+    xs.clear();
+    ys.clear();
+    for (int j : neighbours_[i]) {
+      if (!ok[static_cast<size_t>(j)]) continue;
+      xs.push_back(found[static_cast<size_t>(j)].x - positions_[static_cast<size_t>(j)].x);
+      ys.push_back(found[static_cast<size_t>(j)].y - positions_[static_cast<size_t>(j)].y);
+    }
+    if (xs.size() < 2) continue;  // no consensus to check against
+    const cv::Point2f med = median_point(xs, ys);
+    const cv::Point2f step = found[i] - positions_[i];
+    if (dist(step, med) > gate) keep[i] = 0;
+  }
+  ok = keep;
+  // One-to-one: never two markers on one blob.
+  const float min_sep = 0.5f * spacing_;
+  for (size_t i = 0; i < n; ++i) {
+    if (!ok[i]) continue;
+    for (size_t j = i + 1; j < n; ++j) {
+      if (!ok[j] || dist(found[i], found[j]) >= min_sep) continue;
+      if (dist(found[i], predicted[i]) <= dist(found[j], predicted[j])) {
+        ok[j] = 0;
+      } else {
+        ok[i] = 0;
+        break;
+      }
+    }
+  }
+}
+
+bool MarkerTracker::vote_shift(const cv::Mat& grey, std::span<const cv::Point2f> predicted, cv::Point2f& shift) const {
+  const auto dets = detector_.detect(grey);
+  if (dets.size() < static_cast<size_t>(options_.min_markers)) return false;
+  const int range = static_cast<int>(std::ceil(1.5f * spacing_));
+  const int side = 2 * range + 1;
+  std::vector<int> hist(static_cast<size_t>(side * side), 0);
+  for (const auto& p : predicted) {
+    for (const auto& d : dets) {
+      const int bx = static_cast<int>(std::lround(d.position.x - p.x)) + range;
+      const int by = static_cast<int>(std::lround(d.position.y - p.y)) + range;
+      if (bx < 0 || by < 0 || bx >= side || by >= side) continue;
+      ++hist[static_cast<size_t>(by * side + bx)];
+    }
+  }
+  int best = 0;
+  int best_x = range, best_y = range;
+  for (int y = 1; y + 1 < side; ++y) {
+    for (int x = 1; x + 1 < side; ++x) {
+      int s = 0;
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) s += hist[static_cast<size_t>((y + dy) * side + x + dx)];
+      if (s > best) {
+        best = s;
+        best_x = x;
+        best_y = y;
+      }
+    }
+  }
+  if (best < options_.min_markers) return false;
+  shift = {static_cast<float>(best_x - range), static_cast<float>(best_y - range)};
+  return true;
+}
+
+void MarkerTracker::fill(const std::vector<cv::Point2f>& found, const std::vector<uint8_t>& ok) {
+  const size_t n = reference_.size();
+  std::vector<float> xs, ys;
+  for (size_t i = 0; i < n; ++i) {
+    if (ok[i]) {
+      xs.push_back(found[i].x - reference_[i].x);
+      ys.push_back(found[i].y - reference_[i].y);
+    }
+  }
+  const bool any = !xs.empty();
+  const cv::Point2f global = any ? median_point(xs, ys) : cv::Point2f(0, 0);
+  std::vector<cv::Point2f> next(n);
+  for (size_t i = 0; i < n; ++i) {
+    if (ok[i]) {
+      next[i] = found[i];
+      continue;
+    }
+    if (!any) {
+      next[i] = positions_[i];  // nothing to go by: hold
+      continue;
+    }
+    double w = 0, dx = 0, dy = 0;
+    for (int j : neighbours_[i]) {
+      const auto uj = static_cast<size_t>(j);
+      if (!ok[uj]) continue;
+      const float d = dist(reference_[i], reference_[uj]);
+      const double wj = 1.0 / (static_cast<double>(d) * d + 1e-6);
+      w += wj;
+      dx += wj * (found[uj].x - reference_[uj].x);
+      dy += wj * (found[uj].y - reference_[uj].y);
+    }
+    const cv::Point2f disp = w > 0 ? cv::Point2f(static_cast<float>(dx / w), static_cast<float>(dy / w)) : global;
+    next[i] = reference_[i] + disp;
+  }
+  previous_ = positions_;
+  positions_ = std::move(next);
+  tracked_ = ok;
+}
+
+void MarkerTracker::track(const cv::Mat& grey) {
+  const size_t n = reference_.size();
+  std::vector<cv::Point2f> predicted(n), found(n);
+  for (size_t i = 0; i < n; ++i) predicted[i] = positions_[i] + (positions_[i] - previous_[i]);
+  std::vector<uint8_t> ok(n, 0);
+  int count = track_pass(grey, predicted, found, ok);
+  // Second chance for the missed ones, at a prediction corrected by their neighbours' residuals.
+  if (count < static_cast<int>(n) && count > 0) {
+    std::vector<cv::Point2f> second = predicted;
+    std::vector<float> xs, ys;
+    bool any = false;
+    for (size_t i = 0; i < n; ++i) {
+      if (ok[i]) continue;
+      xs.clear();
+      ys.clear();
+      for (int j : neighbours_[i]) {
+        const auto uj = static_cast<size_t>(j);
+        if (!ok[uj]) continue;
+        xs.push_back(found[uj].x - predicted[uj].x);
+        ys.push_back(found[uj].y - predicted[uj].y);
+      }
+      if (xs.empty()) continue;
+      const cv::Point2f corr = median_point(xs, ys);
+      if (std::hypot(corr.x, corr.y) > 1.f) {
+        second[i] = predicted[i] + corr;
+        any = true;
+      }
+    }
+    if (any) count = track_pass(grey, second, found, ok);
+  }
+  enforce_consistency(predicted, found, ok);
+  count = static_cast<int>(std::count(ok.begin(), ok.end(), 1));
+
+  TrackingStatus status = TrackingStatus::Ok;
+  std::string message;
+  if (count < options_.reacquire_fraction * static_cast<float>(n)) {
+    cv::Point2f shift;
+    if (vote_shift(grey, predicted, shift) && std::hypot(shift.x, shift.y) > 1.f) {
+      std::vector<cv::Point2f> shifted(n), found2(n);
+      for (size_t i = 0; i < n; ++i) shifted[i] = predicted[i] + shift;
+      std::vector<uint8_t> ok2(n, 0);
+      track_pass(grey, shifted, found2, ok2);
+      enforce_consistency(shifted, found2, ok2);
+      const int count2 = static_cast<int>(std::count(ok2.begin(), ok2.end(), 1));
+      if (count2 > count) {
+        found = std::move(found2);
+        ok = std::move(ok2);
+        count = count2;
+        status = TrackingStatus::Jump;
+        message = "marker set jumped by (" + std::to_string(shift.x) + ", " + std::to_string(shift.y) + ") px";
+      }
+    }
+  }
+  stats_ = TrackingStats{};
+  stats_.expected = static_cast<int>(n);
+  if (count < options_.covered_fraction * static_cast<float>(n)) {
+    // Covered (or a scene that hides the markers): hold everything, search again next frame.
+    previous_ = positions_;
+    std::fill(tracked_.begin(), tracked_.end(), 0);
+    stats_.status = TrackingStatus::Covered;
+    stats_.tracked = count;
+    stats_.filled = static_cast<int>(n);
+    stats_.message = "only " + std::to_string(count) + " of " + std::to_string(n) + " markers visible";
+    return;
+  }
+  std::vector<float> steps;
+  for (size_t i = 0; i < n; ++i) {
+    if (ok[i]) steps.push_back(dist(found[i], positions_[i]));
+  }
+  stats_.median_step = median_of(steps);
+  if (status == TrackingStatus::Ok && stats_.median_step > options_.jump_fraction * spacing_) {
+    status = TrackingStatus::Jump;
+    message = "median marker step " + std::to_string(stats_.median_step) + " px";
+  }
+  fill(found, ok);
+  stats_.status = status;
+  stats_.message = std::move(message);
+  stats_.tracked = count;
+  stats_.filled = static_cast<int>(n) - count;
+}
+
+}  // namespace tactile::tracking

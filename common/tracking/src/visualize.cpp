@@ -68,7 +68,7 @@ cv::Mat field_to_hsv(const Field& field, const HsvOptions& options) {
   }
   cv::Mat bgr;
   cv::cvtColor(hsv, bgr, cv::COLOR_HSV2BGR);
-  cv::Size size = options.size.empty() ? cv::Size(field.cols * 10, field.rows * 10) : options.size;
+  cv::Size size = options.size == cv::Size() ? cv::Size(field.cols * 10, field.rows * 10) : options.size;
   if (size.width <= 0 || size.height <= 0) {
     throw InvalidInput("field_to_hsv: output size " + std::to_string(size.width) + "x" + std::to_string(size.height) +
                        " is not positive");

@@ -13,7 +13,7 @@ struct HsvOptions {
   /// Magnitude (px) shown at full value. <= 0: normalise per field by its largest magnitude, as the
   /// authors' viewer does (a zero field stays black).
   float max_magnitude = 0.f;
-  /// Output size; empty = 10 px per cell. Cells are upscaled with bilinear filtering unless nearest is set.
+  /// Output size; 0x0 = 10 px per cell. Cells are upscaled with bilinear filtering unless nearest is set.
   cv::Size size{};
   bool nearest = false;
 };

@@ -1,0 +1,175 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "synth.hpp"
+#include "tactile/core/error.hpp"
+#include "tactile/tracking/grid.hpp"
+#include "tactile/tracking/interpolate.hpp"
+
+using namespace tactile;
+using namespace tactile::tracking;
+
+TEST(Grid, InsetBoundsFollowTheAuthorsAndScale) {
+  const auto g = GridSpec::inset({640, 480});
+  EXPECT_EQ(g.rows, 30);
+  EXPECT_EQ(g.cols, 30);
+  EXPECT_FLOAT_EQ(g.bounds.x_min, 46.f);
+  EXPECT_FLOAT_EQ(g.bounds.x_max, 594.f);
+  EXPECT_FLOAT_EQ(g.bounds.y_min, 74.f);
+  EXPECT_FLOAT_EQ(g.bounds.y_max, 406.f);
+  const auto h = GridSpec::inset({320, 240});
+  EXPECT_FLOAT_EQ(h.bounds.x_min, 23.f);
+  EXPECT_FLOAT_EQ(h.bounds.x_max, 297.f);
+  EXPECT_FLOAT_EQ(h.bounds.y_min, 37.f);
+  EXPECT_FLOAT_EQ(h.bounds.y_max, 203.f);
+  EXPECT_FLOAT_EQ(g.point(0, 0).x, 46.f);
+  EXPECT_FLOAT_EQ(g.point(29, 29).y, 406.f);
+  EXPECT_NEAR(g.point(0, 1).x - g.point(0, 0).x, 548.f / 29.f, 1e-4);
+}
+
+TEST(Grid, RejectsBadSpecs) {
+  EXPECT_THROW(GridSpec::inset({0, 480}), InvalidInput);
+  EXPECT_THROW(GridSpec::from_bounds({10, 5, 0, 10}), InvalidInput);
+  EXPECT_THROW(GridSpec::from_bounds({0, 10, 0, NAN}), InvalidInput);
+  EXPECT_THROW(GridSpec::from_bounds({0, 10, 0, 10}, 1, 30), InvalidInput);
+  try {
+    GridSpec::from_bounds({10, 5, 0, 10});
+  } catch (const InvalidInput& e) {
+    EXPECT_NE(std::string(e.what()).find("10.0"), std::string::npos) << e.what();
+  }
+}
+
+namespace {
+synth::Scene& scene640() {
+  static synth::Scene s({640, 480}, 3, false);
+  return s;
+}
+}  // namespace
+
+TEST(Interpolate, ReproducesAffineMotionExactly) {
+  const auto& s = scene640();
+  const auto grid = GridSpec::inset(s.size);
+  const cv::Point2f c(320, 240);
+  const float th = 0.03f, k = 0.02f;
+  auto motion = [&](cv::Point2f p) {
+    const cv::Point2f d = p - c;
+    return cv::Point2f(3.5f + (std::cos(th) - 1) * d.x - std::sin(th) * d.y + k * d.x,
+                       -1.25f + std::sin(th) * d.x + (std::cos(th) - 1) * d.y + k * d.y);
+  };
+  const auto cur = s.positions(motion);
+  const Field f = interpolate_field(s.reference, cur, {}, grid);
+  const Field t = s.truth(motion, grid);
+  EXPECT_EQ(f.bounds, grid.bounds);
+  EXPECT_LT(synth::rmse(f, t), 1e-3);
+}
+
+TEST(Interpolate, DefinitionIsLagrangianAtReferencePositions) {
+  // Put a marker exactly on a grid point: the cell must hold that marker's displacement.
+  auto& s = scene640();
+  auto ref = s.reference;
+  const auto grid = GridSpec::inset(s.size);
+  ref[100] = grid.point(15, 15);
+  std::vector<cv::Point2f> cur = ref;
+  cur[100] += cv::Point2f(4.f, -2.f);  // only this marker moves
+  const Field f = interpolate_field(ref, cur, {}, grid);
+  EXPECT_NEAR(f.x(15, 15), 4.f, 1e-3);
+  EXPECT_NEAR(f.y(15, 15), -2.f, 1e-3);
+  EXPECT_NEAR(f.x(0, 0), 0.f, 0.05);
+}
+
+TEST(Interpolate, SmoothContactFieldIsAccurateAndStableWithMissingMarkers) {
+  const auto& s = scene640();
+  const auto grid = GridSpec::inset(s.size);
+  const auto motion = synth::contact({300, 250}, 110, {6, 3}, 0.25f, 0.05f);
+  const auto cur = s.positions(motion);
+  const Field t = s.truth(motion, grid);
+  const Field all = interpolate_field(s.reference, cur, {}, grid);
+  EXPECT_LT(synth::rmse(all, t), 0.1);
+  // 10 % of the markers missing (and their current positions garbage): still close.
+  std::vector<uint8_t> valid(s.reference.size(), 1);
+  auto broken = cur;
+  std::mt19937 rng(5);
+  for (int i = 0; i < 18; ++i) {
+    const size_t k = rng() % valid.size();
+    valid[k] = 0;
+    broken[k] = cv::Point2f(NAN, NAN);
+  }
+  const Field some = interpolate_field(s.reference, broken, valid, grid);
+  EXPECT_LT(synth::rmse(some, t), 0.2);
+  for (size_t i = 0; i < some.size(); ++i) ASSERT_TRUE(std::isfinite(some.dx[i]) && std::isfinite(some.dy[i]));
+}
+
+TEST(Interpolate, ClassAndFunctionAgreeAndCacheFollowsValidity) {
+  const auto& s = scene640();
+  const auto grid = GridSpec::inset(s.size);
+  const auto motion = synth::contact({350, 200}, 90, {-4, 2});
+  const auto cur = s.positions(motion);
+  FieldInterpolator fi(s.reference, {}, grid);
+  EXPECT_EQ(fi.valid_markers(), s.reference.size());
+  const Field a = fi.apply(cur);
+  const Field b = interpolate_field(s.reference, cur, {}, grid);
+  EXPECT_EQ(a, b);
+  std::vector<uint8_t> valid(s.reference.size(), 1);
+  valid[10] = 0;
+  auto cur2 = cur;
+  cur2[10] += cv::Point2f(50, 50);  // ignored because invalid
+  const Field c = interpolate_field(s.reference, cur2, valid, grid);
+  EXPECT_LT(synth::rmse(c, a), 0.05);
+  const Field d = interpolate_field(s.reference, cur2, {}, grid);  // valid again: the outlier shows
+  EXPECT_GT(synth::rmse(d, a), 0.1);
+}
+
+TEST(Interpolate, FewOrNoMarkers) {
+  const auto grid = GridSpec::inset({640, 480});
+  std::vector<cv::Point2f> none;
+  const Field z = interpolate_field(none, none, {}, grid);
+  EXPECT_EQ(z.rows, 30);
+  for (float v : z.dx) EXPECT_EQ(v, 0.f);
+  std::vector<cv::Point2f> ref = {{100, 100}, {400, 300}};
+  std::vector<cv::Point2f> cur = {{102, 101}, {402, 301}};
+  const Field two = interpolate_field(ref, cur, {}, grid);
+  for (size_t i = 0; i < two.size(); ++i) {
+    EXPECT_NEAR(two.dx[i], 2.f, 1e-4);
+    EXPECT_NEAR(two.dy[i], 1.f, 1e-4);
+  }
+  // Collinear markers: the spline is singular; falls back without NaN.
+  std::vector<cv::Point2f> line = {{100, 100}, {200, 100}, {300, 100}, {400, 100}};
+  std::vector<cv::Point2f> moved = {{101, 100}, {201, 100}, {301, 100}, {401, 100}};
+  const Field l = interpolate_field(line, moved, {}, grid);
+  for (size_t i = 0; i < l.size(); ++i) {
+    ASSERT_TRUE(std::isfinite(l.dx[i]));
+    EXPECT_NEAR(l.dx[i], 1.f, 1e-3);
+  }
+}
+
+TEST(Interpolate, RejectsMismatchedInput) {
+  const auto grid = GridSpec::inset({640, 480});
+  std::vector<cv::Point2f> ref = {{100, 100}, {400, 300}, {200, 350}};
+  std::vector<cv::Point2f> cur = {{100, 100}, {400, 300}};
+  EXPECT_THROW(interpolate_field(ref, cur, {}, grid), InvalidInput);
+  std::vector<uint8_t> valid = {1, 1};
+  EXPECT_THROW(FieldInterpolator(ref, valid, grid), InvalidInput);
+  std::vector<cv::Point2f> bad = {{100, 100}, {NAN, 300}, {200, 350}};
+  EXPECT_THROW(FieldInterpolator(bad, {}, grid), InvalidInput);
+  FieldInterpolator fi(ref, {}, grid);
+  EXPECT_THROW(fi.apply(bad), InvalidInput);
+  GridSpec broken = grid;
+  broken.bounds.x_max = broken.bounds.x_min;
+  EXPECT_THROW(FieldInterpolator(ref, {}, broken), InvalidInput);
+  EXPECT_THROW(FieldInterpolator(ref, {}, grid, InterpolationOptions{-1.0}), InvalidInput);
+}
+
+TEST(Interpolate, SmoothingReducesJitter) {
+  const auto& s = scene640();
+  const auto grid = GridSpec::inset(s.size);
+  std::mt19937 rng(11);
+  std::normal_distribution<float> n(0.f, 0.3f);
+  auto cur = s.reference;
+  for (auto& p : cur) p += cv::Point2f(n(rng), n(rng));
+  const Field zero = s.truth(synth::none(), grid);
+  const double exact = synth::rmse(interpolate_field(s.reference, cur, {}, grid), zero);
+  const double smooth = synth::rmse(interpolate_field(s.reference, cur, {}, grid, {1e-2}), zero);
+  EXPECT_LT(smooth, exact);
+}

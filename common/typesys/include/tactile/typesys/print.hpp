@@ -1,0 +1,40 @@
+#pragma once
+// Text forms of a decoded message: YAML as `ros2 topic echo` prints it (block style, two-space
+// indentation, one member per line, lists as "- item"; the caller prints the "---" separators), and JSON
+// (nlohmann::json) for machine use.
+#include <cstddef>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "tactile/typesys/types.hpp"
+#include "tactile/typesys/value.hpp"
+
+namespace tactile::typesys {
+
+struct TextOptions {
+  /// Lists longer than this show their first max_elements items then "- '...'", and strings longer than
+  /// this are cut with "..." (ros2 topic echo --truncate-length, default 128). 0: print everything
+  /// (`tactile echo --full`).
+  std::size_t truncate_length = 128;
+  /// Print "'<sequence type: float32[], length: 900>'" instead of the elements (ros2 --no-arr).
+  bool no_arrays = false;
+  /// Print "'<string length: 12>'" instead of strings (ros2 --no-str).
+  bool no_strings = false;
+  /// Print float lists on one line as [a, b, c] (more compact, still YAML).
+  bool flow_numeric_lists = false;
+};
+
+/// YAML text of a struct value; every line ends with '\n'. Floats use the shortest text that reads back
+/// to the same value at their IDL width (float32 0.1 prints as 0.1), nan/inf as .nan/.inf/-.inf.
+std::string to_yaml(const Value& message, const TextOptions& options = {});
+
+/// JSON of a value: structs as objects in member order, lists and bytes as arrays, 64-bit integers
+/// exactly; NaN and infinities become null (JSON has no representation for them).
+nlohmann::ordered_json to_json(const Value& message);
+
+/// A value of the type from JSON (as to_json writes it). Missing members take their defaults; unknown
+/// members, wrong kinds and out-of-range numbers throw InvalidInput naming the member path.
+Value from_json(const StructType& type, const nlohmann::ordered_json& json);
+
+}  // namespace tactile::typesys

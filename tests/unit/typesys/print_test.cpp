@@ -1,0 +1,157 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+#include "random_value.hpp"
+#include "tactile/core/error.hpp"
+#include "tactile/typesys/cdr.hpp"
+#include "tactile/typesys/print.hpp"
+#include "tactile/typesys/registry.hpp"
+#include "tactile/typesys/schema.hpp"
+
+using namespace tactile::typesys;
+
+namespace {
+const StructType& type(const char* name) { return TypeRegistry::builtin().at(name); }
+}  // namespace
+
+TEST(TypesysYaml, PrintsLikeRos2TopicEcho) {
+  const StructType& t = type("tactile_msgs/msg/Diagnostics");
+  Value v = Value::defaults(t);
+  v["header"]["stamp"]["sec"] = 12;
+  v["header"]["stamp"]["nanosec"] = 500u;
+  v["header"]["frame_id"] = "";
+  v["process"] = "displacement";
+  v["sensor"] = "left";
+  v["level"] = 1u;
+  v["message"] = "rate: low";
+  v["input_rate_hz"] = 0.1f;
+  v["output_rate_hz"] = std::numeric_limits<double>::quiet_NaN();
+  v["latency_p50_ms"] = 2.0;
+  v["latency_p90_ms"] = -std::numeric_limits<double>::infinity();
+  v["received"] = std::uint64_t{18446744073709551615ull};
+  Value c = Value::defaults(type("tactile_msgs/msg/Counter"));
+  c["name"] = "bad_shape";
+  c["value"] = 3u;
+  v["counters"].as_list().push_back(c);
+  EXPECT_EQ(to_yaml(v),
+            "header:\n"
+            "  stamp:\n"
+            "    sec: 12\n"
+            "    nanosec: 500\n"
+            "  frame_id: ''\n"
+            "process: displacement\n"
+            "sensor: left\n"
+            "level: 1\n"
+            "message: 'rate: low'\n"
+            "input_rate_hz: 0.1\n"
+            "output_rate_hz: .nan\n"
+            "latency_p50_ms: 2.0\n"
+            "latency_p90_ms: -.inf\n"
+            "latency_p99_ms: 0.0\n"
+            "received: 18446744073709551615\n"
+            "published: 0\n"
+            "rejected: 0\n"
+            "counters:\n"
+            "- name: bad_shape\n"
+            "  value: 3\n");
+}
+
+TEST(TypesysYaml, ListsAreTruncatedUnlessFull) {
+  const StructType& t = type("tactile_msgs/msg/DisplacementField");
+  Value v = Value::defaults(t);
+  for (int i = 0; i < 200; ++i) v["dx"].as_list().emplace_back(i * 0.5);
+  v["sensor"] = std::string(300, 'a');
+  const std::string def = to_yaml(v);
+  EXPECT_NE(def.find("- 63.5\n- '...'\ndy: []\n"), std::string::npos) << def;
+  EXPECT_EQ(def.find("- 64.0\n"), std::string::npos);
+  EXPECT_NE(def.find("sensor: " + std::string(128, 'a') + "...\n"), std::string::npos);
+  TextOptions full;
+  full.truncate_length = 0;
+  const std::string all = to_yaml(v, full);
+  EXPECT_NE(all.find("- 99.5\ndy: []\n"), std::string::npos);
+  EXPECT_NE(all.find("sensor: " + std::string(300, 'a') + "\n"), std::string::npos);
+  TextOptions no_arr;
+  no_arr.no_arrays = true;
+  no_arr.no_strings = true;
+  const std::string hidden = to_yaml(v, no_arr);
+  EXPECT_NE(hidden.find("dx: '<sequence type: float32[], length: 200>'\n"), std::string::npos) << hidden;
+  EXPECT_NE(hidden.find("sensor: '<string length: 300>'\n"), std::string::npos) << hidden;
+  TextOptions flow;
+  flow.flow_numeric_lists = true;
+  flow.truncate_length = 3;
+  EXPECT_NE(to_yaml(v, flow).find("dx: [0.0, 0.5, 1.0, '...']\n"), std::string::npos) << to_yaml(v, flow);
+}
+
+TEST(TypesysYaml, StringsAreQuotedWhenYamlWouldMisreadThem) {
+  const StructType& t = type("std_msgs/msg/Header");
+  Value v = Value::defaults(t);
+  auto line = [&](const std::string& s) {
+    v["frame_id"] = s;
+    const std::string y = to_yaml(v);
+    return y.substr(y.find("frame_id: ") + 10);
+  };
+  EXPECT_EQ(line("camera"), "camera\n");
+  EXPECT_EQ(line("true"), "'true'\n");
+  EXPECT_EQ(line("12"), "'12'\n");
+  EXPECT_EQ(line("it's"), "it's\n");
+  EXPECT_EQ(line("'x"), "'''x'\n");
+  EXPECT_EQ(line("a\nb"), "\"a\\nb\"\n");
+  EXPECT_EQ(line("- x"), "'- x'\n");
+  EXPECT_EQ(line("\xff"), "\xef\xbf\xbd\n");
+}
+
+TEST(TypesysYaml, StructListsAndNestedIndentation) {
+  const StructType& t = type("tactile_msgs/msg/PredictedFields");
+  Value v = Value::defaults(t);
+  Value s = Value::defaults(type("builtin_interfaces/msg/Time"));
+  s["sec"] = 1;
+  v["stamps"].as_list() = {s, s};
+  const std::string y = to_yaml(v);
+  EXPECT_NE(y.find("stamps:\n- sec: 1\n  nanosec: 0\n- sec: 1\n  nanosec: 0\ndx: []\n"), std::string::npos) << y;
+  const StructType& img = type("sensor_msgs/msg/Image");
+  Value iv = Value::defaults(img);
+  iv["data"] = Value::Bytes{1, 255};
+  EXPECT_NE(to_yaml(iv).find("data:\n- 1\n- 255\n"), std::string::npos) << to_yaml(iv);
+}
+
+TEST(TypesysJson, RoundTripsEveryType) {
+  test::RandomValues rnd(5);
+  for (const StructType* t : TypeRegistry::builtin().types()) {
+    for (int i = 0; i < 20; ++i) {
+      const Value v = rnd.of(*t);
+      const auto j = to_json(v);
+      const Value back = from_json(*t, nlohmann::ordered_json::parse(j.dump()));
+      ASSERT_EQ(back, v) << t->ros_name() << " " << j.dump();
+      ASSERT_EQ(encode_cdr(*t, back), encode_cdr(*t, v));
+    }
+  }
+}
+
+TEST(TypesysJson, MemberOrderAndErrors) {
+  const StructType& t = type("builtin_interfaces/msg/Time");
+  Value v = Value::defaults(t);
+  v["sec"] = -1;
+  EXPECT_EQ(to_json(v).dump(), R"({"sec":-1,"nanosec":0})");
+  EXPECT_THROW(from_json(t, nlohmann::ordered_json::parse(R"({"sec":1,"bogus":2})")), tactile::InvalidInput);
+  EXPECT_THROW(from_json(t, nlohmann::ordered_json::parse(R"({"sec":3000000000})")), tactile::InvalidInput);
+  EXPECT_THROW(from_json(t, nlohmann::ordered_json::parse(R"({"nanosec":-1})")), tactile::InvalidInput);
+  EXPECT_THROW(from_json(t, nlohmann::ordered_json::parse(R"({"sec":"1"})")), tactile::InvalidInput);
+  // Missing members take their defaults.
+  EXPECT_EQ(from_json(t, nlohmann::ordered_json::parse(R"({"nanosec":5})"))["nanosec"].as_uint(), 5u);
+  const StructType& e = type("tactile_msgs/msg/ContactEvent");
+  try {
+    from_json(e, nlohmann::ordered_json::parse(R"({"probabilities":[1,2,3]})"));
+    FAIL();
+  } catch (const tactile::InvalidInput& err) {
+    EXPECT_NE(std::string(err.what()).find("probabilities: array float[7] needs 7 elements"), std::string::npos)
+        << err.what();
+  }
+  try {
+    from_json(type("tactile_msgs/msg/Diagnostics"), nlohmann::ordered_json::parse(R"({"counters":[{"value":-3}]})"));
+    FAIL();
+  } catch (const tactile::InvalidInput& err) {
+    EXPECT_NE(std::string(err.what()).find("counters[0].value"), std::string::npos) << err.what();
+  }
+}

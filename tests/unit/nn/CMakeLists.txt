@@ -1,0 +1,4 @@
+if(TACTILE_WITH_TORCH)
+  tactile_add_test(nn_parity_test SOURCES parity_test.cpp
+    LIBS tactile::train_nets tactile::nn tactile::dataset LABELS unit TIMEOUT 120)
+endif()

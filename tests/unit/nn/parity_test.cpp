@@ -1,0 +1,163 @@
+// Eigen inference (tactile::nn) against libtorch (tools/train nets) for every architecture, on random
+// windows and on real FingerVision windows (../shared/data/fv_raspi), within 1e-4.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <random>
+
+#include "tactile/dataset/csv.hpp"
+#include "tactile/dataset/dataset.hpp"
+#include "tactile/nn/nn.hpp"
+#include "tactile/train/nets.hpp"
+
+namespace fs = std::filesystem;
+using namespace tactile;
+
+namespace {
+
+constexpr float kTol = 1e-4f;
+
+std::vector<Field> random_window(std::mt19937& rng, int frames, float scale) {
+  std::normal_distribution<float> n(0.f, scale);
+  std::vector<Field> w;
+  for (int t = 0; t < frames; ++t) {
+    Field f(kFieldRows, kFieldCols);
+    // A smooth moving blob plus noise, so convolutions see structure, not only noise.
+    for (int r = 0; r < f.rows; ++r)
+      for (int c = 0; c < f.cols; ++c) {
+        const float g = std::exp(-((r - 15.f - t * 0.3f) * (r - 15.f - t * 0.3f) + (c - 12.f) * (c - 12.f)) / 40.f);
+        f.x(r, c) = 3.f * scale * g + n(rng);
+        f.y(r, c) = -2.f * scale * g + n(rng);
+      }
+    w.push_back(std::move(f));
+  }
+  return w;
+}
+
+// [1, T, 2, H, W], normalised with torch ops (independently of tactile::nn::normalise).
+torch::Tensor to_tensor(std::span<const Field> w, const nn::InputSpec& in) {
+  auto x = torch::empty({1, static_cast<int64_t>(w.size()), 2, in.rows, in.cols});
+  for (size_t t = 0; t < w.size(); ++t) {
+    x[0][static_cast<int64_t>(t)][0].copy_(torch::from_blob(const_cast<float*>(w[t].dx.data()), {in.rows, in.cols}));
+    x[0][static_cast<int64_t>(t)][1].copy_(torch::from_blob(const_cast<float*>(w[t].dy.data()), {in.rows, in.cols}));
+  }
+  auto mean = torch::tensor({in.mean[0], in.mean[1]}).reshape({1, 1, 2, 1, 1});
+  auto sd = torch::tensor({in.std[0], in.std[1]}).reshape({1, 1, 2, 1, 1});
+  return (x - mean) / sd;
+}
+
+struct Built {
+  std::shared_ptr<train::NetImpl> torch_net;
+  nn::ModelFile file;
+};
+
+Built build(const std::string& arch, uint64_t seed) {
+  torch::manual_seed(seed);
+  auto spec = train::default_spec(arch);
+  spec.input.mean[0] = 0.05f;
+  spec.input.mean[1] = -0.02f;
+  spec.input.std[0] = 0.7f;
+  spec.input.std[1] = 0.9f;
+  auto net = train::make_net(spec);
+  net->eval();
+  // Through the file format, as the services get it.
+  auto file = nn::decode_model_file(nn::encode_model_file(train::export_model(*net)), arch);
+  return {net, file};
+}
+
+float max_abs_diff(const std::vector<float>& a, const torch::Tensor& b) {
+  auto bc = b.contiguous();
+  EXPECT_EQ(static_cast<int64_t>(a.size()), bc.numel());
+  float m = 0.f;
+  for (size_t i = 0; i < a.size(); ++i) m = std::max(m, std::abs(a[i] - bc.data_ptr<float>()[i]));
+  return m;
+}
+
+void check_classifier(const std::string& arch, std::span<const Field> window, uint64_t seed) {
+  auto [net, file] = build(arch, seed);
+  auto clf = nn::make_classifier(file);
+  torch::NoGradGuard ng;
+  const int n = clf->input_frames();
+  const auto last = window.subspan(window.size() - static_cast<size_t>(n));
+  const auto ref = net->classify(to_tensor(last, file.spec.input))[0];
+  const auto z = clf->logits(window);
+  EXPECT_LT(max_abs_diff(z, ref), kTol) << arch;
+  const auto p = clf->probabilities(window);
+  EXPECT_LT(max_abs_diff(p, torch::softmax(ref, 0)), kTol) << arch;
+  float s = 0;
+  for (float v : p) s += v;
+  EXPECT_NEAR(s, 1.f, 1e-5f);
+  // The logits must depend on the input: a different window gives different scores.
+  std::mt19937 rng(99);
+  const auto other = random_window(rng, n, 1.f);
+  EXPECT_GT(max_abs_diff(clf->logits(other), ref), 1e-6f) << arch;
+}
+
+void check_predictor(const std::string& arch, std::span<const Field> history, int horizons, uint64_t seed) {
+  auto [net, file] = build(arch, seed);
+  auto pred = nn::make_predictor(file);
+  torch::NoGradGuard ng;
+  const auto& in = file.spec.input;
+  const auto ref = net->predict(to_tensor(history, in), horizons)[0];  // [T-1+K, 2, H, W]
+  const auto got = pred->predict(history, horizons);
+  ASSERT_EQ(static_cast<int>(got.size()), horizons);
+  float worst = 0.f;
+  for (int k = 0; k < horizons; ++k) {
+    const auto r = ref[static_cast<int64_t>(history.size()) - 1 + k];
+    const auto rx = r[0] * in.std[0] + in.mean[0];
+    const auto ry = r[1] * in.std[1] + in.mean[1];
+    worst = std::max(worst, max_abs_diff(got[static_cast<size_t>(k)].dx, rx.flatten()));
+    worst = std::max(worst, max_abs_diff(got[static_cast<size_t>(k)].dy, ry.flatten()));
+  }
+  EXPECT_LT(worst, kTol) << arch;
+}
+
+std::vector<Field> real_window(const std::string& name) {
+  fs::path dir = std::getenv("TACTILE_FV_RASPI") != nullptr
+                     ? fs::path(std::getenv("TACTILE_FV_RASPI"))
+                     : fs::path(std::getenv("TACTILE_SOURCE_DIR") ? std::getenv("TACTILE_SOURCE_DIR") : ".") / ".." /
+                           "shared" / "data" / "fv_raspi";
+  if (!fs::exists(dir / name)) return {};
+  return dataset::resample(dataset::read_authors_csv(dir / name), 2);
+}
+
+const char* kClassifiers[] = {"lstm", "convlstm", "cnn_lstm"};
+const char* kPredictors[] = {"pixelmotionnet", "prednet", "convlstm_predictor"};
+
+}  // namespace
+
+TEST(Parity, ClassifiersOnRandomWindows) {
+  torch::set_num_threads(1);
+  std::mt19937 rng(1);
+  for (const char* a : kClassifiers)
+    for (uint64_t seed : {1u, 2u}) check_classifier(a, random_window(rng, 15, 1.5f), seed);
+}
+
+TEST(Parity, PredictorsOnRandomWindows) {
+  torch::set_num_threads(1);
+  std::mt19937 rng(2);
+  for (const char* a : kPredictors) {
+    check_predictor(a, random_window(rng, 10, 1.5f), 5, 3);
+    check_predictor(a, random_window(rng, 1, 0.5f), 3, 4);  // a single history frame
+  }
+}
+
+TEST(Parity, AllModelsOnRealWindows) {
+  torch::set_num_threads(1);
+  const auto w = real_window("1_0.csv.gz");
+  if (w.empty()) GTEST_SKIP() << "no fv_raspi recordings";
+  ASSERT_EQ(w.size(), 15u);
+  for (const char* a : kClassifiers) check_classifier(a, w, 5);
+  for (const char* a : kPredictors) check_predictor(a, std::span(w).first(10), 5, 6);
+}
+
+TEST(Parity, ImportWeightsRoundTrips) {
+  auto [net, file] = build("pixelmotionnet", 7);
+  torch::manual_seed(8);
+  auto other = train::make_net(file.spec);
+  train::import_weights(*other, file);
+  const auto again = train::export_model(*other);
+  ASSERT_EQ(again.tensors.size(), file.tensors.size());
+  for (const auto& [k, t] : file.tensors) EXPECT_EQ(again.tensors.at(k).data, t.data) << k;
+}

@@ -187,8 +187,12 @@ ContactField::ContactField(const ContactState& s, const ObjectProps& o, const Ge
   if (s.slip() == SlipState::GrossSlip) {
     const cv::Point2d v{s.slip_velocity_x_mmps, s.slip_velocity_y_mmps};
     const double vn = std::hypot(v.x, v.y);
-    if (qn <= 1e-9 && vn > 1e-9) qdir = v / vn;
-    if (qn > 1e-9 || vn > 1e-9) qn = mu * p;
+    // Translational gross slip (the object moves): the load sits at the friction limit. A rotational gross
+    // slip (no translation) leaves the tangential load as given.
+    if (vn > 1e-9) {
+      if (qn <= 1e-9) qdir = v / vn;
+      qn = mu * p;
+    }
   }
   const double ratio = std::clamp(qn / std::max(mu * p, 1e-9), 0.0, 1.0);
   const double delta = 3.0 * mu * p / (16.0 * g.shear_mpa * a_) * (1.0 - std::pow(1.0 - ratio, 2.0 / 3.0)) *

@@ -312,7 +312,7 @@ Script make_script(EventClass label, const ObjectProps& object_in, const Episode
             break;
           }
         }
-        set_contact(s, f, c, roll_dir * (0.08 * mu * f), 0.0, tr > 0 ? SlipState::Rolling : SlipState::Stick);
+        set_contact(s, f, c, roll_dir * (0.03 * mu * f), 0.0, tr > 0 ? SlipState::Rolling : SlipState::Stick);
         cue.object_distance_mm = 0;
         break;
       }

@@ -2,6 +2,6 @@
 # crash-safe time-based chunk closing and split files; sequential and indexed reading with CRC checks;
 # recovery of truncated files. No DDS inside.
 tactile_library(mcap
-  SOURCES src/records.cpp src/compression.cpp src/writer.cpp src/rolling.cpp src/reader.cpp src/recover.cpp
+  SOURCES src/records.cpp src/compression.cpp src/writer.cpp src/rolling.cpp src/reader.cpp src/recover.cpp src/player.cpp src/ros2.cpp
   PUBLIC_DEPS tactile::core
-  PRIVATE_DEPS PkgConfig::ZSTD PkgConfig::LZ4 ZLIB::ZLIB Threads::Threads)
+  PRIVATE_DEPS yaml-cpp PkgConfig::ZSTD PkgConfig::LZ4 ZLIB::ZLIB Threads::Threads)

@@ -9,3 +9,10 @@ add_library(tactile::train_nets ALIAS tactile_train_nets)
 target_include_directories(tactile_train_nets PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(tactile_train_nets PUBLIC tactile::nn tactile::core ${TORCH_LIBRARIES})
 tactile_target_warnings(tactile_train_nets)
+
+add_library(tactile_train STATIC src/trainer.cpp)
+add_library(tactile::train ALIAS tactile_train)
+target_link_libraries(tactile_train PUBLIC tactile::train_nets tactile::dataset PRIVATE nlohmann_json::nlohmann_json)
+tactile_target_warnings(tactile_train)
+
+tactile_executable(tactile-train SOURCES main.cpp DEPS tactile::train CLI11::CLI11)

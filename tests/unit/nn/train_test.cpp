@@ -1,0 +1,148 @@
+// A small training run (CI): the loss must fall; checkpoints resume to the same weights; the exported
+// model runs in tactile::nn and agrees with what training measured.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <random>
+
+#include "tactile/core/error.hpp"
+#include "tactile/nn/nn.hpp"
+#include "tactile/train/trainer.hpp"
+
+namespace fs = std::filesystem;
+using namespace tactile;
+
+namespace {
+
+fs::path tmp_dir(const std::string& name) {
+  const char* t = std::getenv("TACTILE_TEST_TMP");
+  fs::path p = fs::path(t != nullptr ? t : fs::temp_directory_path().string() + "/tactile-train-test") / name;
+  fs::remove_all(p);
+  fs::create_directories(p);
+  return p;
+}
+
+// Four classes with simple, physically shaped patterns plus sensor-like noise: a growing uniform shift
+// (translational slip), a growing twist (rotational slip), a constant dilation (stable), noise (noncontact).
+dataset::Dataset synthetic(int per_class, uint64_t seed) {
+  dataset::Dataset d;
+  std::mt19937 rng(static_cast<uint32_t>(seed));
+  std::normal_distribution<float> noise(0.f, 0.08f);
+  std::uniform_real_distribution<float> u(0.5f, 1.5f), ang(0.f, 6.283f);
+  const EventClass classes[] = {EventClass::TranslationalSlip, EventClass::RotationalSlip, EventClass::Stable,
+                                EventClass::Noncontact};
+  for (EventClass c : classes)
+    for (int i = 0; i < per_class; ++i) {
+      dataset::Sample s;
+      s.label = c;
+      s.object = "synthetic";
+      const float a = u(rng), th = ang(rng);
+      for (int t = 0; t < 30; ++t) {
+        Field f(30, 30);
+        const float k = static_cast<float>(t) / 29.f;
+        for (int r = 0; r < 30; ++r)
+          for (int q = 0; q < 30; ++q) {
+            const float x = (static_cast<float>(q) - 14.5f) / 15.f, y = (static_cast<float>(r) - 14.5f) / 15.f;
+            const float g = std::exp(-(x * x + y * y) * 2.f);
+            float dx = 0, dy = 0;
+            if (c == EventClass::TranslationalSlip) {
+              dx = a * k * 2.f * std::cos(th) * g;
+              dy = a * k * 2.f * std::sin(th) * g;
+            } else if (c == EventClass::RotationalSlip) {
+              dx = -a * k * 2.f * y * g;
+              dy = a * k * 2.f * x * g;
+            } else if (c == EventClass::Stable) {
+              dx = a * x * g;
+              dy = a * y * g;
+            }
+            f.x(r, q) = dx + noise(rng);
+            f.y(r, q) = dy + noise(rng);
+          }
+        s.frames.push_back(std::move(f));
+      }
+      d.samples.push_back(std::move(s));
+    }
+  dataset::assign_validation_split(d.samples, seed, 0.2);
+  return d;
+}
+
+train::TrainConfig small(const std::string& arch) {
+  train::TrainConfig c;
+  c.arch = arch;
+  c.max_epochs = 4;
+  c.patience = 10;
+  c.progress = false;
+  c.lr = 1e-3;  // a larger step than the paper's so a handful of epochs shows learning
+  c.weight_decay = 1e-4;  // coupled L2 of 0.05 at this step size pulls a tiny net to the uniform guess
+  c.seed = 5;
+  if (arch == "lstm") c.hyper = {{"hidden", 32}, {"fc", 16}};
+  if (arch == "pixelmotionnet") c.hyper = {{"encoder", 8}, {"hidden", 8}, {"decoder", 8}};
+  return c;
+}
+
+}  // namespace
+
+TEST(Train, LstmLossFallsAndModelClassifies) {
+  const auto data = synthetic(40, 1);
+  auto cfg = small("lstm");
+  cfg.max_epochs = 12;
+  const auto r = train::train(data, cfg);
+  ASSERT_EQ(r.history.size(), 12u);
+  EXPECT_LT(r.history.back().train_loss, 0.8 * r.history.front().train_loss) << train::history_csv(r.history);
+  EXPECT_LT(r.history.back().val_loss, r.history.front().val_loss);
+  // The exported model runs in the Eigen library; its validation accuracy matches training's measurement.
+  auto clf = nn::make_classifier(r.model);
+  int ok = 0, n = 0;
+  for (const auto* s : data.of_split(dataset::Split::Validation)) {
+    ok += clf->classify(dataset::resample(s->frames, 2)) == s->label;
+    ++n;
+  }
+  const double best_acc = std::stod(r.model.spec.info.at("best_val_acc"));
+  EXPECT_NEAR(static_cast<double>(ok) / n, best_acc, 1e-9);
+  EXPECT_GT(best_acc, 0.5);  // chance is 0.25
+}
+
+TEST(Train, PixelMotionNetLossFalls) {
+  const auto data = synthetic(16, 2);
+  auto cfg = small("pixelmotionnet");
+  cfg.max_epochs = 3;
+  const auto r = train::train(data, cfg);
+  EXPECT_LT(r.history.back().train_loss, r.history.front().train_loss);
+  EXPECT_LT(r.history.back().val_loss, r.history.front().val_loss);
+  auto p = nn::make_predictor(r.model);
+  const auto w = dataset::resample(data.samples.front().frames, 2);
+  EXPECT_EQ(p->predict(std::span(w).first(10), 5).size(), 5u);
+}
+
+TEST(Train, DeterministicAndResumable) {
+  const auto data = synthetic(12, 3);
+  auto cfg = small("lstm");
+  cfg.max_epochs = 2;
+  const auto a = train::train(data, cfg);
+  const auto b = train::train(data, cfg);
+  EXPECT_EQ(a.model.tensors.at("fc2.weight").data, b.model.tensors.at("fc2.weight").data);
+  // One epoch, then resume for the second: the same history and weights as two epochs straight.
+  const auto dir = tmp_dir("resume");
+  auto c1 = cfg;
+  c1.checkpoint_dir = dir;
+  c1.max_epochs = 1;
+  (void)train::train(data, c1);
+  auto c2 = c1;
+  c2.max_epochs = 2;
+  c2.resume = true;
+  const auto c = train::train(data, c2);
+  ASSERT_EQ(c.history.size(), 2u);
+  EXPECT_DOUBLE_EQ(c.history[1].train_loss, a.history[1].train_loss);
+  EXPECT_EQ(c.model.tensors.at("lstm.weight_hh").data, a.model.tensors.at("lstm.weight_hh").data);
+  // A checkpoint of another run is refused.
+  auto c3 = c2;
+  c3.seed = 99;
+  EXPECT_THROW(train::train(data, c3), InvalidInput);
+}
+
+TEST(Train, RefusesDatasetWithoutValidation) {
+  auto data = synthetic(4, 4);
+  for (auto& s : data.samples) s.split = dataset::Split::Train;
+  EXPECT_THROW(train::train(data, small("lstm")), InvalidInput);
+}

@@ -1,0 +1,73 @@
+#pragma once
+// Training with the paper's protocol (docs/training.md): batch 16, Adam, initial learning rate 4e-5
+// (classifiers) / 6e-5 (predictors) decreasing per epoch, weight decay 0.05, early stopping on the validation
+// split, deterministic from a seed, checkpoints after every epoch and resume from them.
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "tactile/dataset/dataset.hpp"
+#include "tactile/nn/model_file.hpp"
+
+namespace tactile::train {
+
+/// The classes the predictors are trained on (the paper leaves out rolling, making and breaking contact).
+bool predictor_class(EventClass c);
+
+struct TrainConfig {
+  std::string arch = "lstm";
+  int n_in = 0;            ///< 0: the architecture's default (12 classifiers, 10 predictors)
+  int stride = 2;          ///< resampling of the 30 Hz windows
+  int horizons = 5;        ///< predictors: future frames in the loss
+  int batch = 16;
+  double lr = 0;           ///< 0: 4e-5 classifiers, 6e-5 predictors
+  double lr_decay = 0.95;  ///< learning rate multiplied by this after every epoch
+  double weight_decay = 0.05;
+  int max_epochs = 60;
+  int patience = 6;        ///< early stopping: epochs without a better validation loss
+  double time_budget_s = 0;  ///< stop after the epoch that passes this many seconds (0: none)
+  int max_train = 0;       ///< use at most this many training windows (0: all); a seeded choice
+  uint64_t seed = 1;
+  int threads = 1;         ///< torch intra-op threads (docs/training.md has the measurements)
+  std::map<std::string, int64_t> hyper;  ///< overrides of the default sizes
+  std::filesystem::path checkpoint_dir;  ///< empty: no checkpoints
+  bool resume = false;     ///< continue from checkpoint_dir if it holds a checkpoint
+  bool progress = true;
+};
+
+struct EpochStats {
+  int epoch = 0;
+  double train_loss = 0, train_acc = 0;  // acc: classifiers only
+  double val_loss = 0, val_acc = 0;
+  double lr = 0;
+  double seconds = 0;
+};
+
+struct TrainResult {
+  nn::ModelFile model;  ///< weights of the best validation epoch, with info filled in
+  std::vector<EpochStats> history;
+  int best_epoch = 0;
+  int end_epoch = 0;
+  double seconds = 0;
+};
+
+/// Trains one network on the dataset's Train split, validating on its Validation split. Throws
+/// InvalidInput if a split is empty or the configuration is inconsistent.
+TrainResult train(const dataset::Dataset& data, const TrainConfig& config);
+
+/// The stride-resampled windows of one split as a tensor-ready float buffer [N, T, 2, rows, cols] (raw
+/// pixels, not normalised) and labels; T = frames counted back from the newest resampled frame.
+struct Windows {
+  std::vector<float> x;
+  std::vector<int64_t> y;
+  int64_t n = 0, t = 0, rows = 0, cols = 0;
+};
+Windows make_windows(const std::vector<const dataset::Sample*>& samples, int stride, int frames);
+
+/// The learning history as text, one line per epoch "epoch,train_loss,train_acc,val_loss,val_acc,lr,seconds"
+/// (stored in the model's info["history"]; tactile-eval plots it).
+std::string history_csv(const std::vector<EpochStats>& history);
+
+}  // namespace tactile::train

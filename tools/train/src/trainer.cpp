@@ -1,0 +1,331 @@
+#include "tactile/train/trainer.hpp"
+
+#include <torch/torch.h>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <numeric>
+#include <nlohmann/json.hpp>
+#include <random>
+#include <sstream>
+
+#include "tactile/core/error.hpp"
+#include "tactile/core/progress.hpp"
+#include "tactile/core/time.hpp"
+#include "tactile/train/nets.hpp"
+
+namespace tactile::train {
+namespace {
+
+namespace fs = std::filesystem;
+
+torch::Tensor as_tensor(Windows& w) {
+  return torch::from_blob(w.x.data(), {w.n, w.t, 2, w.rows, w.cols}, torch::kFloat32);
+}
+
+std::vector<int64_t> shuffled(int64_t n, uint64_t seed) {
+  std::vector<int64_t> idx(static_cast<size_t>(n));
+  std::iota(idx.begin(), idx.end(), 0);
+  std::mt19937_64 rng(seed);
+  for (size_t i = idx.size(); i > 1; --i) std::swap(idx[i - 1], idx[rng() % i]);
+  return idx;
+}
+
+void set_lr(torch::optim::Adam& opt, double lr) {
+  for (auto& g : opt.param_groups()) static_cast<torch::optim::AdamOptions&>(g.options()).lr(lr);
+}
+
+struct Loss {
+  double loss = 0, acc = 0;
+};
+
+}  // namespace
+
+bool predictor_class(EventClass c) {
+  return c == EventClass::TranslationalSlip || c == EventClass::RotationalSlip || c == EventClass::Stable ||
+         c == EventClass::Noncontact;
+}
+
+Windows make_windows(const std::vector<const dataset::Sample*>& samples, int stride, int frames) {
+  Windows w;
+  if (samples.empty()) return w;
+  const Field& f0 = samples.front()->frames.front();
+  w.rows = f0.rows;
+  w.cols = f0.cols;
+  w.t = frames;
+  const size_t per = f0.size();
+  w.x.reserve(samples.size() * static_cast<size_t>(frames) * 2 * per);
+  for (const auto* s : samples) {
+    const auto r = dataset::resample(s->frames, stride);
+    if (static_cast<int>(r.size()) < frames)
+      throw InvalidInput("sample of object '" + s->object + "' has " + std::to_string(r.size()) +
+                         " frames after resampling with stride " + std::to_string(stride) + ", needs " +
+                         std::to_string(frames));
+    for (size_t t = r.size() - static_cast<size_t>(frames); t < r.size(); ++t) {
+      if (r[t].rows != w.rows || r[t].cols != w.cols)
+        throw InvalidInput("sample of object '" + s->object + "' has a " + std::to_string(r[t].rows) + "x" +
+                           std::to_string(r[t].cols) + " field, others are " + std::to_string(w.rows) + "x" +
+                           std::to_string(w.cols));
+      w.x.insert(w.x.end(), r[t].dx.begin(), r[t].dx.end());
+      w.x.insert(w.x.end(), r[t].dy.begin(), r[t].dy.end());
+    }
+    w.y.push_back(static_cast<int64_t>(s->label));
+    ++w.n;
+  }
+  return w;
+}
+
+std::string history_csv(const std::vector<EpochStats>& h) {
+  std::ostringstream o;
+  o << "epoch,train_loss,train_acc,val_loss,val_acc,lr,seconds\n";
+  for (const auto& e : h)
+    o << e.epoch << ',' << e.train_loss << ',' << e.train_acc << ',' << e.val_loss << ',' << e.val_acc << ','
+      << e.lr << ',' << e.seconds << '\n';
+  return o.str();
+}
+
+TrainResult train(const dataset::Dataset& data, const TrainConfig& cfg_in) {
+  TrainConfig cfg = cfg_in;
+  const int64_t t0 = monotonic_ns();
+  nn::ModelSpec spec = default_spec(cfg.arch);
+  for (const auto& [k, v] : cfg.hyper) spec.hyper[k] = v;
+  const bool classifier = spec.is_classifier();
+  if (cfg.n_in <= 0) cfg.n_in = spec.input.n_in;
+  if (cfg.lr <= 0) cfg.lr = classifier ? 4e-5 : 6e-5;
+  if (!classifier) spec.hyper["horizons"] = cfg.horizons;
+  if (cfg.batch < 1 || cfg.max_epochs < 1 || cfg.stride < 1 || cfg.horizons < 1)
+    throw InvalidInput("train: batch, epochs, stride and horizons must be >= 1");
+  spec.input.n_in = cfg.n_in;
+  spec.input.stride = cfg.stride;
+  torch::set_num_threads(cfg.threads);
+
+  // Windows: classifiers read the last n_in frames; predictors the last n_in + horizons - 1 ... as many as
+  // the loss needs (inputs then targets).
+  const int frames = classifier ? cfg.n_in : cfg.n_in + cfg.horizons;
+  auto pick = [&](dataset::Split s) {
+    std::vector<const dataset::Sample*> v;
+    for (const auto& x : data.samples)
+      if (x.split == s && (classifier || predictor_class(x.label))) v.push_back(&x);
+    return v;
+  };
+  auto train_s = pick(dataset::Split::Train);
+  const auto val_s = pick(dataset::Split::Validation);
+  if (train_s.empty() || val_s.empty())
+    throw InvalidInput("train: the dataset has " + std::to_string(train_s.size()) + " training and " +
+                       std::to_string(val_s.size()) + " validation windows usable for '" + cfg.arch + "'");
+  if (cfg.max_train > 0 && static_cast<int>(train_s.size()) > cfg.max_train) {
+    const auto idx = shuffled(static_cast<int64_t>(train_s.size()), cfg.seed ^ 0xabcdefu);
+    std::vector<const dataset::Sample*> sub;
+    for (int i = 0; i < cfg.max_train; ++i) sub.push_back(train_s[static_cast<size_t>(idx[static_cast<size_t>(i)])]);
+    train_s = std::move(sub);
+  }
+  Windows tw = make_windows(train_s, cfg.stride, frames);
+  Windows vw = make_windows(val_s, cfg.stride, frames);
+  spec.input.rows = static_cast<int>(tw.rows);
+  spec.input.cols = static_cast<int>(tw.cols);
+
+  // Per-channel normalisation from the training windows.
+  {
+    double s[2] = {0, 0}, q[2] = {0, 0};
+    const size_t per = static_cast<size_t>(tw.rows * tw.cols);
+    size_t n = 0;
+    for (size_t base = 0; base < tw.x.size(); base += 2 * per, n += per)
+      for (int c = 0; c < 2; ++c)
+        for (size_t k = 0; k < per; ++k) {
+          const double v = tw.x[base + static_cast<size_t>(c) * per + k];
+          s[c] += v;
+          q[c] += v * v;
+        }
+    for (int c = 0; c < 2; ++c) {
+      const double m = s[c] / static_cast<double>(n);
+      spec.input.mean[c] = static_cast<float>(m);
+      spec.input.std[c] = static_cast<float>(std::max(1e-3, std::sqrt(std::max(0.0, q[c] / n - m * m))));
+    }
+  }
+  auto normed = [&](Windows& w) {
+    auto mean = torch::tensor({spec.input.mean[0], spec.input.mean[1]}).reshape({1, 1, 2, 1, 1});
+    auto sd = torch::tensor({spec.input.std[0], spec.input.std[1]}).reshape({1, 1, 2, 1, 1});
+    return ((as_tensor(w) - mean) / sd).contiguous();
+  };
+  const torch::Tensor xtrain = normed(tw), xval = normed(vw);
+  const torch::Tensor ytrain = torch::tensor(tw.y), yval = torch::tensor(vw.y);
+
+  torch::manual_seed(cfg.seed);
+  auto net = make_net(spec);
+  torch::optim::Adam opt(net->parameters(), torch::optim::AdamOptions(cfg.lr).weight_decay(cfg.weight_decay));
+
+  // Loss of one batch; predictors: MSE over every predicted frame (teacher-forced inside the input, fed back
+  // beyond it); `future_only` restricts it to the horizons (the validation metric).
+  auto batch_loss = [&](const torch::Tensor& x, const torch::Tensor& y, bool future_only, Loss& acc_out) {
+    if (classifier) {
+      auto z = net->classify(x);
+      acc_out.acc += z.argmax(1).eq(y).sum().item<double>();
+      return torch::nn::functional::cross_entropy(z, y);
+    }
+    auto inputs = x.slice(1, 0, cfg.n_in);
+    auto out = net->predict(inputs, cfg.horizons);  // predicts frames 1 .. n_in + horizons - 1
+    auto target = x.slice(1, 1, cfg.n_in + cfg.horizons);
+    if (future_only) return torch::mse_loss(out.slice(1, cfg.n_in - 1), target.slice(1, cfg.n_in - 1));
+    return torch::mse_loss(out, target);
+  };
+  auto evaluate = [&]() {
+    torch::NoGradGuard ng;
+    net->eval();
+    Loss L;
+    const int64_t n = xval.size(0);
+    for (int64_t b = 0; b < n; b += 128) {
+      const int64_t e = std::min(n, b + 128);
+      L.loss += batch_loss(xval.slice(0, b, e), yval.slice(0, b, e), true, L).item<double>() * static_cast<double>(e - b);
+    }
+    L.loss /= static_cast<double>(n);
+    L.acc /= static_cast<double>(n);
+    return L;
+  };
+
+  TrainResult result;
+  int start_epoch = 1;
+  double best = std::numeric_limits<double>::infinity();
+  int bad = 0;
+  nn::ModelFile best_model;
+  const fs::path ck = cfg.checkpoint_dir;
+  if (!ck.empty()) fs::create_directories(ck);
+  if (cfg.resume && !ck.empty() && fs::exists(ck / "state.json")) {
+    std::ifstream in(ck / "state.json");
+    const auto j = nlohmann::json::parse(in);
+    if (j.at("arch").get<std::string>() != cfg.arch || j.at("seed").get<uint64_t>() != cfg.seed ||
+        j.at("n_in").get<int>() != cfg.n_in)
+      throw InvalidInput("resume: checkpoint in '" + ck.string() + "' is for " + j.at("arch").get<std::string>() +
+                         " seed " + std::to_string(j.at("seed").get<uint64_t>()) + " n_in " +
+                         std::to_string(j.at("n_in").get<int>()) + ", not this run");
+    torch::serialize::InputArchive am, ao;
+    am.load_from((ck / "model.pt").string());
+    net->load(am);
+    ao.load_from((ck / "optim.pt").string());
+    opt.load(ao);
+    start_epoch = j.at("epoch").get<int>() + 1;
+    best = j.at("best").get<double>();
+    bad = j.at("bad").get<int>();
+    result.best_epoch = j.at("best_epoch").get<int>();
+    for (const auto& e : j.at("history"))
+      result.history.push_back({e[0].get<int>(), e[1].get<double>(), e[2].get<double>(), e[3].get<double>(),
+                                e[4].get<double>(), e[5].get<double>(), e[6].get<double>()});
+    best_model = nn::read_model_file(ck / "best.tnn");
+    if (bad >= cfg.patience) start_epoch = cfg.max_epochs + 1;  // had already stopped early
+  }
+
+  for (int epoch = start_epoch; epoch <= cfg.max_epochs; ++epoch) {
+    const int64_t e0 = monotonic_ns();
+    const double lr = cfg.lr * std::pow(cfg.lr_decay, epoch - 1);
+    set_lr(opt, lr);
+    torch::manual_seed(cfg.seed * 1000003u + static_cast<uint64_t>(epoch));  // dropout masks
+    const auto order = shuffled(xtrain.size(0), cfg.seed * 7919u + static_cast<uint64_t>(epoch));
+    const auto order_t = torch::tensor(order);
+    net->train();
+    Loss L;
+    int64_t seen = 0;
+    const int64_t nb = (xtrain.size(0) + cfg.batch - 1) / cfg.batch;
+    std::optional<ProgressBar> bar;
+    if (cfg.progress)
+      bar.emplace("epoch " + std::to_string(epoch) + "/" + std::to_string(cfg.max_epochs) + " " + cfg.arch,
+                  static_cast<uint64_t>(nb));
+    for (int64_t b = 0; b < nb; ++b) {
+      const auto idx = order_t.slice(0, b * cfg.batch, std::min<int64_t>(xtrain.size(0), (b + 1) * cfg.batch));
+      const auto x = xtrain.index_select(0, idx);
+      const auto y = ytrain.index_select(0, idx);
+      opt.zero_grad();
+      auto loss = batch_loss(x, y, false, L);
+      loss.backward();
+      opt.step();
+      L.loss += loss.item<double>() * static_cast<double>(idx.size(0));
+      seen += idx.size(0);
+      if (bar) {
+        char s[96];
+        if (classifier)
+          std::snprintf(s, sizeof s, "loss %.4f acc %.1f%%", L.loss / static_cast<double>(seen),
+                        100.0 * L.acc / static_cast<double>(seen));
+        else
+          std::snprintf(s, sizeof s, "mse %.5f", L.loss / static_cast<double>(seen));
+        bar->tick(1, s);
+      }
+    }
+    const Loss V = evaluate();
+    EpochStats st{epoch, L.loss / static_cast<double>(seen), L.acc / static_cast<double>(seen), V.loss, V.acc, lr,
+                  static_cast<double>(monotonic_ns() - e0) * 1e-9};
+    result.history.push_back(st);
+    if (bar) {
+      char s[128];
+      if (classifier)
+        std::snprintf(s, sizeof s, "loss %.4f acc %.1f%% | val loss %.4f acc %.2f%%", st.train_loss,
+                      100 * st.train_acc, st.val_loss, 100 * st.val_acc);
+      else
+        std::snprintf(s, sizeof s, "mse %.5f | val future mse %.5f", st.train_loss, st.val_loss);
+      bar->finish(s);
+    }
+    if (V.loss < best) {
+      best = V.loss;
+      bad = 0;
+      result.best_epoch = epoch;
+      net->eval();
+      best_model = export_model(*net);
+    } else {
+      ++bad;
+    }
+    const bool stop = bad >= cfg.patience ||
+                      (cfg.time_budget_s > 0 && static_cast<double>(monotonic_ns() - t0) * 1e-9 > cfg.time_budget_s);
+    if (!ck.empty()) {
+      torch::serialize::OutputArchive am, ao;
+      net->save(am);
+      am.save_to((ck / "model.pt").string());
+      opt.save(ao);
+      ao.save_to((ck / "optim.pt").string());
+      nn::write_model_file(ck / "best.tnn", best_model);
+      nlohmann::json j;
+      j["arch"] = cfg.arch;
+      j["seed"] = cfg.seed;
+      j["n_in"] = cfg.n_in;
+      j["epoch"] = epoch;
+      j["best"] = best;
+      j["bad"] = stop ? std::max(bad, cfg.patience) : bad;
+      j["best_epoch"] = result.best_epoch;
+      j["history"] = nlohmann::json::array();
+      for (const auto& e : result.history)
+        j["history"].push_back({e.epoch, e.train_loss, e.train_acc, e.val_loss, e.val_acc, e.lr, e.seconds});
+      std::ofstream out(ck / "state.json.partial");
+      out << j.dump(1);
+      out.close();
+      fs::rename(ck / "state.json.partial", ck / "state.json");
+    }
+    if (stop) break;
+  }
+  result.end_epoch = result.history.empty() ? 0 : result.history.back().epoch;
+  result.seconds = static_cast<double>(monotonic_ns() - t0) * 1e-9;
+  result.model = std::move(best_model);
+  auto& info = result.model.spec.info;
+  info["best_epoch"] = std::to_string(result.best_epoch);
+  info["end_epoch"] = std::to_string(result.end_epoch);
+  info["train_windows"] = std::to_string(tw.n);
+  info["val_windows"] = std::to_string(vw.n);
+  info["seed"] = std::to_string(cfg.seed);
+  info["lr"] = std::to_string(cfg.lr);
+  info["lr_decay"] = std::to_string(cfg.lr_decay);
+  info["weight_decay"] = std::to_string(cfg.weight_decay);
+  info["batch"] = std::to_string(cfg.batch);
+  info["threads"] = std::to_string(cfg.threads);
+  info["history"] = history_csv(result.history);
+  info["train_seconds"] = std::to_string(static_cast<int>(std::lround(result.seconds)));
+  info["stride"] = std::to_string(cfg.stride);
+  {
+    char b[32];
+    std::snprintf(b, sizeof b, "%.6g", best);
+    info["best_val_loss"] = b;
+    for (const auto& e : result.history)
+      if (e.epoch == result.best_epoch) {
+        std::snprintf(b, sizeof b, "%.6g", e.val_acc);
+        info["best_val_acc"] = b;
+      }
+  }
+  return result;
+}
+
+}  // namespace tactile::train

@@ -28,6 +28,9 @@ class Lexer {
  public:
   Lexer(const std::string& path, const std::string& text) : path_(path), text_(text) {}
 
+  /// Comments that are alone on their line, by line number (for documentation in .msg schemas).
+  const std::map<int, std::string>& comments() const { return comments_; }
+
   std::vector<Token> run() {
     std::vector<Token> out;
     while (true) {
@@ -109,7 +112,15 @@ class Lexer {
       } else if (std::isspace(static_cast<unsigned char>(c))) {
         ++pos_;
       } else if (c == '/' && pos_ + 1 < text_.size() && text_[pos_ + 1] == '/') {
+        const bool own_line = at_line_start();
+        const std::size_t start = pos_ + 2;
         while (pos_ < text_.size() && text_[pos_] != '\n') ++pos_;
+        if (own_line) {
+          std::string body = text_.substr(start, pos_ - start);
+          if (!body.empty() && body.front() == ' ') body.erase(0, 1);
+          while (!body.empty() && (body.back() == ' ' || body.back() == '\r')) body.pop_back();
+          comments_[line_] = body;
+        }
       } else if (c == '/' && pos_ + 1 < text_.size() && text_[pos_ + 1] == '*') {
         const int start = line_;
         pos_ += 2;
@@ -129,6 +140,7 @@ class Lexer {
   const std::string& text_;
   std::size_t pos_ = 0;
   int line_ = 1;
+  std::map<int, std::string> comments_;
 };
 
 // A member type as written, before declarators add array dimensions.
@@ -153,7 +165,9 @@ class Parser {
  public:
   Parser(const IdlSource& file, Symbols& symbols, std::function<void(const std::string&, int)> include)
       : file_(file), symbols_(symbols), include_(std::move(include)) {
-    tokens_ = Lexer(file.path, file.text).run();
+    Lexer lexer(file.path, file.text);
+    tokens_ = lexer.run();
+    comments_ = lexer.comments();
   }
 
   void run() {
@@ -265,6 +279,7 @@ class Parser {
       directive(next());
       if (at_end()) return;
     }
+    decl_start_line_ = peek().line;
     annotations();
     const Token& t = peek();
     if (t.kind == Token::Kind::kPunct && t.text == ";") {
@@ -292,6 +307,14 @@ class Parser {
 
   void struct_def() {
     const int line = next().line;
+    // Documentation: the comment block at the top of the file, then the one directly above the struct.
+    std::vector<std::string> doc;
+    for (int l = 1; comments_.count(l); ++l) doc.push_back(comments_.at(l));
+    const std::vector<std::string> above = comment_above(decl_start_line_);
+    if (!above.empty() && decl_start_line_ - static_cast<int>(above.size()) > 1) {
+      if (!doc.empty()) doc.push_back("");
+      doc.insert(doc.end(), above.begin(), above.end());
+    }
     const std::string name = identifier("a struct name");
     if (accept(";")) fail("forward declaration of struct " + name + " is not supported", line);
     if (accept(":")) fail("struct inheritance (" + name + " : ...) is not supported", line);
@@ -301,6 +324,7 @@ class Parser {
            line);
     }
     auto type = std::make_unique<StructType>(scope_, name, file_.path + ":" + std::to_string(line));
+    type->set_comment(std::move(doc));
     expect("{");
     while (!accept("}")) {
       if (at_end()) fail("missing '}' closing struct " + name);
@@ -313,6 +337,7 @@ class Parser {
   }
 
   void member(StructType& type) {
+    const std::vector<std::string> doc = comment_above(peek().line);
     annotations();
     const int line = peek().line;
     const TypeSpec spec = type_spec();
@@ -321,6 +346,7 @@ class Parser {
       Member m;
       m.name = identifier("a member name");
       m.origin = file_.path + ":" + std::to_string(decl_line);
+      m.comment = doc;
       apply_declarator(spec, m, decl_line);
       if (type.find(m.name)) fail("member '" + m.name + "' declared twice in " + type.name(), decl_line);
       type.add_member(std::move(m));
@@ -457,8 +483,17 @@ class Parser {
   const IdlSource& file_;
   Symbols& symbols_;
   std::function<void(const std::string&, int)> include_;
+  // The block of comment lines directly above a line.
+  std::vector<std::string> comment_above(int line) const {
+    std::vector<std::string> out;
+    for (int l = line - 1; comments_.count(l); --l) out.insert(out.begin(), comments_.at(l));
+    return out;
+  }
+
   std::vector<Token> tokens_;
+  std::map<int, std::string> comments_;
   std::size_t pos_ = 0;
+  int decl_start_line_ = 0;
   std::vector<std::string> scope_;
 };
 

@@ -8,3 +8,11 @@ tactile_add_test(typesys_fastdds_test SOURCES fastdds_test.cpp
   LIBS tactile::typesys tactile::msgs_fastdds LABELS unit TIMEOUT 120)
 tactile_add_test(typesys_cyclone_test SOURCES cyclone_test.cpp
   LIBS tactile::typesys tactile::msgs_cyclone LABELS unit TIMEOUT 120)
+# The independent check with Foxglove's readers. Needs node and `npm ci --prefix tests/npm` (tests/npm/README.md).
+find_program(TACTILE_NODE_EXECUTABLE node)
+if(TACTILE_NODE_EXECUTABLE)
+  tactile_add_test(typesys_foxglove_test SOURCES foxglove_test.cpp LIBS tactile::typesys LABELS unit npm TIMEOUT 120
+                   ENVIRONMENT "TACTILE_NODE=${TACTILE_NODE_EXECUTABLE}")
+else()
+  message(WARNING "node not found: the typesys Foxglove reader check (typesys_foxglove_test) is not built")
+endif()

@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -153,5 +154,48 @@ TEST(TypesysJson, MemberOrderAndErrors) {
     FAIL();
   } catch (const tactile::InvalidInput& err) {
     EXPECT_NE(std::string(err.what()).find("counters[0].value"), std::string::npos) << err.what();
+  }
+}
+
+TEST(TypesysSchema, Ros2msgLayoutAsRosbag2WritesIt) {
+  const SchemaOptions bare{.comments = false};
+  const std::string sep = "\n" + std::string(80, '=') + "\n";
+  // Direct dependencies in name order, each followed by its own, each type once.
+  EXPECT_EQ(ros2msg_schema(type("tactile_msgs/msg/ContactEvent"), bare),
+            "std_msgs/Header header\n"
+            "string sensor\n"
+            "uint8 class_id\n"
+            "string class_name\n"
+            "float32[7] probabilities\n"
+            "builtin_interfaces/Time window_start\n"
+            "builtin_interfaces/Time window_end\n"
+            "string model_name\n" +
+                sep + "MSG: builtin_interfaces/Time\nint32 sec\nuint32 nanosec\n" + sep +
+                "MSG: std_msgs/Header\nbuiltin_interfaces/Time stamp\nstring frame_id\n");
+  const std::string diag = ros2msg_schema(type("tactile_msgs/msg/Diagnostics"), bare);
+  EXPECT_NE(diag.find("uint64 rejected\ntactile_msgs/Counter[] counters\n" + sep + "MSG: std_msgs/Header\n"
+                      "builtin_interfaces/Time stamp\nstring frame_id\n" + sep + "MSG: builtin_interfaces/Time\n"
+                      "int32 sec\nuint32 nanosec\n" + sep + "MSG: tactile_msgs/Counter\nstring name\nuint64 value\n"),
+            std::string::npos)
+      << diag;
+  EXPECT_EQ(ros2msg_schema(type("builtin_interfaces/msg/Time"), bare), "int32 sec\nuint32 nanosec\n");
+  EXPECT_EQ(msg_definition(type("sensor_msgs/msg/Image"), bare),
+            "std_msgs/Header header\nuint32 height\nuint32 width\nstring encoding\nuint8 is_bigendian\n"
+            "uint32 step\nuint8[] data\n");
+  EXPECT_EQ(ros2msg_schema_name(type("tactile_msgs::msg::dds_::ContactEvent_")), "tactile_msgs/msg/ContactEvent");
+}
+
+TEST(TypesysSchema, CommentsComeFromTheIdl) {
+  const std::string s = ros2msg_schema(type("tactile_msgs/msg/DisplacementField"));
+  EXPECT_EQ(s.find("# One marker displacement field of one tactile sensor"), 0u) << s;
+  EXPECT_NE(s.find("# rows*cols values each, pixels.\nfloat32[] dx\nfloat32[] dy\n"), std::string::npos) << s;
+  // Every non-comment, non-separator, non-empty line is "<type> <name>".
+  std::size_t start = 0;
+  while (start < s.size()) {
+    const std::size_t end = s.find('\n', start);
+    const std::string line = s.substr(start, end - start);
+    start = end + 1;
+    if (line.empty() || line[0] == '#' || line[0] == '=' || line.rfind("MSG: ", 0) == 0) continue;
+    EXPECT_EQ(std::count(line.begin(), line.end(), ' '), 1) << line;
   }
 }

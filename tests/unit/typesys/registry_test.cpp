@@ -170,3 +170,26 @@ TEST(TypesysParser, IncludeIsResolvedRelativeToTheIncludingFile) {
   });
   EXPECT_EQ(reg.at("p/msg/B").find("a")->element.struct_type, &reg.at("p/msg/A"));
 }
+
+TEST(TypesysParser, KeepsCommentsForDocumentation) {
+  const TypeRegistry reg = TypeRegistry::from_idl({{"p/msg/C.idl",
+                                                    "// File header.\n"
+                                                    "// Second line.\n"
+                                                    "module p { module msg {\n"
+                                                    "  // Above the struct.\n"
+                                                    "  struct C {\n"
+                                                    "    // About x,\n"
+                                                    "    //   indented.\n"
+                                                    "    long x;  // trailing, not kept\n"
+                                                    "\n"
+                                                    "    long y;\n"
+                                                    "    /* block comments are not kept */\n"
+                                                    "    long z;\n"
+                                                    "  };\n"
+                                                    "}; };\n"}});
+  const StructType& c = reg.at("p/msg/C");
+  EXPECT_EQ(c.comment(), (std::vector<std::string>{"File header.", "Second line.", "", "Above the struct."}));
+  EXPECT_EQ(c.find("x")->comment, (std::vector<std::string>{"About x,", "  indented."}));
+  EXPECT_TRUE(c.find("y")->comment.empty());
+  EXPECT_TRUE(c.find("z")->comment.empty());
+}

@@ -11,11 +11,17 @@
 
 namespace tactile::typesys {
 
-/// The .msg text of one type alone: one "<type> <name>\n" line per member.
-std::string msg_definition(const StructType& type);
+struct SchemaOptions {
+  /// Carry the IDL comments over as .msg "#" comments (type documentation first, then each member's
+  /// comment block above its line), as real .msg files and rosbag2 schemas have them.
+  bool comments = true;
+};
+
+/// The .msg text of one type alone: one "<type> <name>\n" line per member (with "# ..." comment lines).
+std::string msg_definition(const StructType& type, const SchemaOptions& options = {});
 
 /// The complete ros2msg schema of a type (its text and all its dependencies).
-std::string ros2msg_schema(const StructType& type);
+std::string ros2msg_schema(const StructType& type, const SchemaOptions& options = {});
 
 /// The schema name MCAP's ros2 profile uses: the ROS 2 name, "tactile_msgs/msg/DisplacementField".
 inline const std::string& ros2msg_schema_name(const StructType& type) { return type.ros_name(); }

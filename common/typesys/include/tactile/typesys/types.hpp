@@ -65,6 +65,8 @@ struct Member {
   std::uint32_t length = 0;
   /// Where it was declared, "tactile_msgs/msg/ContactEvent.idl:14".
   std::string origin;
+  /// The lines of the // comment block directly above the declaration, without the "//".
+  std::vector<std::string> comment;
 
   /// IDL spelling of the whole member type: "sequence<float>", "float[7]" (the array length is written
   /// after the type here, unlike IDL's declarator syntax).
@@ -92,6 +94,9 @@ class StructType {
   std::string msg_name() const;
   /// Where it was declared, "tactile_msgs/msg/DisplacementField.idl:7".
   const std::string& origin() const { return origin_; }
+  /// Documentation: the // comment block at the top of its file and the one directly above the struct
+  /// (separated by an empty line), without the "//".
+  const std::vector<std::string>& comment() const { return comment_; }
 
   const std::vector<Member>& members() const { return members_; }
   /// The member of that name, or nullptr.
@@ -106,6 +111,7 @@ class StructType {
 
   /// Used while building the registry.
   void add_member(Member m) { members_.push_back(std::move(m)); }
+  void set_comment(std::vector<std::string> lines) { comment_ = std::move(lines); }
 
  private:
   std::vector<std::string> scope_;
@@ -114,6 +120,7 @@ class StructType {
   std::string ros_name_;
   std::string dds_name_;
   std::string origin_;
+  std::vector<std::string> comment_;
   std::vector<Member> members_;
 };
 

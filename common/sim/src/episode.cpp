@@ -121,7 +121,7 @@ Script make_script(EventClass label, const ObjectProps& object_in, const Episode
   // Class-specific parameters.
   const double onset = uni(rng, 0.05, 0.6);
   const double ramp_len = uni(rng, 0.08, 0.4);
-  const double slip_speed = uni(rng, 5, 30);        // mm/s
+  double slip_speed = uni(rng, 5, 30);              // mm/s
   const double omega = uni(rng, 0.6, 3.0);          // rad/s
   const int rot_sign = uni(rng, 0, 1) < 0.5 ? -1 : 1;
   const bool stick_slip = uni(rng, 0, 1) < 0.35;
@@ -143,7 +143,8 @@ Script make_script(EventClass label, const ObjectProps& object_in, const Episode
   const double roll_speed = round ? uni(rng, 4, 18) : uni(rng, 6, 14);
   const bool roll_break = !round && uni(rng, 0, 1) < 0.5;
 
-  // Keep travelling contacts on the gel: start so that the path is centred.
+  // Keep travelling contacts on the gel: at most 12 mm of travel in the window, the path centred.
+  slip_speed = std::min(slip_speed, 12.0 / std::max(0.2, 1.0 - load_onset - load_len));
   if (label == EventClass::TranslationalSlip) {
     const double travel = slip_speed * std::min(event_len, 1.0);
     c0 = cv::Point2d{uni(rng, -2, 2), uni(rng, -2, 2)} - dir * (0.5 * std::min(travel, 10.0));
@@ -332,7 +333,7 @@ EpisodeGenerator::EpisodeGenerator(SimConfig config, EpisodeOptions options)
 
 Episode EpisodeGenerator::generate(EventClass label, uint64_t seed) {
   const auto& set = objects(options_.objects);
-  Rng rng(seed * 0xA24BAED4963EE407ull + 1);
+  Rng rng(seed * 0xA24BAED4963EE407ull + static_cast<uint64_t>(label) * 0x9E3779B97F4A7C15ull + 1);
   const auto& o = set[std::uniform_int_distribution<size_t>(0, set.size() - 1)(rng)];
   return generate(label, o, seed);
 }

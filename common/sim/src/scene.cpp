@@ -276,24 +276,25 @@ cv::Mat make_object_sprite(const ObjectProps& o, double ppm, double blur_px) {
 cv::Mat make_finger_sprite(double ppm, uint64_t seed) {
   Rng rng(seed * 13 + 1);
   const double len = uni(rng, 16, 22) * ppm, wid = uni(rng, 12, 16) * ppm;
-  const int side = static_cast<int>(2 * len) + 8;
-  cv::Mat colour(side, side, CV_8UC3, cv::Scalar::all(0));
-  cv::Mat mask(side, side, CV_8UC1, cv::Scalar(0));
-  const cv::Point c(side / 2, side / 2);
+  // Pointing along +x, the tip 4 px from the right edge, the finger running off the left edge.
+  const int w = static_cast<int>(len) + 8, h = static_cast<int>(wid) + 8;
+  cv::Mat colour(h, w, CV_8UC3, cv::Scalar::all(0));
+  cv::Mat mask(h, w, CV_8UC1, cv::Scalar(0));
+  const cv::Point c(w - 4 - static_cast<int>(wid * 0.5), h / 2);
   const cv::Scalar skin{uni(rng, 95, 140), uni(rng, 130, 170), uni(rng, 185, 230)};
-  // Finger: a capsule from the left edge to the tip at c.
-  cv::ellipse(mask, c, cv::Size(static_cast<int>(len * 0.5), static_cast<int>(wid * 0.5)), 0, 0, 360, cv::Scalar(255), -1,
-              cv::LINE_AA);
+  cv::ellipse(mask, c, cv::Size(static_cast<int>(wid * 0.5), static_cast<int>(wid * 0.5)), 0, -90, 90, cv::Scalar(255),
+              -1, cv::LINE_AA);
   cv::rectangle(mask, cv::Point(0, c.y - static_cast<int>(wid * 0.5)), cv::Point(c.x, c.y + static_cast<int>(wid * 0.5)),
                 cv::Scalar(255), -1);
   colour.setTo(skin, mask);
   shade(colour, mask, 0.5);
   // Nail near the tip.
-  cv::ellipse(colour, cv::Point(c.x + static_cast<int>(len * 0.2), c.y),
-              cv::Size(static_cast<int>(len * 0.18), static_cast<int>(wid * 0.28)), 0, 0, 360,
+  cv::ellipse(colour, cv::Point(c.x - static_cast<int>(wid * 0.1), c.y),
+              cv::Size(static_cast<int>(wid * 0.35), static_cast<int>(wid * 0.28)), 0, 0, 360,
               cv::Scalar(skin[0] + 30, skin[1] + 35, skin[2] + 20), -1, cv::LINE_AA);
-  cv::GaussianBlur(colour, colour, cv::Size(0, 0), 2.5 * ppm / 20.0 + 0.5);
-  cv::GaussianBlur(mask, mask, cv::Size(0, 0), 2.5 * ppm / 20.0 + 0.5);
+  const double blur = 2.5 * ppm / 20.0 + 0.5;
+  cv::GaussianBlur(colour, colour, cv::Size(0, 0), blur);
+  cv::GaussianBlur(mask, mask, cv::Size(0, 0), blur);
   cv::Mat ch[4];
   cv::split(colour, ch);
   ch[3] = mask;

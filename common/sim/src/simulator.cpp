@@ -235,6 +235,7 @@ struct Simulator::Impl {
     object = o;
     object_set = true;
     angle = 0;
+    obj_cache = SpriteCache{};
     if (cfg.render_images && cfg.render.show_object) {
       sprite_sharp = detail::make_object_sprite(o, ppm, 0.8 * scale);
       sprite_blur = detail::make_object_sprite(o, ppm, 6.0 * scale);
@@ -318,18 +319,13 @@ struct Simulator::Impl {
         shadow_t1 = shadow_t0 + uni(rng, 0.2, 1.0);
       }
       finger_sprites.clear();
+      finger_cache.clear();
       finger_angle.clear();
       const double base = uni(rng, 0, 2 * std::numbers::pi);
       for (int f = 0; f < n_fingers; ++f) {
         const double a = base + f * std::numbers::pi + uni(rng, -0.4, 0.4);
         finger_angle.push_back(a);
-        cv::Mat spr = detail::make_finger_sprite(ppm, seed * 3 + static_cast<uint64_t>(f));
-        // Point the finger at the object: its tip (sprite centre) toward the object centre.
-        const cv::Mat rot = cv::getRotationMatrix2D(cv::Point2f(spr.cols * 0.5f, spr.rows * 0.5f),
-                                                    -(a + std::numbers::pi) * 180.0 / std::numbers::pi, 1.0);
-        cv::Mat out;
-        cv::warpAffine(spr, out, rot, spr.size(), cv::INTER_LINEAR, cv::BORDER_CONSTANT, cv::Scalar::all(0));
-        finger_sprites.push_back(out);
+        finger_sprites.push_back(detail::make_finger_sprite(ppm, seed * 3 + static_cast<uint64_t>(f)));
       }
     }
   }
@@ -421,24 +417,49 @@ struct Simulator::Impl {
     return out;
   }
 
-  // Draws a CV_8UC4 sprite rotated by rot (rad) and scaled by sc, centred at c (px).
-  void draw_sprite(const cv::Mat& spr, cv::Point2d c, double rot, double sc, double opacity) {
-    if (std::abs(rot) < 1e-4 && std::abs(sc - 1) < 1e-4) {
-      detail::blend_bgra(frame, spr, {static_cast<int>(std::lround(c.x - spr.cols * 0.5)),
-                                      static_cast<int>(std::lround(c.y - spr.rows * 0.5))},
-                         opacity);
-      return;
+  // A sprite warped for its current rotation and scale, re-warped only when either changes; translation
+  // is an integer blit (sub-pixel object motion is invisible behind the gel's blur).
+  struct SpriteCache {
+    const cv::Mat* src = nullptr;
+    double rot = 1e9, sc = -1;
+    cv::Point2d anchor_src;
+    cv::Mat warped;
+    cv::Point2d anchor;  // where the source anchor lands in warped
+  };
+  SpriteCache obj_cache;
+  std::vector<SpriteCache> finger_cache;
+
+  // Draws a CV_8UC4 sprite rotated by rot (rad, +x toward +y) and scaled by sc about its anchor, with the
+  // anchor at c (px).
+  void draw_sprite(SpriteCache& cache, const cv::Mat& spr, cv::Point2d anchor_src, cv::Point2d c, double rot, double sc,
+                   double opacity) {
+    if (cache.src != &spr || std::abs(cache.rot - rot) > 0.003 || std::abs(cache.sc - sc) > 0.004 ||
+        cache.anchor_src != anchor_src) {
+      cache.src = &spr;
+      cache.rot = rot;
+      cache.sc = sc;
+      cache.anchor_src = anchor_src;
+      const double ca = std::cos(rot) * sc, sa = std::sin(rot) * sc;
+      // Rotated corners relative to the anchor give the canvas.
+      double x0 = 1e18, y0 = 1e18, x1 = -1e18, y1 = -1e18;
+      for (const cv::Point2d q : {cv::Point2d(0, 0), cv::Point2d(spr.cols, 0), cv::Point2d(0, spr.rows),
+                                  cv::Point2d(spr.cols, spr.rows)}) {
+        const cv::Point2d d = q - anchor_src;
+        const double rx = ca * d.x - sa * d.y, ry = sa * d.x + ca * d.y;
+        x0 = std::min(x0, rx);
+        y0 = std::min(y0, ry);
+        x1 = std::max(x1, rx);
+        y1 = std::max(y1, ry);
+      }
+      const cv::Size size(static_cast<int>(std::ceil(x1 - x0)) + 2, static_cast<int>(std::ceil(y1 - y0)) + 2);
+      cache.anchor = {-x0 + 1, -y0 + 1};
+      cv::Mat m = (cv::Mat_<double>(2, 3) << ca, -sa, cache.anchor.x - (ca * anchor_src.x - sa * anchor_src.y), sa, ca,
+                   cache.anchor.y - (sa * anchor_src.x + ca * anchor_src.y));
+      cv::warpAffine(spr, cache.warped, m, size, cv::INTER_LINEAR, cv::BORDER_CONSTANT, cv::Scalar::all(0));
     }
-    const double half = 0.5 * std::hypot(spr.cols, spr.rows) * sc;
-    cv::Rect roi(static_cast<int>(std::floor(c.x - half)), static_cast<int>(std::floor(c.y - half)),
-                 static_cast<int>(2 * half) + 2, static_cast<int>(2 * half) + 2);
-    roi &= cv::Rect(0, 0, frame.cols, frame.rows);
-    if (roi.empty()) return;
-    cv::Mat m = cv::getRotationMatrix2D(cv::Point2f(spr.cols * 0.5f, spr.rows * 0.5f), -rot * 180.0 / std::numbers::pi, sc);
-    m.at<double>(0, 2) += c.x - spr.cols * 0.5 - roi.x;
-    m.at<double>(1, 2) += c.y - spr.rows * 0.5 - roi.y;
-    cv::warpAffine(spr, scratch, m, roi.size(), cv::INTER_LINEAR, cv::BORDER_CONSTANT, cv::Scalar::all(0));
-    detail::blend_bgra(frame, scratch, roi.tl(), opacity);
+    detail::blend_bgra(frame, cache.warped,
+                       {static_cast<int>(std::lround(c.x - cache.anchor.x)), static_cast<int>(std::lround(c.y - cache.anchor.y))},
+                       opacity);
   }
 
   void render(Frame& out, const ContactState& st, bool contact, const ContactField& field, const SceneCue& cue) {
@@ -472,12 +493,16 @@ struct Simulator::Impl {
       const double op = std::clamp(1.15 - dist / 40.0, 0.0, 1.0);
       const cv::Point2d c = distort(s.mm_to_px(obj_centre_mm));
       const double r_obj = 0.5 * sprite_sharp.cols * sc;
+      finger_cache.resize(finger_sprites.size());
       for (size_t f = 0; f < finger_sprites.size(); ++f) {
-        const cv::Point2d fc = c + cv::Point2d(std::cos(finger_angle[f] + angle), std::sin(finger_angle[f] + angle)) *
-                                       (r_obj * 0.85);
-        draw_sprite(finger_sprites[f], fc, angle, sc, op);
+        const double a = finger_angle[f] + angle;
+        const cv::Point2d fc = c + cv::Point2d(std::cos(a), std::sin(a)) * (r_obj * 0.85);
+        // The finger sprite points along +x with its tip at the anchor; turn it to point at the object.
+        const cv::Mat& fs = finger_sprites[f];
+        draw_sprite(finger_cache[f], fs, {fs.cols - 4.0, fs.rows * 0.5}, fc, a + std::numbers::pi, sc, op);
       }
-      draw_sprite(dist < 4 ? sprite_sharp : sprite_blur, c, object.orientation_rad + angle, sc, op);
+      const cv::Mat& os = dist < 4 ? sprite_sharp : sprite_blur;
+      draw_sprite(obj_cache, os, {os.cols * 0.5, os.rows * 0.5}, c, object.orientation_rad + angle, sc, op);
       if (contact) {  // optical coupling: the touching patch is brighter
         const double a_px = std::max(field.contact_radius_mm() * ppm * 1.3, 4.0);
         cv::Mat glow;

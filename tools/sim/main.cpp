@@ -1,0 +1,146 @@
+// tactile sim: pictures and videos of the FingerVision simulator (contact sheets per class, videos with
+// ground truth), and the object sets.
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "pictures.hpp"
+#include "tactile/cli/main.hpp"
+#include "tactile/core/error.hpp"
+#include "tactile/sim/episode.hpp"
+
+namespace {
+
+using namespace tactile;
+
+std::vector<EventClass> parse_classes(const std::vector<std::string>& names) {
+  std::vector<EventClass> out;
+  for (const auto& n : names) {
+    if (n == "all") {
+      for (int c = 0; c < kNumEventClasses; ++c) out.push_back(static_cast<EventClass>(c));
+      continue;
+    }
+    const auto c = event_from_name(n);
+    if (!c) {
+      std::string known;
+      for (auto k : kEventNames) known += " " + std::string(k);
+      throw InvalidInput("--class '" + n + "' is not a class (all," + known + ", or an id 0-6)");
+    }
+    out.push_back(*c);
+  }
+  if (out.empty()) throw InvalidInput("--class: give at least one class or 'all'");
+  return out;
+}
+
+struct Common {
+  std::string size = "640x480";
+  std::string preset = "typical";
+  std::string object_set = "training";
+  bool mono = false;
+  uint64_t seed = 1;
+
+  void add(CLI::App& app) {
+    app.add_option("--size", size, "image size: 640x480 (the paper's sensor, 180 markers) or 320x240")
+        ->check(CLI::IsMember({"640x480", "320x240"}))
+        ->capture_default_str();
+    app.add_option("--preset", preset,
+                   "render preset: clean (flat scene, no noise), typical (like the real sensor), worst (fast "
+                   "moving scene, glare, shadows, fingers, lens distortion, noise, blur)")
+        ->check(CLI::IsMember({"clean", "typical", "worst"}))
+        ->capture_default_str();
+    app.add_option("--objects", object_set, "object set: training, held_out or all")
+        ->check(CLI::IsMember({"training", "held_out", "all"}))
+        ->capture_default_str();
+    app.add_flag("--mono", mono, "render mono8 instead of bgr8");
+    app.add_option("--seed", seed, "seed of the episodes (same seed, same pictures)")->capture_default_str();
+  }
+  sim::EpisodeGenerator generator() const {
+    sim::SimConfig cfg;
+    cfg.sensor = size == "320x240" ? sim::SensorModel::fv320() : sim::SensorModel::fv640();
+    cfg.render = preset == "clean" ? sim::RenderOptions::clean()
+                 : preset == "worst" ? sim::RenderOptions::worst()
+                                     : sim::RenderOptions::typical();
+    cfg.render.encoding = mono ? sim::Encoding::Mono8 : sim::Encoding::Bgr8;
+    cfg.seed = seed;
+    sim::EpisodeOptions eo;
+    eo.objects = sim::parse_object_set(object_set);
+    return sim::EpisodeGenerator(cfg, eo);
+  }
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  return cli::run_main("tactile sim", [&] {
+    CLI::App app{
+        "The FingerVision simulator: contact sheets and videos of simulated contact events.\n"
+        "Episodes: 10 frames at rest (a tracker's reference), 20 frames of approach and press, then the\n"
+        "labelled 1 s window (30 frames at 30 Hz) of one of the paper's 7 classes:\n"
+        "  translational_slip rotational_slip rolling stable noncontact making_contact breaking_contact\n"
+        "See docs/simulation.md for the physics and the object sets."};
+    app.require_subcommand(1);
+
+    Common sheet_common;
+    std::vector<std::string> sheet_classes{"all"};
+    std::string sheet_dir;
+    simtool::SheetOptions so;
+    auto* sheet = app.add_subcommand("sheet", "write a contact sheet PNG per class (raw frames, ground-truth arrows "
+                                              "and HSV fields over the window, like the paper's figures)");
+    sheet->add_option("-c,--class", sheet_classes, "class name or id, or 'all' (repeatable)")->capture_default_str();
+    sheet->add_option("-o,--output", sheet_dir, "output folder (sheet_<class>.png)")->required();
+    sheet->add_option("--episodes", so.episodes, "episodes per class")->check(CLI::Range(1, 8))->capture_default_str();
+    sheet->add_option("--columns", so.columns, "frames per episode")->check(CLI::Range(2, 30))->capture_default_str();
+    sheet->add_option("--tile-width", so.tile_width, "width of one picture, px")
+        ->check(CLI::Range(80, 640))
+        ->capture_default_str();
+    sheet_common.add(*sheet);
+
+    Common video_common;
+    std::vector<std::string> video_classes{"all"};
+    std::string video_file, truth_file;
+    bool worst = false, quiet = false;
+    simtool::VideoOptions vo;
+    auto* video = app.add_subcommand("video", "write a video of simulated episodes (and optionally their ground truth)");
+    video->add_option("-o,--output", video_file, "output video: .avi (MJPG) or .mp4/.m4v (mp4v)")->required();
+    video->add_option("-c,--class", video_classes, "class name or id, or 'all' (repeatable)")->capture_default_str();
+    video->add_option("--episodes", vo.episodes_per_class, "episodes per class")
+        ->check(CLI::Range(1, 10000))
+        ->capture_default_str();
+    video->add_flag("--worst", worst, "the simulator's worst conditions (same as --preset worst)");
+    video->add_option("--truth", truth_file,
+                      "also write the ground truth as CSV: frame,episode,label,in_window,marker,ref_x,ref_y,x,y,visible");
+    video->add_flag("-q,--quiet", quiet, "no progress bar");
+    video_common.add(*video);
+
+    auto* list = app.add_subcommand("objects", "list the training and held-out object sets");
+
+    CLI11_PARSE(app, argc, argv);
+
+    if (*sheet) {
+      auto gen = sheet_common.generator();
+      so.seed = sheet_common.seed;
+      for (const EventClass c : parse_classes(sheet_classes)) {
+        const auto path = simtool::write_sheet(gen, c, so, sheet_dir);
+        std::printf("%s\n", path.c_str());
+      }
+    } else if (*video) {
+      if (worst) video_common.preset = "worst";
+      auto gen = video_common.generator();
+      vo.seed = video_common.seed;
+      vo.truth_csv = truth_file;
+      vo.quiet = quiet;
+      const int frames = simtool::write_video(gen, parse_classes(video_classes), vo, video_file);
+      std::printf("%s: %d frames (%.1f s at 30 Hz)%s%s\n", video_file.c_str(), frames, frames / 30.0,
+                  truth_file.empty() ? "" : ", ground truth in ", truth_file.c_str());
+    } else if (*list) {
+      for (const auto set : {sim::ObjectSet::Training, sim::ObjectSet::HeldOut}) {
+        std::printf("%s:\n", sim::object_set_name(set));
+        for (const auto& o : sim::objects(set)) {
+          std::printf("  %-16s %-9s size %5.1f mm  length %4.0f mm  hardness %.2f  friction %.2f\n", o.name.c_str(),
+                      sim::shape_name(o.shape), o.size_mm, o.length_mm, o.hardness, o.friction);
+        }
+      }
+    }
+    return 0;
+  });
+}

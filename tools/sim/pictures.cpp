@@ -1,0 +1,159 @@
+#include "pictures.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <optional>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
+
+#include "tactile/core/error.hpp"
+#include "tactile/core/progress.hpp"
+#include "tactile/tracking/visualize.hpp"
+
+namespace tactile::simtool {
+namespace {
+
+cv::Mat to_bgr(const cv::Mat& img) {
+  if (img.channels() == 3) return img;
+  cv::Mat out;
+  cv::cvtColor(img, out, cv::COLOR_GRAY2BGR);
+  return out;
+}
+
+void put(cv::Mat& img, const std::string& text, cv::Point at, double scale = 0.45, cv::Scalar colour = {255, 255, 255}) {
+  cv::putText(img, text, at, cv::FONT_HERSHEY_SIMPLEX, scale, cv::Scalar(0, 0, 0), 3, cv::LINE_AA);
+  cv::putText(img, text, at, cv::FONT_HERSHEY_SIMPLEX, scale, colour, 1, cv::LINE_AA);
+}
+
+}  // namespace
+
+std::filesystem::path write_sheet(sim::EpisodeGenerator& gen, EventClass label, const SheetOptions& opt,
+                                  const std::filesystem::path& dir) {
+  if (opt.episodes < 1 || opt.columns < 2 || opt.tile_width < 80) {
+    throw InvalidInput("sheet: need at least 1 episode, 2 columns and tiles of 80 px");
+  }
+  const auto& sensor = gen.simulator().sensor();
+  const int tw = opt.tile_width;
+  const int th = tw * sensor.height / sensor.width;
+  const int gap = 4, label_w = 110, header_h = 34, caption_h = 22;
+  const int cols = opt.columns;
+  const int width = label_w + cols * (tw + gap);
+  const int block_h = caption_h + 3 * (th + gap);
+  cv::Mat sheet(header_h + opt.episodes * block_h + 26, width, CV_8UC3, cv::Scalar(32, 32, 32));
+  put(sheet,
+      std::string(event_name(label)) + "  -  simulated FingerVision " + std::to_string(sensor.width) + "x" +
+          std::to_string(sensor.height) + ", 30 Hz, the labelled 1 s window",
+      {8, 23}, 0.6);
+  for (int e = 0; e < opt.episodes; ++e) {
+    const sim::Episode ep = gen.generate(label, opt.seed + static_cast<uint64_t>(e) * 7919);
+    const int y0 = header_h + e * block_h;
+    put(sheet, ep.script.description, {8, y0 + 16}, 0.45, {200, 230, 255});
+    const int n = static_cast<int>(ep.truth.size()) - ep.window_begin;
+    float vmax = 0.5f;  // HSV scale: the episode's largest displacement, at least 0.5 px
+    for (int i = ep.window_begin; i < static_cast<int>(ep.truth.size()); ++i) {
+      const auto& f = ep.truth[static_cast<size_t>(i)].field;
+      for (size_t k = 0; k < f.size(); ++k) vmax = std::max(vmax, std::hypot(f.dx[k], f.dy[k]));
+    }
+    const char* rows[3] = {"camera", "truth x3", "HSV field"};
+    for (int r = 0; r < 3; ++r) put(sheet, rows[r], {8, y0 + caption_h + r * (th + gap) + th / 2});
+    char scale[48];
+    std::snprintf(scale, sizeof scale, "|d|max %.2f px", static_cast<double>(vmax));
+    put(sheet, scale, {8, y0 + caption_h + 2 * (th + gap) + th / 2 + 18}, 0.38);
+    for (int c = 0; c < cols; ++c) {
+      const int wi = static_cast<int>(std::lround(static_cast<double>(c) * (n - 1) / (cols - 1)));
+      const size_t fi = static_cast<size_t>(ep.window_begin + wi);
+      const auto& truth = ep.truth[fi];
+      const int x = label_w + c * (tw + gap);
+      cv::Mat raw = to_bgr(ep.images[fi]);
+      cv::Mat tile;
+      cv::resize(raw, tile, {tw, th}, 0, 0, cv::INTER_AREA);
+      tile.copyTo(sheet(cv::Rect(x, y0 + caption_h, tw, th)));
+      // Ground truth: markers and the field's arrows on the camera frame.
+      cv::Mat over = raw.clone();
+      tracking::ArrowOptions ao;
+      ao.scale = 3.f;
+      ao.step = 2;
+      ao.thickness = std::max(1, sensor.width / 160);
+      tracking::draw_field_arrows(over, truth.field, ao);
+      cv::resize(over, tile, {tw, th}, 0, 0, cv::INTER_AREA);
+      tile.copyTo(sheet(cv::Rect(x, y0 + caption_h + th + gap, tw, th)));
+      tracking::HsvOptions ho;
+      ho.max_magnitude = vmax;
+      ho.size = {th, th};
+      const cv::Mat hsv = tracking::field_to_hsv(truth.field, ho);
+      cv::Mat cell(th, tw, CV_8UC3, cv::Scalar(0, 0, 0));
+      hsv.copyTo(cell(cv::Rect((tw - th) / 2, 0, th, th)));
+      cell.copyTo(sheet(cv::Rect(x, y0 + caption_h + 2 * (th + gap), tw, th)));
+      char t[48];
+      std::snprintf(t, sizeof t, "t=%.2f s%s", wi / gen.options().fps, truth.state.in_contact ? "" : " (free)");
+      put(sheet, t, {x + 4, y0 + caption_h + 14}, 0.4);
+    }
+  }
+  put(sheet, "HSV: hue = direction (red +x, clockwise on screen), value = magnitude; arrows x3; tactile-sim sheet",
+      {8, sheet.rows - 9}, 0.4, {180, 180, 180});
+  std::filesystem::create_directories(dir);
+  const auto path = dir / ("sheet_" + std::string(event_name(label)) + ".png");
+  if (!cv::imwrite(path.string(), sheet)) throw IoError("sheet: cannot write " + path.string());
+  return path;
+}
+
+int write_video(sim::EpisodeGenerator& gen, const std::vector<EventClass>& classes, const VideoOptions& opt,
+                const std::filesystem::path& file) {
+  if (classes.empty()) throw InvalidInput("video: no classes given");
+  if (opt.episodes_per_class < 1) throw InvalidInput("video: --episodes must be at least 1");
+  const std::string ext = file.extension().string();
+  int fourcc = 0;
+  if (ext == ".avi") {
+    fourcc = cv::VideoWriter::fourcc('M', 'J', 'P', 'G');
+  } else if (ext == ".mp4" || ext == ".m4v") {
+    fourcc = cv::VideoWriter::fourcc('m', 'p', '4', 'v');
+  } else {
+    throw InvalidInput("video: output '" + file.string() + "' must end in .avi, .mp4 or .m4v");
+  }
+  if (file.has_parent_path()) std::filesystem::create_directories(file.parent_path());
+  const auto& s = gen.simulator().sensor();
+  const bool colour = gen.simulator().config().render.encoding == sim::Encoding::Bgr8;
+  cv::VideoWriter vw(file.string(), cv::CAP_FFMPEG, fourcc, opt.fps, cv::Size(s.width, s.height), colour);
+  if (!vw.isOpened()) throw IoError("video: cannot open '" + file.string() + "' for writing (OpenCV/FFmpeg)");
+  std::ofstream csv;
+  if (!opt.truth_csv.empty()) {
+    if (opt.truth_csv.has_parent_path()) std::filesystem::create_directories(opt.truth_csv.parent_path());
+    csv.open(opt.truth_csv);
+    if (!csv) throw IoError("video: cannot write ground truth '" + opt.truth_csv.string() + "'");
+    csv << "frame,episode,label,in_window,marker,ref_x,ref_y,x,y,visible\n";
+  }
+  std::optional<ProgressBar> bar;
+  if (!opt.quiet) bar.emplace("video", classes.size() * static_cast<uint64_t>(opt.episodes_per_class));
+  int frames = 0, episode = 0;
+  for (int k = 0; k < opt.episodes_per_class; ++k) {
+    for (const EventClass c : classes) {
+      const sim::Episode ep = gen.generate(c, opt.seed + static_cast<uint64_t>(episode) * 104729);
+      for (size_t i = 0; i < ep.images.size(); ++i) {
+        vw.write(ep.images[i]);
+        if (csv) {
+          const auto& t = ep.truth[i];
+          for (size_t m = 0; m < t.marker_px.size(); ++m) {
+            csv << frames << ',' << episode << ',' << event_name(c) << ','
+                << (static_cast<int>(i) >= ep.window_begin) << ',' << m << ',' << t.marker_ref_px[m].x << ','
+                << t.marker_ref_px[m].y << ',' << t.marker_px[m].x << ',' << t.marker_px[m].y << ','
+                << static_cast<int>(t.marker_visible[m]) << '\n';
+          }
+        }
+        ++frames;
+      }
+      ++episode;
+      if (bar) bar->tick(1, std::string(event_name(c)));
+    }
+  }
+  if (bar) bar->finish();
+  vw.release();
+  if (csv) {
+    csv.close();
+    if (!csv) throw IoError("video: writing ground truth '" + opt.truth_csv.string() + "' failed");
+  }
+  return frames;
+}
+
+}  // namespace tactile::simtool

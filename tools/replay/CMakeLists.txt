@@ -1,0 +1,1 @@
+tactile_executable(tactile-replay SOURCES main.cpp DEPS tactile::mcap tactile::rawdds tactile::typesys tactile::cli)

@@ -84,6 +84,8 @@ fdds::DataWriterQos writer_qos(const fdds::Publisher& pub, const QosSpec& q) {
   // flow control and is required for reliable fragmented data.
   qos.publish_mode().kind = fdds::ASYNCHRONOUS_PUBLISH_MODE;
   qos.endpoint().history_memory_policy = eprosima::fastrtps::rtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE;
+  // Fast DDS's default heartbeat period (3 s) would leave a lost event unrepaired for seconds.
+  qos.reliable_writer_qos().times.heartbeatPeriod = eprosima::fastrtps::Duration_t(0, 100'000'000);
   return qos;
 }
 

@@ -64,7 +64,8 @@ void texture_fill(cv::Mat& img, const cv::Mat& mask, const ObjectProps& o, doubl
     }
     case Texture::Noise: {
       cv::Mat n(std::max(2, h / 8), std::max(2, w / 8), CV_8UC1);
-      cv::randu(n, 0, 255);
+      cv::RNG cvr(o.seed * 977 + 3);
+      cvr.fill(n, cv::RNG::UNIFORM, 0, 255);
       cv::resize(n, pattern, img.size(), 0, 0, cv::INTER_CUBIC);
       break;
     }
@@ -187,6 +188,23 @@ cv::Mat make_background(int width, int height, double scale, uint64_t seed, bool
                  cv::LINE_AA);
     }
   }
+  // Surfaces are not flat colour: a multi-scale texture (grain, stains, uneven light) over everything.
+  cv::Mat tex(height, width, CV_32F, cv::Scalar(0));
+  for (int octave = 0; octave < 4; ++octave) {
+    const int cell = std::max(2, static_cast<int>((64 >> octave) * scale));
+    cv::Mat n(height / cell + 2, width / cell + 2, CV_32F);
+    cv::RNG cvr(seed * 131 + static_cast<uint64_t>(octave) + 1);
+    cvr.fill(n, cv::RNG::NORMAL, 0.0, 1.0);
+    cv::Mat up;
+    cv::resize(n, up, cv::Size((n.cols) * cell, (n.rows) * cell), 0, 0, cv::INTER_CUBIC);
+    tex += up(cv::Rect(0, 0, width, height)) * (14.0 / (1 + octave));
+  }
+  cv::Mat tex3;
+  cv::merge(std::vector<cv::Mat>{tex, tex, tex}, tex3);
+  cv::Mat imgf;
+  img.convertTo(imgf, CV_32FC3);
+  imgf += tex3;
+  imgf.convertTo(img, CV_8UC3);
   // Behind the gel the scene is out of focus.
   const double sigma = 2.2 * scale;
   cv::GaussianBlur(img, img, cv::Size(0, 0), sigma);

@@ -522,6 +522,7 @@ struct Simulator::Impl {
     }
     // Markers: dark dots at sub-pixel positions.
     auto& t = out.truth;
+    const double bright_now = brightness(time);
     const int ph = dots.phases, half = dots.half;
     for (size_t m = 0; m < t.marker_px.size(); ++m) {
       if (missing[m]) continue;
@@ -540,6 +541,13 @@ struct Simulator::Impl {
         if (sx >= 0 && sy >= 0 && sx < shadow_sprite.cols && sy < shadow_sprite.rows &&
             shadow_sprite.at<uint8_t>(sy, sx) > 190)
           t.marker_visible[m] = 0;
+      }
+      // A dot on a dark part of the scene has no contrast left: it cannot be found.
+      {
+        const int px = std::clamp(static_cast<int>(q.x), 0, frame.cols - 1), py = std::clamp(static_cast<int>(q.y), 0, frame.rows - 1);
+        const auto& bgr = frame.at<cv::Vec3b>(py, px);
+        const double scene = (bgr[0] + bgr[1] + bgr[2]) / 3.0 * vignette.at<cv::Vec3b>(py, px)[0] / 255.0 * bright_now;
+        if ((scene - 19.0 * bright_now) * alpha < 18.0) t.marker_visible[m] = 0;
       }
       const double fxp = q.x - std::floor(q.x), fyp = q.y - std::floor(q.y);
       int fx = static_cast<int>(std::lround(fxp * ph)), fy = static_cast<int>(std::lround(fyp * ph));
@@ -564,7 +572,7 @@ struct Simulator::Impl {
       }
     }
     // Vignetting and lighting in one pass, then sensor noise from a pre-drawn tile at a random offset.
-    cv::multiply(frame, vignette, frame, brightness(time) / 255.0);
+    cv::multiply(frame, vignette, frame, bright_now / 255.0);
     if (ro.noise_sigma > 0) {
       std::uniform_int_distribution<int> ox(0, 63);
       const cv::Rect r1(ox(rng), ox(rng), s.width, s.height), r2(ox(rng), ox(rng), s.width, s.height);

@@ -215,6 +215,60 @@ class Reader {
     return Value();
   }
 
+  template <typename T>
+  T raw_at(std::size_t at) const {
+    T v;
+    std::memcpy(&v, data_ + at, sizeof(T));
+    return swap_ ? byteswap(v) : v;
+  }
+
+  // Primitive elements are contiguous once the first is aligned (their size is a multiple of their
+  // alignment), so they are checked once and converted in a tight loop.
+  template <bool kBuild>
+  Value read_primitives(Primitive p, std::size_t n) {
+    const std::size_t sz = primitive_size(p);
+    if (n == 0) return Value(Value::List{});
+    align(sz);
+    if (n > (size_ - pos_) / sz)
+      fail(std::to_string(n) + " elements of " + std::to_string(sz) + " bytes exceed the " +
+           std::to_string(size_ - pos_) + " bytes left");
+    const std::size_t start = pos_;
+    Value::List list;
+    if (p == Primitive::kBool) {
+      for (std::size_t i = 0; i < n; ++i) {
+        if (data_[start + i] > 1) {
+          pos_ = start + i;
+          path_.push(i);
+          fail("bool byte is " + std::to_string(data_[start + i]) + ", not 0 or 1");
+        }
+      }
+    }
+    if constexpr (kBuild) {
+      list.reserve(n);
+      for (std::size_t i = 0, at = start; i < n; ++i, at += sz) {
+        switch (p) {
+          case Primitive::kBool: list.emplace_back(data_[at] == 1); break;
+          case Primitive::kOctet:
+          case Primitive::kChar:
+          case Primitive::kUInt8: list.emplace_back(std::uint64_t{data_[at]}); break;
+          case Primitive::kInt8: list.emplace_back(std::int64_t{raw_at<std::int8_t>(at)}); break;
+          case Primitive::kInt16: list.emplace_back(std::int64_t{raw_at<std::int16_t>(at)}); break;
+          case Primitive::kUInt16: list.emplace_back(std::uint64_t{raw_at<std::uint16_t>(at)}); break;
+          case Primitive::kInt32: list.emplace_back(std::int64_t{raw_at<std::int32_t>(at)}); break;
+          case Primitive::kUInt32: list.emplace_back(std::uint64_t{raw_at<std::uint32_t>(at)}); break;
+          case Primitive::kInt64: list.emplace_back(std::int64_t{raw_at<std::int64_t>(at)}); break;
+          case Primitive::kUInt64: list.emplace_back(std::uint64_t{raw_at<std::uint64_t>(at)}); break;
+          case Primitive::kFloat32:
+            list.emplace_back(static_cast<double>(std::bit_cast<float>(raw_at<std::uint32_t>(at))));
+            break;
+          case Primitive::kFloat64: list.emplace_back(std::bit_cast<double>(raw_at<std::uint64_t>(at))); break;
+        }
+      }
+    }
+    pos_ = start + n * sz;
+    return Value(std::move(list));
+  }
+
   template <bool kBuild>
   Value read_elements(const Member& m, std::size_t n) {
     if (bytes_element(m.element)) {
@@ -224,6 +278,7 @@ class Reader {
       pos_ += n;
       return Value(std::move(b));
     }
+    if (m.element.kind == ElementType::Kind::kPrimitive) return read_primitives<kBuild>(m.element.primitive, n);
     const std::size_t min_size = std::max<std::size_t>(min_element_size(m.element), 1);
     if (n > (size_ - pos_) / min_size)
       fail(std::to_string(n) + " elements of at least " + std::to_string(min_size) + " bytes exceed the " +
@@ -251,10 +306,6 @@ class Reader {
         const std::uint32_t n = raw<std::uint32_t>();
         if (m.length && n > m.length)
           fail("sequence count " + std::to_string(n) + " exceeds its bound " + std::to_string(m.length));
-        if (n > 0 && bytes_element(m.element) == false) {
-          // Alignment of the first element counts against the bytes left.
-          if (m.element.kind == ElementType::Kind::kPrimitive) align(primitive_size(m.element.primitive));
-        }
         return read_elements<kBuild>(m, n);
       }
     }
@@ -306,22 +357,20 @@ class Writer {
 
   void align(std::size_t n) {
     n = std::min(n, max_align_);
-    const std::size_t body = out_.size() - 4;
-    out_.resize(out_.size() + (n - body % n) % n, 0);
+    const std::size_t pad = (n - (out_.size() - 4) % n) % n;
+    if (pad) out_.resize(out_.size() + pad, 0);
   }
 
   template <typename T>
   void raw(T v) {
     align(sizeof(T));
-    if (swap_) {
-      unsigned char b[sizeof(T)];
-      std::memcpy(b, &v, sizeof(T));
+    unsigned char b[sizeof(T)];
+    std::memcpy(b, &v, sizeof(T));
+    if (swap_)
       for (std::size_t i = 0; i < sizeof(T) / 2; ++i) std::swap(b[i], b[sizeof(T) - 1 - i]);
-      out_.insert(out_.end(), b, b + sizeof(T));
-    } else {
-      const auto* b = reinterpret_cast<const unsigned char*>(&v);
-      out_.insert(out_.end(), b, b + sizeof(T));
-    }
+    const std::size_t at = out_.size();
+    out_.resize(at + sizeof(T));
+    std::memcpy(out_.data() + at, b, sizeof(T));
   }
 
   template <typename T>
@@ -407,6 +456,8 @@ class Writer {
       return;
     }
     const Value::List& list = v.as_list();
+    if (m.element.kind == ElementType::Kind::kPrimitive)
+      out_.reserve(out_.size() + 8 + list.size() * primitive_size(m.element.primitive));
     for (std::size_t i = 0; i < list.size(); ++i) {
       path_.push(i);
       write_element(m.element, list[i]);

@@ -28,6 +28,8 @@ int main(int argc, char** argv) {
   app.add_option("--batch", cfg.batch, "batch size")->capture_default_str();
   app.add_option("--lr", cfg.lr, "initial learning rate (default 4e-5 classifiers, 6e-5 predictors)");
   app.add_option("--lr-decay", cfg.lr_decay, "learning rate factor per epoch")->capture_default_str();
+  app.add_option("--optimizer", cfg.optimizer, "adam (L2 in the gradient, the paper's) or adamw (decoupled)")
+      ->capture_default_str();
   app.add_option("--weight-decay", cfg.weight_decay, "Adam weight decay")->capture_default_str();
   app.add_option("--epochs", cfg.max_epochs, "maximum epochs")->capture_default_str();
   app.add_option("--patience", cfg.patience, "early stopping: epochs without a better validation loss")

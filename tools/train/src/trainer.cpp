@@ -32,8 +32,8 @@ std::vector<int64_t> shuffled(int64_t n, uint64_t seed) {
   return idx;
 }
 
-void set_lr(torch::optim::Adam& opt, double lr) {
-  for (auto& g : opt.param_groups()) static_cast<torch::optim::AdamOptions&>(g.options()).lr(lr);
+void set_lr(torch::optim::Optimizer& opt, double lr) {
+  for (auto& g : opt.param_groups()) g.options().set_lr(lr);
 }
 
 struct Loss {
@@ -153,7 +153,16 @@ TrainResult train(const dataset::Dataset& data, const TrainConfig& cfg_in) {
 
   torch::manual_seed(cfg.seed);
   auto net = make_net(spec);
-  torch::optim::Adam opt(net->parameters(), torch::optim::AdamOptions(cfg.lr).weight_decay(cfg.weight_decay));
+  std::unique_ptr<torch::optim::Optimizer> opt_ptr;
+  if (cfg.optimizer == "adam")
+    opt_ptr = std::make_unique<torch::optim::Adam>(net->parameters(),
+                                                   torch::optim::AdamOptions(cfg.lr).weight_decay(cfg.weight_decay));
+  else if (cfg.optimizer == "adamw")
+    opt_ptr = std::make_unique<torch::optim::AdamW>(net->parameters(),
+                                                    torch::optim::AdamWOptions(cfg.lr).weight_decay(cfg.weight_decay));
+  else
+    throw InvalidInput("train: optimizer '" + cfg.optimizer + "' is not adam or adamw");
+  torch::optim::Optimizer& opt = *opt_ptr;
 
   // Loss of one batch; predictors: MSE over every predicted frame (teacher-forced inside the input, fed back
   // beyond it); `future_only` restricts it to the horizons (the validation metric).
@@ -310,6 +319,7 @@ TrainResult train(const dataset::Dataset& data, const TrainConfig& cfg_in) {
   info["lr"] = std::to_string(cfg.lr);
   info["lr_decay"] = std::to_string(cfg.lr_decay);
   info["weight_decay"] = std::to_string(cfg.weight_decay);
+  info["optimizer"] = cfg.optimizer;
   info["batch"] = std::to_string(cfg.batch);
   info["threads"] = std::to_string(cfg.threads);
   info["history"] = history_csv(result.history);

@@ -25,6 +25,9 @@ struct TrainConfig {
   double lr = 0;           ///< 0: 4e-5 classifiers, 6e-5 predictors
   double lr_decay = 0.95;  ///< learning rate multiplied by this after every epoch
   double weight_decay = 0.05;
+  /// "adam": torch Adam, weight decay as an L2 term in the gradient (PyTorch's Adam, as the paper);
+  /// "adamw": decoupled weight decay (Loshchilov & Hutter), which stays sane at larger learning rates.
+  std::string optimizer = "adam";
   int max_epochs = 60;
   int patience = 6;        ///< early stopping: epochs without a better validation loss
   double time_budget_s = 0;  ///< stop after the epoch that passes this many seconds (0: none)

@@ -1,0 +1,5 @@
+if(TACTILE_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+  tactile_executable(nn_bench SOURCES nn_bench.cpp DEPS tactile::nn benchmark::benchmark)
+  target_compile_definitions(nn_bench PRIVATE TACTILE_MODELS_DIR_DEFAULT="${PROJECT_SOURCE_DIR}/models")
+endif()

@@ -41,6 +41,13 @@ class CdrWriter {
   std::vector<uint8_t> buf_;
 };
 
+/// prefix + number (a plain `"x" + std::to_string(n)` draws a false -Wrestrict from GCC 12, PR 105651).
+inline std::string cat(const char* prefix, long long n) {
+  std::string s = prefix;
+  s += std::to_string(n);
+  return s;
+}
+
 inline const char* kSeparator = "================================================================================\n";
 
 inline std::string time_msg() { return "int32 sec\nuint32 nanosec\n"; }

@@ -75,7 +75,7 @@ TEST_P(NodeReader, DecodesHeaderAndImageMessages) {
     if (i % 2 == 0) {
       EXPECT_EQ(m["data"]["stamp"]["sec"], sec);
       EXPECT_EQ(m["data"]["stamp"]["nanosec"], nsec);
-      EXPECT_EQ(m["data"]["frame_id"], "frame_" + std::to_string(i));
+      EXPECT_EQ(m["data"]["frame_id"], cat("frame_", i));
     } else {
       const json& img = m["data"];
       EXPECT_EQ(img["header"]["stamp"]["sec"], sec);
@@ -103,7 +103,7 @@ TEST(NodeReader, DecodesAlignmentHeavyTypesAndRecoveredFiles) {
     uint16_t c = w.add_channel(s, "/mixed", "cdr", {{"offered_qos_profiles", "- history: 1\n  depth: 10\n"}});
     for (int i = 0; i < 3; ++i) {
       auto d = mixed_cdr(i % 2 == 1, -1234567890123ll * (i + 1), 0.1 * i, values[static_cast<size_t>(i)],
-                         std::vector<std::string>(static_cast<size_t>(i), "n" + std::to_string(i)));
+                         std::vector<std::string>(static_cast<size_t>(i), cat("n", i)));
       w.write(c, static_cast<uint64_t>(100 + i), static_cast<uint64_t>(90 + i), d.data(), d.size());
     }
   }

@@ -64,7 +64,7 @@ inline std::vector<Written> write_sample(const std::string& path, WriterOptions 
     uint16_t channel;
     if (i % 2 == 0) {
       d = header_cdr(static_cast<int32_t>(t / 1'000'000'000), static_cast<uint32_t>(t % 1'000'000'000),
-                     "frame_" + std::to_string(i));
+                     cat("frame_", i));
       channel = ch;
     } else {
       std::vector<uint8_t> px(16 * 8);

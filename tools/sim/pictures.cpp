@@ -95,7 +95,8 @@ std::filesystem::path write_sheet(sim::EpisodeGenerator& gen, EventClass label, 
       {8, sheet.rows - 9}, 0.4, {180, 180, 180});
   std::filesystem::create_directories(dir);
   const auto path = dir / ("sheet_" + std::string(event_name(label)) + ".png");
-  if (!cv::imwrite(path.string(), sheet)) throw IoError("sheet: cannot write " + path.string());
+  if (!cv::imwrite(path.string(), sheet, {cv::IMWRITE_PNG_COMPRESSION, 9}))
+    throw IoError("sheet: cannot write " + path.string());
   return path;
 }
 

@@ -1,3 +1,6 @@
 tactile_add_test(sim_model_test SOURCES model_test.cpp LIBS tactile::sim LABELS unit TIMEOUT 60)
 tactile_add_test(sim_physics_test SOURCES physics_test.cpp LIBS tactile::sim LABELS unit TIMEOUT 120)
 tactile_add_test(sim_render_test SOURCES render_test.cpp LIBS tactile::sim opencv_imgproc LABELS unit TIMEOUT 120)
+if(TARGET tactile_datagen)
+  tactile_add_test(sim_dataset_gen_test SOURCES dataset_gen_test.cpp LIBS tactile_datagen LABELS unit TIMEOUT 120)
+endif()

@@ -1,5 +1,7 @@
 #include "tactile/core/log.hpp"
 
+#include <spdlog/sinks/stdout_color_sinks.h>
+
 #include <cstdlib>
 
 #include "tactile/core/error.hpp"
@@ -16,6 +18,12 @@ void init(const std::string& process, const std::string& level) {
   const auto parsed = spdlog::level::from_str(lv);
   if (parsed == spdlog::level::off && lv != "off") {
     throw InvalidInput("unknown log level '" + lv + "' (use trace, debug, info, warn, error, critical or off)");
+  }
+  // Logs go to stderr: stdout belongs to a program's output (echo, hz, CSV, reports).
+  static bool replaced = false;
+  if (!replaced) {
+    spdlog::set_default_logger(spdlog::stderr_color_mt("tactile"));
+    replaced = true;
   }
   spdlog::set_level(parsed);
   spdlog::set_pattern("[%H:%M:%S.%e] [" + process + "] [%^%l%$] %v");

@@ -1,0 +1,1 @@
+tactile_executable(tactile-echo SOURCES main.cpp DEPS tactile::rawdds tactile::typesys tactile::cli)

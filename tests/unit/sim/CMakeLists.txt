@@ -4,3 +4,7 @@ tactile_add_test(sim_render_test SOURCES render_test.cpp LIBS tactile::sim openc
 if(TARGET tactile_datagen)
   tactile_add_test(sim_dataset_gen_test SOURCES dataset_gen_test.cpp LIBS tactile_datagen LABELS unit TIMEOUT 120)
 endif()
+if(TARGET tactile::tracking)
+  tactile_add_test(sim_tracking_agreement_test SOURCES consistency_test.cpp LIBS tactile::sim tactile::tracking
+                   LABELS unit TIMEOUT 60)
+endif()

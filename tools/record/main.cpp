@@ -4,11 +4,41 @@
 #include <ctime>
 #include <unistd.h>
 
+#include <cstdlib>
+#include <fstream>
+
 #include "tactile/cli/main.hpp"
 #include "tactile/core/log.hpp"
 #include "tactile/core/shutdown.hpp"
 #include "tactile/core/time.hpp"
 #include "tactile/record/recorder.hpp"
+
+namespace {
+
+/// Large camera samples arrive in bursts of UDP fragments: with Cyclone's default socket receive buffer a
+/// busy machine drops some. Ask for `bytes` (capped at net.core.rmem_max, which Cyclone cannot exceed)
+/// through CYCLONEDDS_URI, before the user's own configuration so that it still has the last word.
+void request_socket_buffer(uint64_t bytes) {
+  if (bytes == 0) return;
+  uint64_t max = 0;
+  std::ifstream f("/proc/sys/net/core/rmem_max");
+  f >> max;
+  if (max < bytes) {
+    if (max < (1u << 20)) {
+      spdlog::warn("net.core.rmem_max is {} bytes: large messages may be dropped (raise it, e.g. sysctl -w "
+                   "net.core.rmem_max=8388608)", max);
+    }
+    bytes = max;
+  }
+  if (bytes == 0) return;
+  std::string xml = "<CycloneDDS><Domain><Internal><SocketReceiveBufferSize min=\"" + std::to_string(bytes) +
+                    "B\"/></Internal></Domain></CycloneDDS>";
+  const char* user = std::getenv("CYCLONEDDS_URI");
+  if (user && *user) xml += std::string(",") + user;
+  ::setenv("CYCLONEDDS_URI", xml.c_str(), 1);
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   return tactile::cli::run_main("tactile record", [&] {
@@ -20,6 +50,7 @@ int main(int argc, char** argv) {
     std::string compression = "zstd";
     double chunk_seconds = 1.0, max_duration_s = 0, duration_s = 0, status_s = 1.0;
     bool sync_disk = false;
+    uint64_t socket_buffer = 8u << 20;
     int domain = -1;
     std::string level;
     std::time_t now = std::time(nullptr);
@@ -48,6 +79,9 @@ int main(int argc, char** argv) {
         ->check(CLI::NonNegativeNumber);
     app.add_option("--status-period", status_s, "seconds between status lines on stderr (0 = none)")
         ->check(CLI::NonNegativeNumber);
+    app.add_option("--socket-buffer", socket_buffer,
+                   "UDP receive buffer to ask Cyclone for, bytes (default 8 MiB, capped at net.core.rmem_max; 0 = "
+                   "Cyclone's default)");
     app.add_option("--log-level", level, "trace, debug, info (default), warn, error, off");
     tactile::cli::add_domain_option(app, domain);
     CLI11_PARSE(app, argc, argv);
@@ -59,6 +93,7 @@ int main(int argc, char** argv) {
     o.writer.library = "tactile-record 0.1";
     o.split.max_duration_ns = static_cast<int64_t>(max_duration_s * 1e9);
     tactile::install_shutdown_handlers();
+    request_socket_buffer(socket_buffer);
 
     auto bus = tactile::record::make_cyclone_bus(domain >= 0 ? std::optional<int>(domain) : std::nullopt);
     tactile::record::Recorder rec(*bus, o);

@@ -80,6 +80,10 @@ int main(int argc, char** argv) {
     app.add_option("--delay", delay, "seconds to wait after creating the writers (discovery)")->check(CLI::NonNegativeNumber);
     app.add_flag("--keep-timestamps", keep_stamps, "send the recorded publish time as source timestamp (default: now)");
     app.add_flag("-q,--quiet", quiet, "no progress line");
+    app.add_option("--realtime", po.realtime_priority,
+                   "play from a SCHED_FIFO thread of this priority (1-99, needs root or CAP_SYS_NICE): sub-ms "
+                   "timing on a busy machine")
+        ->check(CLI::Range(0, 99));
     app.add_option("--log-level", level, "trace, debug, info (default), warn, error, off");
     cli::add_domain_option(app, domain);
     CLI11_PARSE(app, argc, argv);

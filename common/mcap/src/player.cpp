@@ -1,6 +1,11 @@
 #include "tactile/mcap/player.hpp"
 
+#include <pthread.h>
+#include <sched.h>
+#include <spdlog/spdlog.h>
+
 #include <algorithm>
+#include <cstring>
 #include <chrono>
 #include <condition_variable>
 #include <deque>
@@ -108,6 +113,32 @@ bool wait_until(int64_t due, int64_t spin_ns, const std::atomic<bool>& stop) {
   }
 }
 
+/// Switches the calling thread to SCHED_FIFO for its lifetime, and back.
+class RealtimeScope {
+ public:
+  explicit RealtimeScope(int priority) {
+    if (priority <= 0) return;
+    pthread_getschedparam(pthread_self(), &old_policy_, &old_param_);
+    sched_param p{};
+    p.sched_priority = std::clamp(priority, sched_get_priority_min(SCHED_FIFO), sched_get_priority_max(SCHED_FIFO));
+    int rc = pthread_setschedparam(pthread_self(), SCHED_FIFO, &p);
+    if (rc != 0) {
+      spdlog::warn("replay: cannot use real-time priority {} ({}); timing may suffer on a busy machine", priority,
+                   std::strerror(rc));
+      return;
+    }
+    active_ = true;
+  }
+  ~RealtimeScope() {
+    if (active_) pthread_setschedparam(pthread_self(), old_policy_, &old_param_);
+  }
+
+ private:
+  bool active_ = false;
+  int old_policy_ = SCHED_OTHER;
+  sched_param old_param_{};
+};
+
 }  // namespace
 
 int64_t percentile(std::vector<int64_t> v, double p) {
@@ -148,6 +179,7 @@ PlayStats Player::play(const std::function<void(const PlayedMessage&)>& publish,
   ro.end_time = last_;
   ro.channels = opt_.channels;
   int64_t last_progress = 0;
+  RealtimeScope realtime(opt_.realtime_priority);
   for (int loop = 0;; ++loop) {
     ReadAhead ahead(reader_, ro, opt_.read_ahead_bytes);
     int64_t t0 = monotonic_ns() + 1'000'000;  // a millisecond of head start for the read-ahead

@@ -28,6 +28,9 @@ struct PlayOptions {
   size_t read_ahead_bytes = 64u << 20;
   /// The last part of each wait is spun instead of slept, for sub-millisecond accuracy.
   int64_t spin_ns = 300'000;
+  /// > 0: play from a SCHED_FIFO thread of this priority (1..99; needs CAP_SYS_NICE, else a warning and
+  /// normal scheduling). On a loaded machine this is what keeps the timing error under a millisecond.
+  int realtime_priority = 0;
 };
 
 /// One message handed to the publish callback.

@@ -93,6 +93,8 @@ int main(int argc, char** argv) {
     sheet->add_option("--tile-width", so.tile_width, "width of one picture, px")
         ->check(CLI::Range(80, 640))
         ->capture_default_str();
+    sheet->add_flag("--tracked", so.tracked,
+                    "add a row with the fields the run-time tracking pipeline measures on the frames");
     sheet_common.add(*sheet);
 
     Common video_common;

@@ -10,6 +10,7 @@
 
 #include "tactile/core/error.hpp"
 #include "tactile/core/progress.hpp"
+#include "tactile/tracking/pipeline.hpp"
 #include "tactile/tracking/visualize.hpp"
 
 namespace tactile::simtool {
@@ -40,7 +41,8 @@ std::filesystem::path write_sheet(sim::EpisodeGenerator& gen, EventClass label, 
   const int gap = 4, label_w = 110, header_h = 34, caption_h = 22;
   const int cols = opt.columns;
   const int width = label_w + cols * (tw + gap);
-  const int block_h = caption_h + 3 * (th + gap);
+  const int nrows = opt.tracked ? 4 : 3;
+  const int block_h = caption_h + nrows * (th + gap);
   cv::Mat sheet(header_h + opt.episodes * block_h + 26, width, CV_8UC3, cv::Scalar(32, 32, 32));
   put(sheet,
       std::string(event_name(label)) + "  -  simulated FingerVision " + std::to_string(sensor.width) + "x" +
@@ -56,8 +58,13 @@ std::filesystem::path write_sheet(sim::EpisodeGenerator& gen, EventClass label, 
       const auto& f = ep.truth[static_cast<size_t>(i)].field;
       for (size_t k = 0; k < f.size(); ++k) vmax = std::max(vmax, std::hypot(f.dx[k], f.dy[k]));
     }
-    const char* rows[3] = {"camera", "truth x3", "HSV field"};
-    for (int r = 0; r < 3; ++r) put(sheet, rows[r], {8, y0 + caption_h + r * (th + gap) + th / 2});
+    const char* rows[4] = {"camera", "truth x3", "HSV field", "tracked"};
+    for (int r = 0; r < nrows; ++r) put(sheet, rows[r], {8, y0 + caption_h + r * (th + gap) + th / 2});
+    std::vector<Field> measured;
+    if (opt.tracked) {
+      tracking::Pipeline pipeline;
+      for (const auto& img : ep.images) measured.push_back(pipeline.process(img).field);
+    }
     char scale[48];
     std::snprintf(scale, sizeof scale, "|d|max %.2f px", static_cast<double>(vmax));
     put(sheet, scale, {8, y0 + caption_h + 2 * (th + gap) + th / 2 + 18}, 0.38);
@@ -86,6 +93,11 @@ std::filesystem::path write_sheet(sim::EpisodeGenerator& gen, EventClass label, 
       cv::Mat cell(th, tw, CV_8UC3, cv::Scalar(0, 0, 0));
       hsv.copyTo(cell(cv::Rect((tw - th) / 2, 0, th, th)));
       cell.copyTo(sheet(cv::Rect(x, y0 + caption_h + 2 * (th + gap), tw, th)));
+      if (opt.tracked) {
+        cell.setTo(cv::Scalar::all(0));
+        tracking::field_to_hsv(measured[fi], ho).copyTo(cell(cv::Rect((tw - th) / 2, 0, th, th)));
+        cell.copyTo(sheet(cv::Rect(x, y0 + caption_h + 3 * (th + gap), tw, th)));
+      }
       char t[48];
       std::snprintf(t, sizeof t, "t=%.2f s%s", wi / gen.options().fps, truth.state.in_contact ? "" : " (free)");
       put(sheet, t, {x + 4, y0 + caption_h + 14}, 0.4);

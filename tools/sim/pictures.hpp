@@ -13,6 +13,8 @@ struct SheetOptions {
   int columns = 8;     // frames shown per episode, evenly over the window
   int tile_width = 240;
   uint64_t seed = 1;
+  /// Add a row with the HSV fields measured by the run-time pipeline (tactile::tracking) on the frames.
+  bool tracked = false;
 };
 
 /// Writes one PNG contact sheet for class label: per episode a row of raw frames, a row of the same frames

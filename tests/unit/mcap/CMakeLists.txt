@@ -15,3 +15,5 @@ else()
   message(WARNING "node not found: the MCAP npm reader check (mcap_npm_check_test) is not built")
 endif()
 tactile_add_test(mcap_player_test SOURCES player_test.cpp LIBS tactile::mcap LABELS unit TIMEOUT 60)
+tactile_add_test(mcap_recorder_test SOURCES recorder_test.cpp LIBS tactile::recorder tactile::typesys
+                 LABELS unit TIMEOUT 60)

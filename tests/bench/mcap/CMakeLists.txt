@@ -8,3 +8,8 @@ if(TACTILE_BUILD_BENCHMARKS)
   tactile_executable(tactile-bench-mcap-replay SOURCES replay_bench.cpp
                      DEPS tactile::mcap tactile::rawdds tactile::sim CLI11::CLI11)
 endif()
+if(TACTILE_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+  tactile_executable(tactile-bench-mcap-writer SOURCES writer_bench.cpp
+                     DEPS tactile::mcap tactile::sim benchmark::benchmark)
+endif()

@@ -1,7 +1,8 @@
 # tactile_add_test(<name> SOURCES ... [LIBS ...] LABELS <unit|integration|interop|system|...>
-#                  [TIMEOUT seconds] [DDS] [ARGS ...] [COMMAND ...])
+#                  [TIMEOUT seconds] [DDS|OWN_NETWORK] [ARGS ...] [COMMAND ...])
 # Builds a GoogleTest program (or runs COMMAND instead) and registers it with ctest, with its labels and a
-# TIMEOUT (default 120 s). DDS tests get a domain id of their own (ROS_DOMAIN_ID, 100 + n) and run inside a
+# TIMEOUT (default 120 s). OWN_NETWORK tests get a domain id and make their own network namespaces or
+# containers (tests/tools/multihost, tests/tools/containers). DDS tests get a domain id of their own (ROS_DOMAIN_ID, 100 + n) and run inside a
 # private network namespace holding only a loopback interface (tests/tools/isolated), so no test ever sends
 # traffic beyond this machine or sees another test's.
 set(_TACTILE_TEST_DIR ${CMAKE_CURRENT_LIST_DIR}/../tests)
@@ -18,7 +19,7 @@ function(tactile_next_domain out)
 endfunction()
 
 function(tactile_add_test name)
-  cmake_parse_arguments(A "DDS" "TIMEOUT" "SOURCES;LIBS;LABELS;ARGS;COMMAND;ENVIRONMENT" ${ARGN})
+  cmake_parse_arguments(A "DDS;OWN_NETWORK" "TIMEOUT" "SOURCES;LIBS;LABELS;ARGS;COMMAND;ENVIRONMENT" ${ARGN})
   if(NOT A_TIMEOUT)
     set(A_TIMEOUT 120)
   endif()
@@ -32,9 +33,11 @@ function(tactile_add_test name)
   endif()
   set(env "TACTILE_BIN_DIR=${CMAKE_BINARY_DIR}/bin" "TACTILE_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
           "TACTILE_TEST_TMP=${CMAKE_BINARY_DIR}/test-tmp/${name}" ${A_ENVIRONMENT})
-  if(A_DDS)
+  if(A_DDS OR A_OWN_NETWORK)
     tactile_next_domain(domain)
     list(APPEND env "ROS_DOMAIN_ID=${domain}")
+  endif()
+  if(A_DDS)
     set(cmd ${PROJECT_SOURCE_DIR}/tests/tools/isolated ${name} ${cmd})
   endif()
   add_test(NAME ${name} COMMAND ${cmd})

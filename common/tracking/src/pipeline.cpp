@@ -43,7 +43,7 @@ void Pipeline::process(const cv::Mat& image, FrameResult& out) {
     interpolator_ = FieldInterpolator(tracker_.reference(), {}, *grid_, options_.interpolation);
     interpolator_version_ = tracker_.reference_version();
   }
-  interpolator_.apply(tracker_.positions(), out.field);
+  interpolator_.apply(tracker_.field_positions(), out.field);
 }
 
 }  // namespace tactile::tracking

@@ -110,6 +110,7 @@ void MarkerTracker::collect_reference(const cv::Mat& grey) {
       candidates_.push_back({d.position});
       candidate_contrast_.push_back(d.contrast);
     }
+    candidate_misses_.assign(candidates_.size(), 0);
     if (static_cast<int>(candidates_.size()) < options_.min_markers) {
       stats_.message = "reference: " + std::to_string(candidates_.size()) + " markers found, need " +
                        std::to_string(options_.min_markers);
@@ -123,32 +124,31 @@ void MarkerTracker::collect_reference(const cv::Mat& grey) {
     if (spacing_ <= 0) spacing_ = 8.f * radius_;
   } else {
     const float search = std::max(1.f, 0.25f * spacing_);
-    std::vector<std::vector<cv::Point2f>> kept;
-    std::vector<float> kept_contrast;
     for (size_t i = 0; i < candidates_.size(); ++i) {
       auto d = detector_.refine(grey, candidates_[i].back(), search, radius_);
-      if (!d) continue;  // lost during the reference: not a steady marker
-      candidates_[i].push_back(d->position);
-      kept.push_back(std::move(candidates_[i]));
-      kept_contrast.push_back(candidate_contrast_[i]);
+      if (d) {
+        candidates_[i].push_back(d->position);
+      } else {
+        ++candidate_misses_[i];
+      }
     }
-    candidates_ = std::move(kept);
-    candidate_contrast_ = std::move(kept_contrast);
   }
   ++collected_;
   stats_.expected = static_cast<int>(candidates_.size());
   stats_.tracked = stats_.expected;
   stats_.reference_frames_left = options_.reference_frames - collected_;
   stats_.message = "taking reference";
-  if (collected_ >= options_.reference_frames) finish_reference();
+  if (collected_ >= options_.reference_frames) finish_reference(grey);
 }
 
-void MarkerTracker::finish_reference() {
-  const float max_motion = options_.max_reference_motion * static_cast<float>(image_size_.width) / 640.f;
+void MarkerTracker::finish_reference(const cv::Mat&) {
+  const float max_motion = options_.max_reference_motion;
+  const int max_misses = static_cast<int>(options_.max_reference_misses * static_cast<float>(collected_));
   std::vector<cv::Point2f> mean;
   std::vector<float> contrast;
   for (size_t i = 0; i < candidates_.size(); ++i) {
     const auto& h = candidates_[i];
+    if (candidate_misses_[i] > max_misses) continue;
     cv::Point2f m(0, 0);
     for (const auto& p : h) m += p;
     m *= 1.f / static_cast<float>(h.size());
@@ -175,6 +175,20 @@ void MarkerTracker::finish_reference() {
     }
     if (!close) ref.push_back(mean[k]);
   }
+  // Lattice membership: markers have neighbours about one spacing away; scene spots between them do not.
+  if (ref.size() >= 8) {
+    const float m = median_spacing(ref);
+    std::vector<cv::Point2f> lattice;
+    for (size_t i = 0; i < ref.size(); ++i) {
+      int hits = 0;
+      for (size_t j = 0; j < ref.size(); ++j) {
+        const float d = dist(ref[i], ref[j]);
+        hits += (i != j && d >= 0.85f * m && d <= 1.3f * m);
+      }
+      if (hits >= 2) lattice.push_back(ref[i]);
+    }
+    ref = std::move(lattice);
+  }
   // A stable, human-friendly order: row bands of half a spacing, then x.
   const float band = std::max(1.f, 0.5f * spacing);
   std::sort(ref.begin(), ref.end(), [band](const cv::Point2f& a, const cv::Point2f& b) {
@@ -183,6 +197,7 @@ void MarkerTracker::finish_reference() {
   });
   candidates_.clear();
   candidate_contrast_.clear();
+  candidate_misses_.clear();
   collected_ = 0;
   if (static_cast<int>(ref.size()) < options_.min_markers) {
     stats_.status = TrackingStatus::NoReference;
@@ -198,6 +213,7 @@ void MarkerTracker::install_reference(std::vector<cv::Point2f> ref, const cv::Ma
   reference_ = std::move(ref);
   positions_ = reference_;
   previous_ = reference_;
+  field_positions_ = reference_;
   tracked_.assign(reference_.size(), 1);
   spacing_ = median_spacing(reference_);
   if (spacing_ <= 0) spacing_ = 8.f * radius_;
@@ -366,6 +382,69 @@ void MarkerTracker::fill(const std::vector<cv::Point2f>& found, const std::vecto
   tracked_ = ok;
 }
 
+int MarkerTracker::check_consistency() {
+  const size_t n = reference_.size();
+  field_positions_ = positions_;
+  if (options_.outlier_px <= 0) return 0;
+  const float floor = options_.outlier_px * static_cast<float>(image_size_.width) / 640.f;
+  std::vector<float> resid(n, 0.f);
+  std::vector<cv::Point2f> fit(n);
+  std::vector<uint8_t> has_fit(n, 0);
+  for (size_t i = 0; i < n; ++i) {
+    // Affine fit u(p) = a + B (p - p_i) of the neighbours' displacements, evaluated at marker i.
+    double s1 = 0, sx = 0, sy = 0, sxx = 0, sxy = 0, syy = 0;
+    double su[2] = {0, 0}, sxu[2] = {0, 0}, syu[2] = {0, 0};
+    int cnt = 0;
+    for (int j : neighbours_[i]) {
+      const auto uj = static_cast<size_t>(j);
+      if (!tracked_[uj]) continue;
+      const double x = reference_[uj].x - reference_[i].x, y = reference_[uj].y - reference_[i].y;
+      const double u[2] = {positions_[uj].x - reference_[uj].x, positions_[uj].y - reference_[uj].y};
+      ++cnt;
+      s1 += 1;
+      sx += x;
+      sy += y;
+      sxx += x * x;
+      sxy += x * y;
+      syy += y * y;
+      for (int k = 0; k < 2; ++k) {
+        su[k] += u[k];
+        sxu[k] += x * u[k];
+        syu[k] += y * u[k];
+      }
+    }
+    if (cnt < 4) continue;
+    const double det = s1 * (sxx * syy - sxy * sxy) - sx * (sx * syy - sxy * sy) + sy * (sx * sxy - sxx * sy);
+    double a[2];
+    for (int k = 0; k < 2; ++k) {
+      if (std::abs(det) < 1e-6) {
+        a[k] = su[k] / s1;  // degenerate neighbourhood: the mean
+      } else {
+        a[k] = (su[k] * (sxx * syy - sxy * sxy) - sx * (sxu[k] * syy - sxy * syu[k]) +
+                sy * (sxu[k] * sxy - sxx * syu[k])) / det;
+      }
+    }
+    fit[i] = reference_[i] + cv::Point2f(static_cast<float>(a[0]), static_cast<float>(a[1]));
+    has_fit[i] = 1;
+    resid[i] = dist(positions_[i], fit[i]);
+  }
+  int outliers = 0;
+  std::vector<float> local;
+  for (size_t i = 0; i < n; ++i) {
+    if (!tracked_[i] || !has_fit[i]) continue;
+    local.clear();
+    for (int j : neighbours_[i]) {
+      if (has_fit[static_cast<size_t>(j)]) local.push_back(resid[static_cast<size_t>(j)]);
+    }
+    const float spread = local.empty() ? 0.f : median_of(local);
+    if (resid[i] > std::max(floor, 3.f * spread)) {
+      field_positions_[i] = fit[i];
+      ++outliers;
+    }
+  }
+  return outliers;
+}
+
 void MarkerTracker::track(const cv::Mat& grey) {
   const size_t n = reference_.size();
   std::vector<cv::Point2f> predicted(n), found(n);
@@ -425,6 +504,7 @@ void MarkerTracker::track(const cv::Mat& grey) {
     // Covered (or a scene that hides the markers): hold everything, search again next frame.
     previous_ = positions_;
     std::fill(tracked_.begin(), tracked_.end(), 0);
+    // field_positions_ kept as they were: the last field is held.
     stats_.status = TrackingStatus::Covered;
     stats_.tracked = count;
     stats_.filled = static_cast<int>(n);
@@ -441,6 +521,8 @@ void MarkerTracker::track(const cv::Mat& grey) {
     message = "median marker step " + std::to_string(stats_.median_step) + " px";
   }
   fill(found, ok);
+  if (status == TrackingStatus::Jump) previous_ = positions_;  // a jump is no velocity to extrapolate
+  stats_.outliers = check_consistency();
   stats_.status = status;
   stats_.message = std::move(message);
   stats_.tracked = count;

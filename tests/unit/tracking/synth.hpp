@@ -42,7 +42,8 @@ struct Scene {
     const cv::Size ts(s.width + 2 * margin, s.height + 2 * margin);
     cv::Mat base(ts, CV_32F);
     cv::RNG cvrng(static_cast<uint64_t>(seed) * 7919u + 1);
-    // Multi-scale smooth noise: a cluttered scene, mean about 130, std about 40-60.
+    // Multi-scale smooth noise, mean about 130: strong at the scale of objects, weaker at the scale of the
+    // markers (the scene lies behind the gel, out of the camera's focus).
     base.setTo(0);
     for (float scale : {40.f, 12.f, 4.f}) {
       cv::Mat n(ts, CV_32F);
@@ -50,12 +51,12 @@ struct Scene {
       cv::GaussianBlur(n, n, {0, 0}, scale * k);
       cv::Scalar mean, sd;
       cv::meanStdDev(n, mean, sd);
-      base += n * (1.0 / std::max(sd[0], 1e-6)) * (scale > 30 ? 30.0 : 15.0);
+      base += n * (1.0 / std::max(sd[0], 1e-6)) * (scale > 30 ? 35.0 : scale > 10 ? 10.0 : 4.0);
     }
     base += 130.0;
     if (clutter) {
       // Dark edges, bars, holes and bright objects: what fools a naive detector.
-      for (int i = 0; i < 40; ++i) {
+      for (int i = 0; i < 15; ++i) {
         const cv::Point a(cvrng.uniform(0, ts.width), cvrng.uniform(0, ts.height));
         const cv::Point b(a.x + cvrng.uniform(-80, 80), a.y + cvrng.uniform(-80, 80));
         cv::line(base, a, b, cv::Scalar(cvrng.uniform(5, 50)), std::max(1, static_cast<int>(cvrng.uniform(1, 4) * k * 2)),

@@ -1,15 +1,17 @@
 #pragma once
 // Detection of the gel's dark markers with sub-pixel centres.
 //
-// Full-frame detection (used to take the reference and to re-acquire after a jump): black top-hat
-// (grey closing minus image) at the marker scale, threshold, connected components filtered by area,
-// fill ratio and elongation, then each blob refined like a tracked marker. Dark edges and stripes of the
-// scene behind the clear gel fail the shape tests; dark spots of the scene that pass them are removed
-// later by the reference's steadiness and lattice-spacing tests (see tracker.hpp).
+// Full-frame detection (used to take the reference and to re-acquire after a jump): local maxima of the
+// smoothed black top-hat (grey closing minus image) at the marker scale, each refined like a tracked
+// marker and kept only if its core is compact (area, elongation) and dark enough. Dark edges and stripes
+// of the scene behind the clear gel fail these shape tests; dark spots of the scene that pass them are
+// removed later by the reference's steadiness and lattice-spacing tests (see tracker.hpp).
 //
-// Local refinement (used per marker and per frame, in a small window only): locate the darkest
-// marker-sized spot within the search radius of the prediction, fit a plane to the surrounding annulus
-// as the local background (handles the textured, moving scene and lighting gradients), and take the
+// Local refinement (used per marker and per frame, in a small window only): climb from the prediction to
+// the nearest dark spot (or, if that fails, start from the darkest marker-sized spot within the search
+// radius), fit a plane to the surrounding annulus
+// as the local background (refitted without outliers: handles the textured, moving scene, dark clutter
+// touching the marker and lighting gradients), and take the
 // darkness-weighted centroid of the pixels darker than half the peak darkness; two iterations.
 // The half-peak threshold keeps the weights symmetric under blur and brightness changes.
 #include <optional>
@@ -24,21 +26,34 @@ struct DetectorOptions {
   /// markers; the real 320x240 FingerVision's are about 4 px).
   float marker_radius = 0.f;
   /// Minimal darkness of a marker against its local background, grey levels (0..255).
-  float min_contrast = 18.f;
+  float min_contrast = 12.f;
   /// Accepted blob area (full-frame detection) as a multiple of pi * radius^2.
   float min_area_ratio = 0.15f;
   float max_area_ratio = 4.0f;
   /// Largest ratio of the blob's principal axes (edges and stripes are elongated).
-  float max_elongation = 2.2f;
+  float max_elongation = 2.6f;
   /// Smallest fraction of the bounding box the blob fills.
   float min_fill = 0.45f;
+  /// Pixels darker than this fraction of the peak darkness form the marker's core (centroid weights).
+  float core_level = 0.5f;
+  /// Largest fraction of the surrounding annulus allowed to be as dark as the core (edges, corners and
+  /// stripes of the scene have dark surroundings; markers do not).
+  float max_ring_dark = 0.3f;
+  /// Localisation by normalised cross-correlation with a dark-disc template of the marker's radius
+  /// (hill-climbed from the prediction, sub-pixel by a parabola through the peak); a marker needs at
+  /// least this score. <= 0: the darkness-centroid method instead (faster, but pulled by dark clutter).
+  float min_ncc = 0.6f;
+  /// NCC mode: polish the correlation peak with two darkness-centroid steps when they stay within 0.75 px
+  /// of it (better on plain backgrounds, slightly worse behind strongly textured objects).
+  bool polish = false;
 };
 
 /// One detected marker.
 struct Detection {
   cv::Point2f position;  // px, origin at the centre of the top-left pixel
   float contrast = 0.f;  // peak darkness below the local background, grey levels
-  float radius = 0.f;    // equivalent radius of the thresholded core, px
+  float radius = 0.f;    // equivalent radius of the thresholded core (centroid mode) or the template's, px
+  float score = 0.f;     // template correlation (NCC mode), 0..1
 };
 
 /// Converts an 8-bit grey, BGR or BGRA image (or 16-bit grey, scaled) to 8-bit grey. Returns the input
@@ -59,12 +74,15 @@ class MarkerDetector {
   /// Refines one marker near `predicted`, searching within `search_radius` px; nullopt if there is no
   /// dark spot of at least min_contrast (or it lies too close to the border). Only a window around
   /// `predicted` is read.
+  /// relaxed: looser shape tests (elongation x1.6, dark annulus up to 0.6, contrast x0.7), for markers
+  /// whose identity is already known (tracking), e.g. a marker touched by a dark edge of the scene.
   std::optional<Detection> refine(const cv::Mat& grey, cv::Point2f predicted, float search_radius,
-                                  float radius) const;
+                                  float radius, bool relaxed = false) const;
 
   const DetectorOptions& options() const { return options_; }
 
  private:
+  std::optional<Detection> converge(const cv::Mat& grey, cv::Point2f start, float radius, bool relaxed) const;
   DetectorOptions options_;
 };
 

@@ -2,10 +2,11 @@
 // Frame-to-frame marker tracking against a reference.
 //
 // Reference: markers are detected on the whole first frame, then followed through the next
-// reference_frames - 1 frames; a marker is kept if it was found in every one of them and never moved more
+// reference_frames - 1 frames; a marker is kept if it was found in most of them and never moved more
 // than max_reference_motion px from its mean (the scene behind the clear gel moves, markers do not),
-// and if it is not closer than half the median marker spacing to a stronger marker (spots of the scene
-// between markers). The reference position is the mean over the frames.
+// and if it is not closer than half the median marker spacing to a stronger marker, and if it sits on the
+// lattice (at least two other markers at 0.85..1.3 spacings; spots of the scene between markers do not).
+// The reference position is the mean over the frames.
 //
 // Tracking, per frame, reading only small windows around predictions:
 //  1. predict each marker at its last position plus its last step (constant velocity);
@@ -17,6 +18,8 @@
 //     prediction is dropped for this frame;
 //  6. markers not found are filled from their reference neighbours' displacements (inverse-distance
 //     weights) and flagged; they are searched again at the filled position next frame (recovery).
+//  7. consistency: markers whose displacement disagrees with their neighbours' affine fit are replaced by
+//     the fit in field_positions() (they stay tracked).
 // If fewer than half the markers are found the whole frame is searched and a global shift voted between
 // detections and predictions (status Jump when that recovers them); if fewer than covered_fraction are
 // found the sensor is taken as covered: positions are held and searched again next frame.
@@ -45,29 +48,35 @@ std::string_view status_name(TrackingStatus s);
 struct TrackerOptions {
   /// Frames over which the reference is taken (>= 1).
   int reference_frames = 10;
-  /// Markers moving more than this (px, at 640 px width; scaled with the image width) from their mean during
-  /// the reference frames are dropped.
-  float max_reference_motion = 0.8f;
+  /// Markers moving more than this (px) from their mean during the reference frames are dropped.
+  float max_reference_motion = 1.0f;
+  /// Markers missed in more than this fraction of the reference frames are dropped.
+  float max_reference_misses = 0.3f;
   /// Fewer markers than this in the reference: no reference (retried on the next frames).
   int min_markers = 4;
   /// Search radius around the prediction, as a fraction of the median marker spacing.
   float search_fraction = 0.3f;
   /// Largest disagreement of a marker's step with its neighbours' median step, fraction of the spacing.
-  float gate_fraction = 0.3f;
+  float gate_fraction = 0.15f;
   /// Below this fraction of markers found, the sensor counts as covered.
   float covered_fraction = 0.2f;
   /// Below this fraction found, a whole-frame search for a global shift is tried.
   float reacquire_fraction = 0.5f;
   /// A median step above this fraction of the spacing is reported as Jump.
   float jump_fraction = 0.4f;
-  /// Neighbours used for gating and filling.
+  /// Neighbours used for gating, filling and the consistency check.
   int neighbours = 6;
+  /// Consistency check of the field: a tracked marker whose displacement departs from the affine fit of
+  /// its neighbours' by more than max(outlier_px * width / 640, 3 x the neighbours' own departures) is
+  /// replaced by that fit in field_positions() (scene clutter touching a marker biases it). 0: off.
+  float outlier_px = 0.4f;
 };
 
 struct TrackingStats {
   TrackingStatus status = TrackingStatus::NoReference;
   int tracked = 0;   // markers found in this frame
   int filled = 0;    // markers estimated from their neighbours
+  int outliers = 0;  // tracked markers replaced by their neighbours' fit in the field
   int expected = 0;  // markers in the reference
   int reference_frames_left = 0;
   float median_step = 0.f;  // px, median motion of the found markers since the last frame
@@ -97,6 +106,9 @@ class MarkerTracker {
   std::span<const cv::Point2f> positions() const { return positions_; }
   /// 1 if the marker was found in the last frame, 0 if filled.
   std::span<const uint8_t> tracked() const { return tracked_; }
+  /// The positions the field is made from: positions() with inconsistent markers replaced (see
+  /// TrackerOptions::outlier_px).
+  std::span<const cv::Point2f> field_positions() const { return field_positions_; }
   float spacing() const { return spacing_; }
   float marker_radius() const { return radius_; }
   const TrackingStats& last_stats() const { return stats_; }
@@ -105,7 +117,7 @@ class MarkerTracker {
 
  private:
   void collect_reference(const cv::Mat& grey);
-  void finish_reference();
+  void finish_reference(const cv::Mat& grey);
   void install_reference(std::vector<cv::Point2f> ref, const cv::Mat* grey);
   void track(const cv::Mat& grey);
   int track_pass(const cv::Mat& grey, std::span<const cv::Point2f> predicted, std::vector<cv::Point2f>& found,
@@ -114,6 +126,7 @@ class MarkerTracker {
                            std::vector<uint8_t>& ok) const;
   bool vote_shift(const cv::Mat& grey, std::span<const cv::Point2f> predicted, cv::Point2f& shift) const;
   void fill(const std::vector<cv::Point2f>& found, const std::vector<uint8_t>& ok);
+  int check_consistency();
 
   TrackerOptions options_;
   MarkerDetector detector_;
@@ -127,8 +140,9 @@ class MarkerTracker {
   int collected_ = 0;
   std::vector<std::vector<cv::Point2f>> candidates_;  // per candidate, its position in each frame so far
   std::vector<float> candidate_contrast_;
+  std::vector<int> candidate_misses_;
   // Tracking state.
-  std::vector<cv::Point2f> reference_, positions_, previous_;
+  std::vector<cv::Point2f> reference_, positions_, previous_, field_positions_;
   std::vector<uint8_t> tracked_;
   std::vector<std::vector<int>> neighbours_;
 };

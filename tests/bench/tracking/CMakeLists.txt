@@ -1,0 +1,9 @@
+# Detect + track + interpolate benchmark against the authors' method (run by hand: bin/bench_tracking).
+if(TACTILE_BUILD_BENCHMARKS AND TARGET tactile::sim)
+  find_package(benchmark QUIET)
+  find_package(OpenCV QUIET COMPONENTS features2d)
+  if(benchmark_FOUND AND TARGET opencv_features2d)
+    tactile_executable(bench_tracking SOURCES bench_tracking.cpp
+                       DEPS tactile::tracking tactile::sim benchmark::benchmark opencv_features2d)
+  endif()
+endif()

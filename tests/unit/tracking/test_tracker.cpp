@@ -1,0 +1,283 @@
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+#include "synth.hpp"
+#include "tactile/core/error.hpp"
+#include "tactile/tracking/pipeline.hpp"
+
+using namespace tactile;
+using namespace tactile::tracking;
+
+namespace {
+// Each reference marker of the tracker matched to the nearest true reference marker.
+std::vector<int> match_reference(const MarkerTracker& t, const synth::Scene& s, float tol = 1.5f) {
+  std::vector<int> m;
+  for (const auto& r : t.reference()) {
+    int best = -1;
+    float bd = tol;
+    for (size_t i = 0; i < s.reference.size(); ++i) {
+      const float d = std::hypot(r.x - s.reference[i].x, r.y - s.reference[i].y);
+      if (d < bd) {
+        bd = d;
+        best = static_cast<int>(i);
+      }
+    }
+    m.push_back(best);
+  }
+  return m;
+}
+
+float median(std::vector<float> v) {
+  if (v.empty()) return NAN;
+  std::nth_element(v.begin(), v.begin() + static_cast<long>(v.size() / 2), v.end());
+  return v[v.size() / 2];
+}
+
+void take_reference(Pipeline& p, const synth::Scene& s, int frames = 10) {
+  for (int f = 0; f < frames; ++f) p.process(s.render(synth::none(), {f, -f}, 1.f, 0.6f, 2.f, 100 + f));
+}
+}  // namespace
+
+TEST(Detector, FindsMarkersWithSubpixelCentres) {
+  for (cv::Size size : {cv::Size(320, 240), cv::Size(640, 480)}) {
+    for (bool clutter : {false, true}) {
+      synth::Scene s(size, 21, clutter);
+      const cv::Mat img = s.render(synth::none());
+      MarkerDetector det;
+      const auto d = det.detect(img);
+      int matched = 0;
+      std::vector<float> err;
+      for (const auto& r : s.reference) {
+        float best = 1e9f;
+        for (const auto& x : d) best = std::min(best, std::hypot(x.position.x - r.x, x.position.y - r.y));
+        if (best < 2.f) {
+          ++matched;
+          err.push_back(best);
+        }
+      }
+      if (!clutter) {
+        EXPECT_GE(matched, 178) << size;
+        EXPECT_LT(median(err), 0.2f) << size;
+        // Polishing by the darkness centroid is more precise on such plain surroundings.
+        DetectorOptions o;
+        o.polish = true;
+        std::vector<float> perr;
+        for (const auto& r : s.reference) {
+          auto x = MarkerDetector(o).refine(img, r + cv::Point2f(0.6f, -0.4f), 3.f, MarkerDetector(o).radius_for(size.width));
+          if (x) perr.push_back(std::hypot(x->position.x - r.x, x->position.y - r.y));
+        }
+        EXPECT_GE(perr.size(), 178u);
+        EXPECT_LT(median(perr), median(err)) << size;
+      } else {
+        // Markers merged with dark scene structures are missed or biased; most are found.
+        EXPECT_GE(matched, 160) << size;
+        EXPECT_LT(median(err), 0.25f) << size;
+      }
+      // Spurious detections from the scene are allowed here (the reference removes them) but must be few.
+      EXPECT_LT(static_cast<int>(d.size()) - matched, 40) << size;
+    }
+  }
+}
+
+TEST(Detector, RejectsBadImagesAndIgnoresEdges) {
+  MarkerDetector det;
+  EXPECT_THROW(det.detect(cv::Mat()), InvalidInput);
+  EXPECT_THROW(det.detect(cv::Mat(10, 10, CV_32F)), InvalidInput);
+  EXPECT_THROW(to_grey(cv::Mat(10, 10, CV_32FC3)), InvalidInput);
+  // Dark stripes and a dark edge, no markers.
+  cv::Mat img(240, 320, CV_8UC1, cv::Scalar(150));
+  cv::line(img, {10, 30}, {300, 60}, cv::Scalar(20), 3);
+  cv::line(img, {40, 200}, {60, 20}, cv::Scalar(10), 2);
+  cv::rectangle(img, cv::Rect(200, 100, 120, 140), cv::Scalar(30), -1);
+  EXPECT_LE(det.detect(img).size(), 2u);
+  // Refine returns nothing for a flat patch.
+  EXPECT_FALSE(det.refine(cv::Mat(240, 320, CV_8UC1, cv::Scalar(128)), {160, 120}, 5, 3));
+}
+
+TEST(Tracker, ReferenceDropsMovingSceneSpotsAndKeepsMarkers) {
+  synth::Scene s({320, 240}, 4);
+  Pipeline p;
+  for (int f = 0; f < 9; ++f) {
+    auto r = p.process(s.render(synth::none(), {3 * f, 2 * f}, 1.f, 0.6f, 2.f, 10 + f));
+    EXPECT_EQ(r.stats.status, TrackingStatus::NoReference);
+  }
+  auto r = p.process(s.render(synth::none(), {27, 18}, 1.f, 0.6f, 2.f, 19));
+  EXPECT_EQ(r.stats.status, TrackingStatus::Ok);
+  const auto m = match_reference(p.tracker(), s);
+  const int good = static_cast<int>(std::count_if(m.begin(), m.end(), [](int i) { return i >= 0; }));
+  EXPECT_EQ(good, static_cast<int>(m.size())) << "spurious reference markers";
+  EXPECT_GE(good, 130);
+  // Each true marker at most once.
+  auto sorted = m;
+  std::sort(sorted.begin(), sorted.end());
+  EXPECT_EQ(std::adjacent_find(sorted.begin(), sorted.end()), sorted.end());
+  EXPECT_NEAR(p.tracker().spacing(), 17.5f, 2.f);
+}
+
+namespace {
+struct RunStats {
+  float median_error = 0, max_error = 0;
+  double max_rmse = 0;
+  int min_tracked_margin = 1 << 30;  // expected - tracked, worst frame
+};
+
+RunStats run_contact(const synth::Scene& s, bool moving_scene) {
+  Pipeline p;
+  take_reference(p, s);
+  EXPECT_TRUE(p.tracker().has_reference());
+  const auto m = match_reference(p.tracker(), s);
+  const auto grid = *p.grid();
+  std::vector<float> err;
+  RunStats out;
+  out.min_tracked_margin = 0;
+  for (int f = 0; f < 60; ++f) {
+    const float a = static_cast<float>(f) / 59.f;
+    const auto motion = synth::contact({170, 115}, 45, {8 * a, -4 * a}, 0.4f * a, 0.05f * a);
+    const cv::Point2i bg = moving_scene ? cv::Point2i(f, f / 2) : cv::Point2i(0, 0);
+    auto r = p.process(s.render(motion, bg, 1.f - 0.3f * a, 0.6f + 0.6f * a, 2.f, 300 + f));
+    EXPECT_EQ(r.stats.status, TrackingStatus::Ok) << r.stats.message;
+    out.min_tracked_margin = std::max(out.min_tracked_margin, r.stats.expected - r.stats.tracked);
+    const auto& pos = p.tracker().positions();
+    for (size_t i = 0; i < m.size(); ++i) {
+      if (m[i] < 0) continue;
+      const auto t = s.reference[static_cast<size_t>(m[i])] + motion(s.reference[static_cast<size_t>(m[i])]);
+      err.push_back(std::hypot(pos[i].x - t.x, pos[i].y - t.y));
+    }
+    out.max_rmse = std::max(out.max_rmse, synth::rmse(r.field, s.truth(motion, grid)));
+  }
+  out.median_error = median(err);
+  out.max_error = *std::max_element(err.begin(), err.end());
+  return out;
+}
+}  // namespace
+
+TEST(Tracker, TracksShearTwistAndPressWithSubpixelError) {
+  // Plain scene behind the gel, brightness falling by 30 %, blur growing.
+  synth::Scene s({320, 240}, 5, false);
+  const auto r = run_contact(s, false);
+  EXPECT_LT(r.median_error, 0.25f);
+  EXPECT_LT(r.max_error, 1.5f);
+  EXPECT_LT(r.max_rmse, 0.25);
+  EXPECT_LE(r.min_tracked_margin, 2);
+}
+
+TEST(Tracker, KeepsIdentitiesOverAMovingClutteredScene) {
+  synth::Scene s({320, 240}, 5, true);
+  const auto r = run_contact(s, true);
+  EXPECT_LT(r.median_error, 0.25f);
+  EXPECT_LT(r.max_error, 0.5f * 17.5f) << "a track left its marker";
+  EXPECT_LT(r.max_rmse, 1.0);
+}
+
+TEST(Tracker, FillsOccludedMarkersAndRecoversThem) {
+  synth::Scene s({320, 240}, 6, false);
+  Pipeline p;
+  take_reference(p, s);
+  const auto m = match_reference(p.tracker(), s);
+  std::vector<uint8_t> hidden(s.reference.size(), 0);
+  for (size_t i = 60; i < 66; ++i) hidden[i] = 1;  // a finger over a few markers
+  const auto motion = synth::contact({160, 120}, 60, {3, 1});
+  auto r = p.process(s.render(motion, {}, 1.f, 0.6f, 2.f, 1, hidden));
+  EXPECT_EQ(r.stats.status, TrackingStatus::Ok);
+  int hidden_in_reference = 0;
+  for (int i : m) hidden_in_reference += (i >= 60 && i < 66);
+  EXPECT_GE(r.stats.filled, hidden_in_reference);
+  const auto tracked = p.tracker().tracked();
+  for (size_t i = 0; i < m.size(); ++i) {
+    if (m[i] >= 60 && m[i] < 66) {
+      EXPECT_EQ(tracked[i], 0) << "hidden marker reported as tracked";
+      const auto t = s.reference[static_cast<size_t>(m[i])] + motion(s.reference[static_cast<size_t>(m[i])]);
+      EXPECT_LT(std::hypot(p.tracker().positions()[i].x - t.x, p.tracker().positions()[i].y - t.y), 1.0f);
+    }
+  }
+  r = p.process(s.render(motion, {}, 1.f, 0.6f, 2.f, 2));
+  for (size_t i = 0; i < m.size(); ++i) {
+    if (m[i] >= 60 && m[i] < 66) {
+      EXPECT_EQ(p.tracker().tracked()[i], 1) << "hidden marker not recovered";
+    }
+  }
+}
+
+TEST(Tracker, CoveredSensorThenRecovery) {
+  synth::Scene s({320, 240}, 7, false);
+  Pipeline p;
+  take_reference(p, s);
+  const auto motion = synth::contact({160, 120}, 60, {2, 0});
+  auto before = p.process(s.render(motion));
+  ASSERT_EQ(before.stats.status, TrackingStatus::Ok);
+  const cv::Mat dark(240, 320, CV_8UC1, cv::Scalar(12));
+  for (int i = 0; i < 5; ++i) {
+    auto r = p.process(dark);
+    EXPECT_EQ(r.stats.status, TrackingStatus::Covered);
+    EXPECT_EQ(r.field, before.field) << "a covered sensor holds the last field";
+  }
+  auto r = p.process(s.render(motion, {}, 1.f, 0.6f, 2.f, 9));
+  EXPECT_EQ(r.stats.status, TrackingStatus::Ok);
+  EXPECT_EQ(r.stats.tracked, r.stats.expected);
+}
+
+TEST(Tracker, BadInputGivesStatusAndChangesNothing) {
+  synth::Scene s({320, 240}, 8);
+  Pipeline p;
+  auto r = p.process(cv::Mat());
+  EXPECT_EQ(r.stats.status, TrackingStatus::BadInput);
+  EXPECT_EQ(r.field.rows, 30);
+  take_reference(p, s);
+  const auto good = p.process(s.render(synth::none()));
+  ASSERT_EQ(good.stats.status, TrackingStatus::Ok);
+  for (const cv::Mat& bad : {cv::Mat(), cv::Mat(240, 320, CV_32FC1, cv::Scalar(1)), cv::Mat(480, 640, CV_8UC1),
+                             cv::Mat(4, 4, CV_8UC1)}) {
+    r = p.process(bad);
+    EXPECT_EQ(r.stats.status, TrackingStatus::BadInput);
+    EXPECT_FALSE(r.stats.message.empty());
+  }
+  // BGR of the right size is fine.
+  cv::Mat bgr;
+  cv::cvtColor(s.render(synth::none()), bgr, cv::COLOR_GRAY2BGR);
+  r = p.process(bgr);
+  EXPECT_EQ(r.stats.status, TrackingStatus::Ok);
+  EXPECT_EQ(r.stats.tracked, r.stats.expected);
+}
+
+TEST(Tracker, SuddenJumpIsReportedAndRecovered) {
+  synth::Scene s({320, 240}, 9, false);
+  Pipeline p;
+  take_reference(p, s);
+  const auto m = match_reference(p.tracker(), s);
+  // The whole marker set jumps by 9 px (half a pitch: tracking alone cannot follow).
+  const auto shift = [](cv::Point2f) { return cv::Point2f(9, 4); };
+  auto r = p.process(s.render(shift));
+  EXPECT_EQ(r.stats.status, TrackingStatus::Jump) << r.stats.message;
+  r = p.process(s.render(shift, {}, 1.f, 0.6f, 2.f, 3));
+  EXPECT_EQ(r.stats.status, TrackingStatus::Ok);
+  EXPECT_GE(r.stats.tracked, r.stats.expected - 10);
+  int right = 0;
+  for (size_t i = 0; i < m.size(); ++i) {
+    if (m[i] < 0) continue;
+    const auto t = s.reference[static_cast<size_t>(m[i])] + cv::Point2f(9, 4);
+    right += std::hypot(p.tracker().positions()[i].x - t.x, p.tracker().positions()[i].y - t.y) < 0.5f;
+  }
+  EXPECT_GE(right, static_cast<int>(m.size()) - 10);
+}
+
+TEST(Tracker, ReReferenceOnCommand) {
+  synth::Scene s({320, 240}, 10);
+  Pipeline p;
+  take_reference(p, s);
+  const auto motion = synth::contact({160, 120}, 50, {4, 0});
+  auto r = p.process(s.render(motion));
+  float maxd = 0;
+  for (float v : r.field.dx) maxd = std::max(maxd, v);
+  EXPECT_GT(maxd, 2.f);
+  const auto v0 = p.tracker().reference_version();
+  p.request_reference();
+  for (int f = 0; f < 10; ++f) r = p.process(s.render(motion, {}, 1.f, 0.6f, 2.f, 50 + f));
+  EXPECT_EQ(p.tracker().reference_version(), v0 + 1);
+  r = p.process(s.render(motion, {}, 1.f, 0.6f, 2.f, 77));
+  maxd = 0;
+  for (float v : r.field.dx) maxd = std::max(maxd, std::abs(v));
+  EXPECT_LT(maxd, 0.3f);
+}

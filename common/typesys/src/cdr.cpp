@@ -94,7 +94,8 @@ class Reader {
   Reader(const StructType& root, std::span<const std::uint8_t> body, const HeaderInfo& h)
       : root_(root), data_(body.data()), size_(body.size()),
         swap_((h.endian == Endian::kLittle) != (std::endian::native == std::endian::little)),
-        max_align_(h.version == CdrVersion::kXcdr1 ? 8 : 4) {}
+        max_align_(h.version == CdrVersion::kXcdr1 ? 8 : 4),
+        xcdr2_(h.version == CdrVersion::kXcdr2) {}
 
   template <bool kBuild>
   Value read_struct(const StructType& type) {
@@ -299,17 +300,30 @@ class Reader {
 
   template <bool kBuild>
   Value read_member(const Member& m) {
-    switch (m.collection) {
-      case Collection::kSingle: return read_element<kBuild>(m.element);
-      case Collection::kArray: return read_elements<kBuild>(m, m.length);
-      case Collection::kSequence: {
-        const std::uint32_t n = raw<std::uint32_t>();
-        if (m.length && n > m.length)
-          fail("sequence count " + std::to_string(n) + " exceeds its bound " + std::to_string(m.length));
-        return read_elements<kBuild>(m, n);
-      }
+    if (m.collection == Collection::kSingle) return read_element<kBuild>(m.element);
+    // XCDR2 puts a DHEADER (byte length of what follows) before collections of non-primitive elements.
+    const bool dheader = xcdr2_ && m.element.kind != ElementType::Kind::kPrimitive;
+    std::size_t end = 0;
+    if (dheader) {
+      const std::uint32_t len = raw<std::uint32_t>();
+      if (len > size_ - pos_)
+        fail("DHEADER length " + std::to_string(len) + " exceeds the " + std::to_string(size_ - pos_) +
+             " bytes left");
+      end = pos_ + len;
     }
-    return Value();
+    Value v;
+    if (m.collection == Collection::kArray) {
+      v = read_elements<kBuild>(m, m.length);
+    } else {
+      const std::uint32_t n = raw<std::uint32_t>();
+      if (m.length && n > m.length)
+        fail("sequence count " + std::to_string(n) + " exceeds its bound " + std::to_string(m.length));
+      v = read_elements<kBuild>(m, n);
+    }
+    if (dheader && pos_ != end)
+      fail("DHEADER announced " + std::to_string(end) + " as the end of the collection, its elements end at " +
+           std::to_string(pos_));
+    return v;
   }
 
   const StructType& root_;
@@ -318,6 +332,7 @@ class Reader {
   std::size_t pos_ = 0;
   bool swap_;
   std::size_t max_align_;
+  bool xcdr2_;
   Path path_;
 };
 
@@ -325,7 +340,7 @@ class Writer {
  public:
   Writer(const StructType& root, const EncodeOptions& o)
       : root_(root), swap_((o.endian == Endian::kLittle) != (std::endian::native == std::endian::little)),
-        max_align_(o.version == CdrVersion::kXcdr1 ? 8 : 4) {
+        max_align_(o.version == CdrVersion::kXcdr1 ? 8 : 4), xcdr2_(o.version == CdrVersion::kXcdr2) {
     const std::uint8_t id = o.version == CdrVersion::kXcdr1 ? (o.endian == Endian::kLittle ? 1 : 0)
                                                             : (o.endian == Endian::kLittle ? 7 : 6);
     out_ = {0, id, 0, 0};
@@ -470,6 +485,12 @@ class Writer {
     if (v.kind() != Value::Kind::kList && v.kind() != Value::Kind::kBytes)
       fail("expected a list for " + m.idl_type() + ", got a " + std::string(Value::kind_name(v.kind())));
     const std::size_t n = v.size();
+    const bool dheader = xcdr2_ && m.element.kind != ElementType::Kind::kPrimitive;
+    std::size_t dheader_at = 0;
+    if (dheader) {
+      raw(std::uint32_t{0});  // patched below once the length is known
+      dheader_at = out_.size() - 4;
+    }
     if (m.collection == Collection::kArray) {
       if (n != m.length)
         fail("array " + m.idl_type() + " needs exactly " + std::to_string(m.length) + " elements, the value has " +
@@ -481,11 +502,21 @@ class Writer {
       raw(static_cast<std::uint32_t>(n));
     }
     write_elements(m, v);
+    if (dheader) {
+      const std::size_t len = out_.size() - dheader_at - 4;
+      if (len > 0xffffffffu) fail("collection too long for CDR");
+      unsigned char b[4];
+      const auto l32 = static_cast<std::uint32_t>(len);
+      std::memcpy(b, &l32, 4);
+      if (swap_) std::swap(b[0], b[3]), std::swap(b[1], b[2]);
+      std::memcpy(out_.data() + dheader_at, b, 4);
+    }
   }
 
   const StructType& root_;
   bool swap_;
   std::size_t max_align_;
+  bool xcdr2_;
   std::vector<std::uint8_t> out_;
   Path path_;
 };

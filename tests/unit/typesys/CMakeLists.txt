@@ -16,3 +16,14 @@ if(TACTILE_NODE_EXECUTABLE)
 else()
   message(WARNING "node not found: the typesys Foxglove reader check (typesys_foxglove_test) is not built")
 endif()
+
+# Test-only IDL covering every member form and alignment case of the subset, generated for both vendors.
+set(_typesys_test_idl typesys_test/msg/Inner.idl typesys_test/msg/AllTypes.idl typesys_test/msg/StringArray.idl)
+tactile_idl_generate(typesys_test_msgs_fastdds VENDOR fastdds ROOT ${CMAKE_CURRENT_SOURCE_DIR}/idl FILES ${_typesys_test_idl})
+tactile_idl_generate(typesys_test_msgs_cyclone VENDOR cyclone ROOT ${CMAKE_CURRENT_SOURCE_DIR}/idl FILES ${_typesys_test_idl})
+foreach(vendor fastdds cyclone)
+  tactile_add_test(typesys_alltypes_${vendor}_test SOURCES alltypes_${vendor}_test.cpp
+    LIBS tactile::typesys typesys_test_msgs_${vendor} LABELS unit TIMEOUT 120)
+  target_compile_definitions(typesys_alltypes_${vendor}_test PRIVATE
+    TYPESYS_TEST_IDL_DIR="${CMAKE_CURRENT_SOURCE_DIR}/idl")
+endforeach()

@@ -4,11 +4,7 @@
 // the same body bytes, for every type, both endiannesses and many random values.
 #include <gtest/gtest.h>
 
-#include <dds/dds.h>
-#include <dds/ddsi/ddsi_cdrstream.h>
-
-#include <cstring>
-
+#include "cyclone_codec.hpp"
 #include "random_value.hpp"
 #include "tactile/core/error.hpp"
 #include "tactile/idl/cyclone_descriptors.hpp"
@@ -16,50 +12,14 @@
 #include "tactile/typesys/registry.hpp"
 
 using namespace tactile::typesys;
-using Bytes = std::vector<std::uint8_t>;
+using namespace tactile::typesys::test;
 
 namespace {
-
-constexpr std::uint32_t kXcdr1 = 1;
 
 const dds_topic_descriptor_t* descriptor(const std::string& ros_name) {
   for (const auto& d : tactile::idl::cyclone_descriptors())
     if (d.ros_name == ros_name) return d.descriptor;
   return nullptr;
-}
-
-// Cyclone's view of a body: normalize (validate, swap to native), read into a sample, write again.
-// Returns nullopt when Cyclone rejects the bytes.
-std::optional<Bytes> cyclone_reserialize(const dds_topic_descriptor_t* desc, const Bytes& body, bool big_endian) {
-  std::vector<char> work(body.begin(), body.end());
-  std::uint32_t off = 0;
-  const bool bswap = big_endian != (DDSRT_ENDIAN == DDSRT_BIG_ENDIAN);
-  if (!dds_stream_normalize_data(work.data(), &off, static_cast<std::uint32_t>(work.size()), bswap, kXcdr1,
-                                 desc->m_ops))
-    return std::nullopt;
-  void* sample = dds_alloc(desc->m_size);
-  std::memset(sample, 0, desc->m_size);
-  dds_istream_t is;
-  dds_istream_init(&is, static_cast<std::uint32_t>(work.size()), work.data(), kXcdr1);
-  dds_stream_read(&is, static_cast<char*>(sample), desc->m_ops);
-  Bytes out;
-  if (big_endian) {
-    dds_ostreamBE_t os;
-    dds_ostreamBE_init(&os, 0, kXcdr1);
-    dds_stream_writeBE(&os, static_cast<const char*>(sample), desc->m_ops);
-    out.assign(os.x.m_buffer, os.x.m_buffer + os.x.m_index);
-    dds_ostreamBE_fini(&os);
-  } else {
-    dds_ostreamLE_t os;
-    dds_ostreamLE_init(&os, 0, kXcdr1);
-    dds_stream_writeLE(&os, static_cast<const char*>(sample), desc->m_ops);
-    out.assign(os.x.m_buffer, os.x.m_buffer + os.x.m_index);
-    dds_ostreamLE_fini(&os);
-  }
-  dds_istream_fini(&is);
-  dds_stream_free_sample(sample, desc->m_ops);
-  dds_free(sample);
-  return out;
 }
 
 }  // namespace
@@ -91,6 +51,25 @@ TEST(TypesysCyclone, BytesAreIdenticalToCycloneForRandomValues) {
     }
   }
   EXPECT_EQ(compared, 14u * 200u * 2u);
+}
+
+TEST(TypesysCyclone, Xcdr2BytesAreIdenticalToCyclone) {
+  // PLAIN_CDR2 of final types: 8-byte values aligned to 4, DHEADERs before collections of strings/structs.
+  test::RandomValues rnd(12);
+  for (const StructType* t : TypeRegistry::builtin().types()) {
+    const dds_topic_descriptor_t* d = descriptor(t->ros_name());
+    for (int i = 0; i < 100; ++i) {
+      const Value v = rnd.of(*t);
+      for (bool big : {false, true}) {
+        const Bytes ours = encode_cdr(*t, v, {big ? Endian::kBig : Endian::kLittle, CdrVersion::kXcdr2});
+        ASSERT_EQ(ours[1], big ? 6 : 7);
+        const Bytes body(ours.begin() + 4, ours.end());
+        const auto theirs = cyclone_reserialize(d, body, big, kXcdr2);
+        ASSERT_TRUE(theirs.has_value()) << t->ros_name() << ": Cyclone rejected our XCDR2 bytes";
+        ASSERT_EQ(body, *theirs) << t->ros_name() << (big ? " big" : " little") << " endian, value " << i;
+      }
+    }
+  }
 }
 
 TEST(TypesysCyclone, AgreesWithCycloneOnWhatIsMalformed) {

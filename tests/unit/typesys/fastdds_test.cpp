@@ -5,14 +5,10 @@
 // decoded by typesys and compared field by field for hand-set values.
 #include <gtest/gtest.h>
 
-#include <fastcdr/Cdr.h>
-#include <fastcdr/FastBuffer.h>
-#include <fastdds/rtps/common/SerializedPayload.h>
-
-#include <functional>
 #include <map>
 
 #include "builtin_interfaces/msg/TimePubSubTypes.h"
+#include "fastdds_codec.hpp"
 #include "random_value.hpp"
 #include "sensor_msgs/msg/CompressedImagePubSubTypes.h"
 #include "sensor_msgs/msg/ImagePubSubTypes.h"
@@ -31,51 +27,9 @@
 #include "tactile_msgs/msg/PredictedFieldsPubSubTypes.h"
 
 using namespace tactile::typesys;
-using Bytes = std::vector<std::uint8_t>;
+using namespace tactile::typesys::test;
 
 namespace {
-
-struct FastCodec {
-  std::string registered_name;
-  // Deserializes with the generated PubSubType, serializes again with Fast CDR in the given endianness.
-  std::function<Bytes(const Bytes&, bool big_endian)> reserialize;
-};
-
-template <typename T>
-Bytes serialize_fast(const T& obj, std::size_t max_size, bool big_endian) {
-  std::vector<char> buf(max_size + 16);
-  eprosima::fastcdr::FastBuffer fb(buf.data(), buf.size());
-  eprosima::fastcdr::Cdr ser(fb, big_endian ? eprosima::fastcdr::Cdr::BIG_ENDIANNESS
-                                            : eprosima::fastcdr::Cdr::LITTLE_ENDIANNESS,
-                             eprosima::fastcdr::Cdr::DDS_CDR);
-  ser.serialize_encapsulation();
-  obj.serialize(ser);
-  return Bytes(buf.begin(), buf.begin() + static_cast<std::ptrdiff_t>(ser.getSerializedDataLength()));
-}
-
-template <typename T, typename PubSub>
-FastCodec codec() {
-  FastCodec c;
-  c.registered_name = PubSub().getName();
-  c.reserialize = [](const Bytes& in, bool big_endian) {
-    PubSub pst;
-    eprosima::fastrtps::rtps::SerializedPayload_t payload(static_cast<std::uint32_t>(in.size()));
-    std::memcpy(payload.data, in.data(), in.size());
-    payload.length = static_cast<std::uint32_t>(in.size());
-    T obj;
-    if (!pst.deserialize(&payload, &obj)) throw std::runtime_error("Fast DDS could not deserialize");
-    const std::size_t size = pst.getSerializedSizeProvider(&obj)();
-    Bytes out = serialize_fast(obj, size, big_endian);
-    if (!big_endian) {
-      // The path a Fast DDS DataWriter takes must give the same bytes.
-      eprosima::fastrtps::rtps::SerializedPayload_t again(static_cast<std::uint32_t>(size + 16));
-      if (!pst.serialize(&obj, &again)) throw std::runtime_error("Fast DDS could not serialize");
-      EXPECT_EQ(Bytes(again.data, again.data + again.length), out);
-    }
-    return out;
-  };
-  return c;
-}
 
 const std::map<std::string, FastCodec>& codecs() {
   static const std::map<std::string, FastCodec> table = {

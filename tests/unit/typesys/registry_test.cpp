@@ -193,3 +193,13 @@ TEST(TypesysParser, KeepsCommentsForDocumentation) {
   EXPECT_TRUE(c.find("y")->comment.empty());
   EXPECT_TRUE(c.find("z")->comment.empty());
 }
+
+TEST(TypesysRegistry, ProjectTypesAvoidTheFastCdrStringArrayBug) {
+  // Fast CDR 1.0.26 (Fast DDS 2.9) misreads the members that follow a fixed array of strings (see
+  // alltypes_fastdds_test and docs/types.md). The contract must not contain one; use sequence<string>.
+  for (const StructType* t : TypeRegistry::builtin().types())
+    for (const Member& m : t->members())
+      EXPECT_FALSE(m.collection == Collection::kArray && m.element.kind == ElementType::Kind::kString)
+          << m.origin << ": " << t->ros_name() << "." << m.name
+          << " is an array of strings, which Fast DDS 2.9 subscribers misread; use sequence<string>";
+}

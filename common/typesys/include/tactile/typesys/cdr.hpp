@@ -4,7 +4,9 @@
 // Encoding: a 4-byte encapsulation header, then the body. Supported headers:
 //   00 01 oo oo  CDR little endian (XCDR1, what Fast DDS 2.9 and Cyclone DDS 0.10 send for final types)
 //   00 00 oo oo  CDR big endian (XCDR1)
-//   00 07 / 00 06  PLAIN_CDR2 little / big endian (XCDR2 final types: 8-byte values aligned to 4)
+//   00 07 / 00 06  PLAIN_CDR2 little / big endian (XCDR2 final types: 8-byte values aligned to 4, and a
+//                  DHEADER, the uint32 byte length of the rest, before every array or sequence of strings
+//                  or structs)
 // The options bytes (oo oo) are ignored on input except their low two bits, which XTypes uses for the
 // number of padding bytes at the end (Cyclone pads to a multiple of 4); 00 00 is written.
 // Body rules: primitives aligned to their size (max 8 in XCDR1, 4 in XCDR2) relative to the first body

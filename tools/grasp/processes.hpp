@@ -1,0 +1,95 @@
+#pragma once
+// Backends of tactile-grasp: the same experiments in one process (the libraries) or on the real processes
+// (tactile-gripper, tactile-orchestrator and the perception services) over DDS.
+#include <CLI/CLI.hpp>
+
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "tactile/grasp/experiment.hpp"
+
+namespace tactile::grasp_tool {
+
+class ExperimentBackend {
+ public:
+  virtual ~ExperimentBackend() = default;
+  virtual std::string source_name() const = 0;
+  virtual bool stand_in() const = 0;
+  virtual std::string describe() const = 0;
+  virtual std::vector<grasp::ContactExperimentRow> contact_experiment(const std::vector<grasp::GraspObject>& objects,
+                                                                      int trials, double sigma_mm,
+                                                                      const grasp::ExperimentParams& params, uint64_t seed,
+                                                                      const std::function<void(int, int)>& progress) = 0;
+  virtual grasp::TrialResult contact_trial(const grasp::GraspObject& object, grasp::GraspMode mode, double noise_mm,
+                                           const grasp::ExperimentParams& params, uint64_t seed) = 0;
+  virtual grasp::TrialResult weights_trial(const grasp::GraspObject& object, grasp::SlipReaction reaction,
+                                           const grasp::ExperimentParams& params, uint64_t seed) = 0;
+};
+
+/// The libraries in this process with an EventSource (the ground-truth stand-in).
+class InProcessBackend : public ExperimentBackend {
+ public:
+  explicit InProcessBackend(grasp::EventSource& source) : source_(source) {}
+  std::string source_name() const override { return source_.name(); }
+  bool stand_in() const override { return source_.is_stand_in(); }
+  std::string describe() const override { return "tactile-grasp --in-process"; }
+  std::vector<grasp::ContactExperimentRow> contact_experiment(const std::vector<grasp::GraspObject>& objects, int trials,
+                                                              double sigma_mm, const grasp::ExperimentParams& params,
+                                                              uint64_t seed,
+                                                              const std::function<void(int, int)>& progress) override {
+    return grasp::run_contact_experiment(objects, trials, sigma_mm, params, source_, seed, progress);
+  }
+  grasp::TrialResult contact_trial(const grasp::GraspObject& object, grasp::GraspMode mode, double noise_mm,
+                                   const grasp::ExperimentParams& params, uint64_t seed) override {
+    return grasp::run_contact_trial(object, mode, noise_mm, params, source_, seed);
+  }
+  grasp::TrialResult weights_trial(const grasp::GraspObject& object, grasp::SlipReaction reaction,
+                                   const grasp::ExperimentParams& params, uint64_t seed) override {
+    return grasp::run_weights_trial(object, reaction, params, source_, seed);
+  }
+
+ private:
+  grasp::EventSource& source_;
+};
+
+struct ProcessOptions {
+  /// Folder of the tactile-* programs (default: beside this program).
+  std::string bin_dir;
+  /// Perception: "truth" (tactile-gripper publishes ground-truth events itself: a stand-in) or "models"
+  /// (camera sim-live + displacement + classifier + predictor processes).
+  std::string perception = "truth";
+  std::string classifier_model;
+  std::string predictor_model;
+  std::vector<std::string> sensors = {"left", "right"};
+  /// Simulation speed relative to real time for the gripper process (1: real time).
+  double time_scale = 1.0;
+};
+void add_process_options(CLI::App& app, ProcessOptions& o);
+
+/// Runs the experiments on the real processes: starts them, drives trials with tactile_msgs/Command, reads
+/// gripper/state and orchestrator/state.
+class ProcessBackend : public ExperimentBackend {
+ public:
+  explicit ProcessBackend(ProcessOptions options);
+  ~ProcessBackend() override;
+  std::string source_name() const override;
+  bool stand_in() const override { return options_.perception == "truth"; }
+  std::string describe() const override;
+  std::vector<grasp::ContactExperimentRow> contact_experiment(const std::vector<grasp::GraspObject>& objects, int trials,
+                                                              double sigma_mm, const grasp::ExperimentParams& params,
+                                                              uint64_t seed,
+                                                              const std::function<void(int, int)>& progress) override;
+  grasp::TrialResult contact_trial(const grasp::GraspObject& object, grasp::GraspMode mode, double noise_mm,
+                                   const grasp::ExperimentParams& params, uint64_t seed) override;
+  grasp::TrialResult weights_trial(const grasp::GraspObject& object, grasp::SlipReaction reaction,
+                                   const grasp::ExperimentParams& params, uint64_t seed) override;
+
+ private:
+  struct Impl;
+  ProcessOptions options_;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace tactile::grasp_tool

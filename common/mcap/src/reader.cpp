@@ -333,10 +333,36 @@ SequentialResult Reader::read_sequential(const RecordVisitor& v, const ReadOptio
       r.footer_found = true;
       break;
     }
+    if (v.on_record) v.on_record(pos, op, len);
+    const bool decoded = op == static_cast<uint8_t>(Opcode::Schema) || op == static_cast<uint8_t>(Opcode::Channel) ||
+                         op == static_cast<uint8_t>(Opcode::Message) || op == static_cast<uint8_t>(Opcode::Chunk) ||
+                         op == static_cast<uint8_t>(Opcode::Metadata) || op == static_cast<uint8_t>(Opcode::DataEnd) ||
+                         op == static_cast<uint8_t>(Opcode::Header);
+    if (!decoded) {
+      // Records this reader does not need are only checksummed, in blocks: their size is bounded by the
+      // file's, not by memory.
+      uint8_t block[1 << 16];
+      for (uint64_t done = 0; done < kRecordPrefix + len;) {
+        size_t n = static_cast<size_t>(std::min<uint64_t>(sizeof block, kRecordPrefix + len - done));
+        d.src->read(pos + done, block, n);
+        if (r.data_end_found) {
+          if (summary_start == 0) summary_start = pos;
+          summary_crc = crc32(block, n, summary_crc);
+        } else {
+          data_crc = crc32(block, n, data_crc);
+        }
+        done += n;
+      }
+      pos += kRecordPrefix + len;
+      continue;
+    }
+    if (len > detail::kMaxChunkBytes) {
+      d.fail(pos, opcode_name(op) + " record of " + std::to_string(len) + " bytes is larger than this reader accepts (" +
+                      std::to_string(detail::kMaxChunkBytes) + ")");
+    }
     rec.resize(kRecordPrefix + len);
     d.src->read(pos, rec.data(), rec.size());
     const uint8_t* content = rec.data() + kRecordPrefix;
-    if (v.on_record) v.on_record(pos, op, len);
     std::string what = opcode_name(op) + " record " + at(d.name(), pos);
     Cursor c(content, len, what);
     bool is_data_end = op == static_cast<uint8_t>(Opcode::DataEnd);

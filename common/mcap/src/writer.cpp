@@ -473,7 +473,7 @@ void Writer::close() {
   (void)footer_at;
   w.bytes(kMagic.data(), kMagic.size());
   d.write_bytes(buf.data(), buf.size(), false);
-  if (::fsync(d.fd) != 0 && d.opt.sync == SyncMode::Disk) {
+  if (d.opt.sync == SyncMode::Disk && ::fsync(d.fd) != 0) {
     throw IoError("fsync failed on " + d.path + ": " + std::strerror(errno));
   }
   ::close(d.fd);

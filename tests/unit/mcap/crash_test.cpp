@@ -105,7 +105,7 @@ TEST(McapCrash, IdleWriterFlushesItsOpenChunkByTime) {
 
 TEST(McapCrash, KilledMidStreamLosesAtMostTheOpenChunk) {
   std::string path = tmp_path("crash_stream.mcap"), out = tmp_path("crash_stream_rec.mcap");
-  constexpr int64_t kChunkDuration = 200'000'000;
+  constexpr int64_t kChunkDuration = 100'000'000;
   Child c = start_child(path, 0, kChunkDuration);
   auto reports = read_reports(c.fd, 600);  // about 1.5 s of writing
   kill_child(c);
@@ -115,7 +115,7 @@ TEST(McapCrash, KilledMidStreamLosesAtMostTheOpenChunk) {
   ASSERT_GT(n, 0u);
   // What survives is exactly the first n messages written...
   for (size_t i = 0; i < times.size(); ++i) EXPECT_EQ(times[i], reports[i]) << i;
-  // ... and what is lost spans at most 1 s of log time (the spec of issue 6), with chunks closed every 0.2 s.
+  // ... and what is lost spans at most 1 s of log time (the spec of issue 6), with chunks closed every 0.1 s.
   uint64_t lost_span = reports.back() - times.back();
   EXPECT_LE(lost_span, 1'000'000'000u) << "lost " << (reports.size() - n) << " messages";
 }

@@ -44,6 +44,7 @@ int read_every_way(const std::string& bytes, std::string* error = nullptr) {
 
 struct ChunkSpan {
   uint64_t start, end;  // [start, end) of the chunk and its message indexes
+  uint64_t record_end;  // end of the chunk record alone
   uint64_t messages_before_end;
 };
 
@@ -74,7 +75,8 @@ TEST_P(Truncation, EveryOffsetFailsCleanlyAndRecovers) {
       o.end_time = ci.message_end_time;
       r.read_indexed([&](const Channel&, const MessageView&) { ++in_chunk; }, o);
       n += in_chunk;
-      spans.push_back({ci.chunk_start_offset, ci.chunk_start_offset + ci.chunk_length + ci.message_index_length, n});
+      spans.push_back({ci.chunk_start_offset, ci.chunk_start_offset + ci.chunk_length + ci.message_index_length,
+                       ci.chunk_start_offset + ci.chunk_length, n});
     }
     ASSERT_EQ(n, written.size());
   }
@@ -86,7 +88,10 @@ TEST_P(Truncation, EveryOffsetFailsCleanlyAndRecovers) {
     int n = read_every_way(t, &err);
     EXPECT_EQ(n, -1) << "a file cut at " << cut << " of " << bytes.size() << " read as complete";
     EXPECT_FALSE(err.empty()) << cut;
-    if (cut < 8 + 9 + 4 || cut % 7 != 0) continue;  // recover on a subset: it writes a file each time
+    // recover() writes a file each time: run it at every chunk boundary (+-1 byte) and every 29th offset.
+    bool at_boundary = false;
+    for (const auto& sp : spans) at_boundary = at_boundary || (cut + 1 >= sp.record_end && cut <= sp.record_end + 1);
+    if (cut < 8 + 9 + 4 || (!at_boundary && cut % 29 != 0)) continue;
     std::string in = tmp_path("trunc_in.mcap");
     write_file(in, t);
     RecoverReport rep;
@@ -100,15 +105,9 @@ TEST_P(Truncation, EveryOffsetFailsCleanlyAndRecovers) {
     DoctorReport d = doctor(out);
     EXPECT_TRUE(d.ok) << "cut " << cut << ": " << (d.problems.empty() ? "" : d.problems.front());
     // Every message of every chunk whose record lies wholly before the cut survives, in order.
-    Reader src(path);
     uint64_t expected = 0;
-    {
-      const Summary& s = src.summary();
-      for (size_t k = 0; k < s.chunk_indexes.size(); ++k) {
-        if (s.chunk_indexes[k].chunk_start_offset + s.chunk_indexes[k].chunk_length <= cut) {
-          expected = spans[k].messages_before_end;
-        }
-      }
+    for (const auto& sp : spans) {
+      if (sp.record_end <= cut) expected = sp.messages_before_end;
     }
     EXPECT_EQ(rep.messages, expected) << "cut " << cut;
     std::vector<std::string> got;

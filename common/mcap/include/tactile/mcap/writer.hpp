@@ -30,7 +30,8 @@ struct WriterOptions {
   int compression_level = 1;
   /// A chunk is closed once its uncompressed records reach this many bytes.
   uint64_t chunk_size = 1 << 20;
-  /// ... or once it has been open this long (monotonic clock), even if no message arrives. 0 disables.
+  /// ... or once it has been open this long (monotonic clock), even if no message arrives (the background
+  /// thread checks; with background = false only write() does). 0 disables.
   int64_t chunk_max_duration_ns = 1'000'000'000;
   SyncMode sync = SyncMode::Kernel;
   /// Compress and write in a background thread (true), or in the calling thread (false).

@@ -82,7 +82,11 @@ int main(int argc, char** argv) {
     im->add_option("-o,--output", im_file, "dataset file to write")->required();
     im->add_option("--split-seed", im_seed, "seed of the 9:1 split")->capture_default_str();
 
-    CLI11_PARSE(app, argc, argv);
+    try {
+      app.parse(argc, argv);
+    } catch (const CLI::ParseError& e) {
+      return app.exit(e) == 0 ? 0 : 2;  // help: 0; bad usage: 2 (CLI11 printed the message)
+    }
 
     if (*info) {
       const auto s = dataset::read_summary(info_file);

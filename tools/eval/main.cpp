@@ -69,7 +69,7 @@ void write_png(const fs::path& p, const cv::Mat& m) {
 
 cv::Mat confusion_png(const std::vector<std::vector<int>>& cm, const std::string& title) {
   const int n = static_cast<int>(cm.size()), cell = 70, left = 170, top = 60;
-  cv::Mat img(top + n * cell + 150, left + n * cell + 20, CV_8UC3, cv::Scalar(255, 255, 255));
+  cv::Mat img(top + n * cell + 160, left + n * cell + 20, CV_8UC3, cv::Scalar(255, 255, 255));
   cv::putText(img, title, {10, 30}, cv::FONT_HERSHEY_SIMPLEX, 0.6, {0, 0, 0}, 1, cv::LINE_AA);
   for (int t = 0; t < n; ++t) {
     int support = 0;
@@ -150,6 +150,14 @@ cv::Mat curves_png(const Curve& c, const std::string& title, bool with_acc) {
   return img;
 }
 
+// At most n windows, evenly spaced over the split (files are usually ordered by class).
+std::vector<const dataset::Sample*> thin(std::vector<const dataset::Sample*> v, int n) {
+  if (n <= 0 || static_cast<int>(v.size()) <= n) return v;
+  std::vector<const dataset::Sample*> r;
+  for (int i = 0; i < n; ++i) r.push_back(v[static_cast<size_t>(static_cast<double>(i) * v.size() / n)]);
+  return r;
+}
+
 struct Split {
   std::string name;
   dataset::Split split;
@@ -196,11 +204,10 @@ int main(int argc, char** argv) {
                                        {"held-out objects", dataset::Split::HeldOut}};
     // ---- Table 1 ----
     for (const auto& sp : splits) {
-      auto windows = data.of_split(sp.split);
-      if (max_windows > 0 && static_cast<int>(windows.size()) > max_windows) windows.resize(static_cast<size_t>(max_windows));
+      auto windows = thin(data.of_split(sp.split), max_windows);
       if (clfs.empty()) break;
       md << "## Table 1: classification, " << sp.name << " (" << windows.size() << " windows)\n\n"
-         << "| Model | Acc (%) | Prec (%) | Rec (%) | F1 (%) | T_f (ms) | N_in | End epoch | Train time (s) |\n"
+         << "| Model | Acc (%) | Prec (%) | Rec (%) | F1 (%) | T_f (ms) | N_in | End epoch | Train CPU / wall (s) |\n"
          << "|---|---|---|---|---|---|---|---|---|\n";
       for (auto& [name, clf] : clfs) {
         std::vector<std::vector<int>> cm(kNumEventClasses, std::vector<int>(kNumEventClasses, 0));
@@ -222,10 +229,11 @@ int main(int argc, char** argv) {
         md << "| " << sp_.arch << " | " << num("%.2f", 100 * sc.accuracy) << " | " << num("%.2f", 100 * sc.macro_precision)
            << " | " << num("%.2f", 100 * sc.macro_recall) << " | " << num("%.2f", 100 * sc.macro_f1) << " | "
            << num("%.2f", tf) << " | " << sp_.input.n_in << " | " << info(sp_, "end_epoch") << " (best "
-           << info(sp_, "best_epoch") << ") | " << info(sp_, "train_seconds") << " |\n";
+           << info(sp_, "best_epoch") << ") | " << info(sp_, "train_cpu_seconds") << " / " << info(sp_, "train_seconds")
+           << " |\n";
         const std::string tag = sp.split == dataset::Split::Validation ? "validation" : "held_out";
         write_png(fs::path(out_dir) / ("confusion_" + name + "_" + tag + ".png"),
-                  confusion_png(cm, name + ", " + sp.name + ", acc " + num("%.2f", 100 * sc.accuracy) + " %"));
+                  confusion_png(cm, name + ", " + sp.name + ", acc " + num("%.2f", 100 * sc.accuracy) + " % (rows true, columns predicted)"));
       }
       md << "\n";
       for (auto& [name, clf] : clfs) {
@@ -248,7 +256,7 @@ int main(int argc, char** argv) {
         if (s->label == EventClass::TranslationalSlip || s->label == EventClass::RotationalSlip ||
             s->label == EventClass::Stable || s->label == EventClass::Noncontact)
           windows.push_back(s);
-      if (max_windows > 0 && static_cast<int>(windows.size()) > max_windows) windows.resize(static_cast<size_t>(max_windows));
+      windows = thin(windows, max_windows);
       if (windows.empty()) continue;
       const int stride = preds.front().second->spec().input.stride;
       const int n_in = preds.front().second->input_frames();
@@ -321,7 +329,8 @@ int main(int argc, char** argv) {
       for (const auto& [name, p] : preds) {
         const auto& s = p->spec();
         md << "- " << s.arch << ": end epoch " << info(s, "end_epoch") << " (best " << info(s, "best_epoch")
-           << "), trained in " << info(s, "train_seconds") << " s\n";
+           << "), trained in " << info(s, "train_cpu_seconds") << " s CPU, " << info(s, "train_seconds")
+           << " s wall\n";
       }
       md << "\n";
       // Strips: rows true / each model / copy-last, columns frames 1..5, HSV colouring (hue = direction,

@@ -23,7 +23,10 @@ std::vector<EventClass> parse_classes(const std::vector<std::string>& names) {
     const auto c = event_from_name(n);
     if (!c) {
       std::string known;
-      for (auto k : kEventNames) known += " " + std::string(k);
+      for (auto k : kEventNames) {
+        known += ' ';
+        known += k;
+      }
       throw InvalidInput("--class '" + n + "' is not a class (all," + known + ", or an id 0-6)");
     }
     out.push_back(*c);
@@ -116,7 +119,11 @@ int main(int argc, char** argv) {
 
     auto* list = app.add_subcommand("objects", "list the training and held-out object sets");
 
-    CLI11_PARSE(app, argc, argv);
+    try {
+      app.parse(argc, argv);
+    } catch (const CLI::ParseError& e) {
+      return app.exit(e) == 0 ? 0 : 2;  // help: 0; bad usage: 2 (CLI11 printed the message)
+    }
 
     if (*sheet) {
       auto gen = sheet_common.generator();

@@ -2,6 +2,8 @@
 
 #include <torch/torch.h>
 
+#include <time.h>
+
 #include <algorithm>
 #include <cmath>
 #include <fstream>
@@ -34,6 +36,12 @@ std::vector<int64_t> shuffled(int64_t n, uint64_t seed) {
 
 void set_lr(torch::optim::Optimizer& opt, double lr) {
   for (auto& g : opt.param_groups()) g.options().set_lr(lr);
+}
+
+double cpu_now() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
 }
 
 struct Loss {
@@ -78,10 +86,10 @@ Windows make_windows(const std::vector<const dataset::Sample*>& samples, int str
 
 std::string history_csv(const std::vector<EpochStats>& h) {
   std::ostringstream o;
-  o << "epoch,train_loss,train_acc,val_loss,val_acc,lr,seconds\n";
+  o << "epoch,train_loss,train_acc,val_loss,val_acc,lr,seconds,cpu_seconds\n";
   for (const auto& e : h)
     o << e.epoch << ',' << e.train_loss << ',' << e.train_acc << ',' << e.val_loss << ',' << e.val_acc << ','
-      << e.lr << ',' << e.seconds << '\n';
+      << e.lr << ',' << e.seconds << ',' << e.cpu_seconds << '\n';
   return o.str();
 }
 
@@ -218,13 +226,15 @@ TrainResult train(const dataset::Dataset& data, const TrainConfig& cfg_in) {
     result.best_epoch = j.at("best_epoch").get<int>();
     for (const auto& e : j.at("history"))
       result.history.push_back({e[0].get<int>(), e[1].get<double>(), e[2].get<double>(), e[3].get<double>(),
-                                e[4].get<double>(), e[5].get<double>(), e[6].get<double>()});
+                                e[4].get<double>(), e[5].get<double>(), e[6].get<double>(),
+                                e.size() > 7 ? e[7].get<double>() : 0.0});
     best_model = nn::read_model_file(ck / "best.tnn");
     if (bad >= cfg.patience) start_epoch = cfg.max_epochs + 1;  // had already stopped early
   }
 
   for (int epoch = start_epoch; epoch <= cfg.max_epochs; ++epoch) {
     const int64_t e0 = monotonic_ns();
+    const double c0 = cpu_now();
     const double lr = cfg.lr * std::pow(cfg.lr_decay, epoch - 1);
     set_lr(opt, lr);
     torch::manual_seed(cfg.seed * 1000003u + static_cast<uint64_t>(epoch));  // dropout masks
@@ -260,7 +270,7 @@ TrainResult train(const dataset::Dataset& data, const TrainConfig& cfg_in) {
     }
     const Loss V = evaluate();
     EpochStats st{epoch, L.loss / static_cast<double>(seen), L.acc / static_cast<double>(seen), V.loss, V.acc, lr,
-                  static_cast<double>(monotonic_ns() - e0) * 1e-9};
+                  static_cast<double>(monotonic_ns() - e0) * 1e-9, cpu_now() - c0};
     result.history.push_back(st);
     if (bar) {
       char s[128];
@@ -299,7 +309,7 @@ TrainResult train(const dataset::Dataset& data, const TrainConfig& cfg_in) {
       j["best_epoch"] = result.best_epoch;
       j["history"] = nlohmann::json::array();
       for (const auto& e : result.history)
-        j["history"].push_back({e.epoch, e.train_loss, e.train_acc, e.val_loss, e.val_acc, e.lr, e.seconds});
+        j["history"].push_back({e.epoch, e.train_loss, e.train_acc, e.val_loss, e.val_acc, e.lr, e.seconds, e.cpu_seconds});
       std::ofstream out(ck / "state.json.partial");
       out << j.dump(1);
       out.close();
@@ -323,7 +333,11 @@ TrainResult train(const dataset::Dataset& data, const TrainConfig& cfg_in) {
   info["batch"] = std::to_string(cfg.batch);
   info["threads"] = std::to_string(cfg.threads);
   info["history"] = history_csv(result.history);
-  info["train_seconds"] = std::to_string(static_cast<int>(std::lround(result.seconds)));
+  // Summed over the epochs of every run that contributed (a resumed run keeps the earlier epochs' times).
+  double epoch_seconds = 0, cpu_seconds = 0;
+  for (const auto& e : result.history) epoch_seconds += e.seconds, cpu_seconds += e.cpu_seconds;
+  info["train_seconds"] = std::to_string(static_cast<int>(std::lround(epoch_seconds)));
+  info["train_cpu_seconds"] = std::to_string(static_cast<int>(std::lround(cpu_seconds)));
   info["stride"] = std::to_string(cfg.stride);
   {
     char b[32];

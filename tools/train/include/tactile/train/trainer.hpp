@@ -45,7 +45,8 @@ struct EpochStats {
   double train_loss = 0, train_acc = 0;  // acc: classifiers only
   double val_loss = 0, val_acc = 0;
   double lr = 0;
-  double seconds = 0;
+  double seconds = 0;      ///< wall time of the epoch (training + validation)
+  double cpu_seconds = 0;  ///< CPU time of the process during the epoch (the honest cost on a shared machine)
 };
 
 struct TrainResult {
@@ -69,7 +70,7 @@ struct Windows {
 };
 Windows make_windows(const std::vector<const dataset::Sample*>& samples, int stride, int frames);
 
-/// The learning history as text, one line per epoch "epoch,train_loss,train_acc,val_loss,val_acc,lr,seconds"
+/// The learning history as text, one line per epoch "epoch,train_loss,train_acc,val_loss,val_acc,lr,seconds,cpu_seconds"
 /// (stored in the model's info["history"]; tactile-eval plots it).
 std::string history_csv(const std::vector<EpochStats>& history);
 

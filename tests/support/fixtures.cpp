@@ -153,4 +153,19 @@ std::optional<std::string> first_difference(const Value& a, const Value& b, cons
   return where + ": " + show(a) + " != " + show(b);
 }
 
+void Tally::check(const StructType& type, const Value& expected, std::span<const uint8_t> bytes) {
+  try {
+    const auto got = typesys::decode_cdr(type, bytes);
+    if (auto d = first_difference(expected, got)) {
+      ++bad;
+      if (first_error.empty()) first_error = *d;
+    } else {
+      ++good;
+    }
+  } catch (const std::exception& e) {
+    ++bad;
+    if (first_error.empty()) first_error = e.what();
+  }
+}
+
 }  // namespace tactile::test

@@ -52,30 +52,17 @@ int main(int argc, char** argv) {
     }
     dds_entity_t r = TACTILE_CYCLONE_CHECK(dds_create_reader(participant.handle(), topic, qos, nullptr));
     tactile::rawdds::Discovery discovery(participant);
-    int good = 0, bad = 0;
-    std::string first_error;
+    tactile::test::Tally tally;
     wait_until(o.timeout_s, [&] {
       void* samples[1] = {nullptr};
       dds_sample_info_t info[1];
       while (dds_take(r, samples, info, 1, 1) > 0) {
         if (info[0].valid_data) {
-          const auto bytes = tactile::rawdds::serialize_sample(desc, samples[0]);
-          try {
-            const auto got = tactile::typesys::decode_cdr(type, bytes);
-            if (auto d = tactile::test::first_difference(expected, got)) {
-              ++bad;
-              if (first_error.empty()) first_error = *d;
-            } else {
-              ++good;
-            }
-          } catch (const std::exception& e) {
-            ++bad;
-            if (first_error.empty()) first_error = e.what();
-          }
+          tally.check(type, expected, tactile::rawdds::serialize_sample(desc, samples[0]));
         }
         dds_return_loan(r, samples, 1);
       }
-      return good + bad >= o.count;
+      return tally.good + tally.bad >= o.count;
     });
     // Stay a moment so the acknowledgements of the last samples reach the writer.
     std::this_thread::sleep_for(std::chrono::milliseconds(500));
@@ -88,12 +75,12 @@ int main(int argc, char** argv) {
       }
       return names_ok;
     });
-    if (good + bad < o.count || bad > 0 || !names_ok) {
-      std::fprintf(stderr, "FAIL received %d good, %d bad of %d; names in discovery %s; first difference: %s\n", good,
-                   bad, o.count, names_ok ? "ok" : "WRONG or missing", first_error.c_str());
+    if (tally.good + tally.bad < o.count || tally.bad > 0 || !names_ok) {
+      std::fprintf(stderr, "FAIL received %d good, %d bad of %d; names in discovery %s; first difference: %s\n",
+                   tally.good, tally.bad, o.count, names_ok ? "ok" : "WRONG or missing", tally.first_error.c_str());
       return 1;
     }
-    std::printf("OK received %d, every field equal, wire names %s / %s\n", good, wire_topic.c_str(), type.dds_name().c_str());
+    std::printf("OK received %d, every field equal, wire names %s / %s\n", tally.good, wire_topic.c_str(), type.dds_name().c_str());
     return 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "FAIL %s\n", e.what());

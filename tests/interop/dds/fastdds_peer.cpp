@@ -40,36 +40,24 @@ int main(int argc, char** argv) {
       return 0;
     }
     std::mutex mutex;
-    int good = 0, bad = 0;
-    std::string first_error;
+    tactile::test::Tally tally;
     tactile::dds::GenericReader r(participant, o.topic, o.type, q, [&](std::vector<uint8_t> bytes, int64_t) {
       std::lock_guard<std::mutex> lock(mutex);
-      try {
-        const auto got = tactile::typesys::decode_cdr(type, bytes);
-        if (auto d = tactile::test::first_difference(expected, got)) {
-          ++bad;
-          if (first_error.empty()) first_error = *d;
-        } else {
-          ++good;
-        }
-      } catch (const std::exception& e) {
-        ++bad;
-        if (first_error.empty()) first_error = e.what();
-      }
+      tally.check(type, expected, bytes);
     });
     const bool done = wait_until(o.timeout_s, [&] {
       std::lock_guard<std::mutex> lock(mutex);
-      return good + bad >= o.count;
+      return tally.good + tally.bad >= o.count;
     });
     // Stay a moment so the acknowledgements of the last samples reach the writer.
     std::this_thread::sleep_for(std::chrono::milliseconds(500));
     std::lock_guard<std::mutex> lock(mutex);
-    if (!done || bad > 0) {
-      std::fprintf(stderr, "FAIL received %d good, %d bad of %d; first difference: %s\n", good, bad, o.count,
-                   first_error.c_str());
+    if (!done || tally.bad > 0) {
+      std::fprintf(stderr, "FAIL received %d good, %d bad of %d; first difference: %s\n", tally.good, tally.bad,
+                   o.count, tally.first_error.c_str());
       return 1;
     }
-    std::printf("OK received %d, every field equal\n", good);
+    std::printf("OK received %d, every field equal\n", tally.good);
     return 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "FAIL %s\n", e.what());

@@ -4,6 +4,7 @@
 
 #include "alltypes.hpp"
 #include "cyclone_codec.hpp"
+#include "tactile/core/error.hpp"
 #include "random_value.hpp"
 #include "tactile/typesys/cdr.hpp"
 
@@ -54,4 +55,44 @@ TEST(TypesysAllTypesCyclone, StringArraysAreIdenticalToCyclone) {
       }
     }
   }
+}
+
+TEST(TypesysAllTypesCyclone, CorruptionsCycloneRejectsAreRejectedAndNothingCrashes) {
+  const StructType& t = alltypes_registry().at("typesys_test/msg/AllTypes");
+  const dds_topic_descriptor_t* d = &typesys_test_msg_AllTypes_desc;
+  RandomValues rnd(400, 4);
+  std::size_t cyclone_rejected = 0, ours_rejected = 0;
+  for (int i = 0; i < 1500; ++i) {
+    const CdrVersion ver = i % 3 == 0 ? CdrVersion::kXcdr2 : CdrVersion::kXcdr1;
+    const bool big = i % 2 == 1;
+    Bytes b = encode_cdr(t, rnd.of(t), {big ? Endian::kBig : Endian::kLittle, ver});
+    switch (i % 4) {
+      case 0: b.resize(rnd.pick(4, b.size() - 1)); break;  // truncated
+      case 1: b[rnd.pick(4, b.size() - 1)] = static_cast<std::uint8_t>(rnd.pick(0, 255)); break;
+      case 2:  // a count or length field made large
+        for (int k = 0; k < 4; ++k) b[rnd.pick(4, b.size() - 1)] = 0xff;
+        break;
+      default:  // random tail
+        for (std::size_t k = rnd.pick(4, b.size() - 1); k < b.size(); ++k)
+          b[k] = static_cast<std::uint8_t>(rnd.pick(0, 255));
+    }
+    const Bytes body(b.begin() + 4, b.end());
+    const bool cyclone_ok = cyclone_reserialize(d, body, big, ver == CdrVersion::kXcdr1 ? kXcdr1 : kXcdr2).has_value();
+    bool ours_ok = true;
+    try {
+      const Value v = decode_cdr(t, b);
+      EXPECT_NO_THROW(validate_cdr(t, b));
+    } catch (const tactile::InvalidInput& e) {
+      ours_ok = false;
+      EXPECT_EQ(std::string(e.what()).find("typesys_test/msg/AllTypes: "), 0u) << e.what();
+      EXPECT_THROW(validate_cdr(t, b), tactile::InvalidInput);
+    }
+    if (!cyclone_ok) {
+      ++cyclone_rejected;
+      EXPECT_FALSE(ours_ok) << "Cyclone rejects corrupted message " << i << " that typesys accepts";
+    }
+    if (!ours_ok) ++ours_rejected;
+  }
+  EXPECT_GT(cyclone_rejected, 100u);
+  EXPECT_GE(ours_rejected, cyclone_rejected);
 }

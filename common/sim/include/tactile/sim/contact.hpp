@@ -62,7 +62,9 @@ enum class SlipState : uint8_t { None = 0, Stick = 1, PartialSlip = 2, GrossSlip
 /// normal, positive turning +x toward +y, i.e. clockwise on screen; slip velocities are the object's
 /// motion relative to the gel).
 struct ContactState {
+  /// header.stamp and header.frame_id of the IDL message.
   Stamp stamp;
+  std::string frame_id;
   std::string sensor;
   bool in_contact = false;
   float center_x_mm = 0.f;

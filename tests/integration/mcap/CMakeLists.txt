@@ -10,3 +10,6 @@ tactile_add_test(mcap_record_replay_test DDS SOURCES record_replay_test.cpp
                  LABELS integration TIMEOUT 120 ENVIRONMENT ${_node_env})
 target_include_directories(mcap_record_replay_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/unit/mcap)
 add_dependencies(mcap_record_replay_test tactile-record tactile-replay tactile-mcap)
+if(TARGET tactile-camera)
+  add_dependencies(mcap_record_replay_test tactile-camera)
+endif()

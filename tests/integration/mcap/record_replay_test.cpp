@@ -16,6 +16,7 @@
 #include "cdr.hpp"
 #include "tactile/core/time.hpp"
 #include "tactile/mcap/reader.hpp"
+#include "tactile/mcap/recover.hpp"
 #include "tactile/mcap/ros2.hpp"
 #include "tactile/rawdds/rawdds.hpp"
 #include "tactile/typesys/registry.hpp"
@@ -235,4 +236,60 @@ TEST(McapRecordReplay, SigkilledRecorderLosesAtMostTheLastSecond) {
   for (const auto& x : sent) older_than_a_second += x.source_ns <= kill_time - 1'000'000'000;
   EXPECT_GE(got.size(), older_than_a_second) << "lost more than the last second: kept " << got.size() << " of "
                                              << sent.size();
+}
+
+TEST(McapRecordReplay, RecordsTheFastDdsCameraService) {
+  // The real camera service (Fast DDS) streaming the simulator; the Cyclone recorder takes its samples raw.
+  if (!std::filesystem::exists(bin("tactile-camera"))) GTEST_SKIP() << "tactile-camera is not built";
+  const std::string file = tmp("camera.mcap");
+  std::filesystem::remove(file);
+  pid_t cam = spawn({bin("tactile-camera"), "-s", "left=sim", "--size", "320x240", "--encoding", "mono8",
+                     "--log-level", "warn"});
+  pid_t rec = spawn({bin("tactile-record"), "-o", file, "--status-period", "0", "/tactile/left/image_raw"});
+  // Record until 30 frames are in the file's chunks (or give up after 30 s).
+  auto deadline = std::chrono::steady_clock::now() + 30s;
+  uint64_t seen = 0;
+  while (std::chrono::steady_clock::now() < deadline && seen < 30) {
+    std::this_thread::sleep_for(500ms);
+    mcap::RecoverReport rep;
+    std::string snap = tmp("camera_snap.mcap");
+    std::filesystem::copy_file(file, snap, std::filesystem::copy_options::overwrite_existing);
+    try {
+      seen = mcap::Reader(snap).has_summary() ? 30 : 0;
+    } catch (const Error&) {
+    }
+    try {
+      std::string fixed = tmp("camera_snap_fixed.mcap");
+      seen = std::max<uint64_t>(seen, mcap::recover(snap, fixed).messages);
+    } catch (const Error&) {
+    }
+  }
+  ::kill(rec, SIGINT);
+  EXPECT_EQ(wait_exit(rec, 20s), 0);
+  ::kill(cam, SIGINT);
+  wait_exit(cam, 20s);
+  ASSERT_GE(seen, 30u) << "the recorder did not get 30 camera frames";
+  mcap::Reader r(file);
+  const auto& s = r.summary();
+  ASSERT_EQ(s.channels.size(), 1u);
+  const auto& c = s.channels.begin()->second;
+  EXPECT_EQ(c.topic, "/tactile/left/image_raw");
+  EXPECT_EQ(s.schemas.at(c.schema_id).name, "sensor_msgs/msg/Image");
+  EXPECT_GE(s.statistics->message_count, 30u);
+  const char* node = std::getenv("TACTILE_NODE");
+  if (node && *node) {
+    std::string src = std::getenv("TACTILE_SOURCE_DIR");
+    std::string out = tmp("camera.json");
+    std::string cmd = std::string(node) + " " + src + "/tests/npm/check.js " + file + " --max-array 16 > " + out;
+    ASSERT_EQ(std::system(cmd.c_str()), 0);
+    std::ifstream f(out);
+    nlohmann::json j = nlohmann::json::parse(f);
+    ASSERT_EQ(j["messages"].size(), s.statistics->message_count);
+    for (const auto& m : j["messages"]) {
+      EXPECT_EQ(m["data"]["width"], 320);
+      EXPECT_EQ(m["data"]["height"], 240);
+      EXPECT_EQ(m["data"]["encoding"], "mono8");
+      EXPECT_EQ(m["data"]["data"]["length"], 320 * 240);
+    }
+  }
 }

@@ -413,7 +413,7 @@ struct Simulator::Impl {
       t.field.dx[g] = static_cast<float>(dx + nx);
       t.field.dy[g] = static_cast<float>(dy + ny);
     }
-    if (cfg.render_images) render(out, st, contact, field, cue);
+    if (cfg.render_images) render(out, st, contact, field, cue, dt);
     return out;
   }
 
@@ -462,12 +462,13 @@ struct Simulator::Impl {
                        opacity);
   }
 
-  void render(Frame& out, const ContactState& st, bool contact, const ContactField& field, const SceneCue& cue) {
+  void render(Frame& out, const ContactState& st, bool contact, const ContactField& field, const SceneCue& cue,
+              double dt) {
     const auto& s = sensor();
     const auto& ro = cfg.render;
-    const double frames = 1.0;  // background velocity is per frame
-    // Background: a window onto the big scene texture, moving and bouncing at its borders.
-    bg_off += bg_vel * frames;
+    // Background: a window onto the big scene texture, moving (bg_vel is px per frame at 30 Hz) and
+    // bouncing at its borders.
+    bg_off += bg_vel * (dt * 30.0);
     const double maxx = bg->cols - s.width - 1, maxy = bg->rows - s.height - 1;
     if (bg_off.x < 0 || bg_off.x > maxx) {
       bg_vel.x = -bg_vel.x;
@@ -504,7 +505,7 @@ struct Simulator::Impl {
       const cv::Mat& os = dist < 4 ? sprite_sharp : sprite_blur;
       draw_sprite(obj_cache, os, {os.cols * 0.5, os.rows * 0.5}, c, object.orientation_rad + angle, sc, op);
       if (contact) {  // optical coupling: the touching patch is brighter
-        const double a_px = std::max(field.contact_radius_mm() * ppm * 1.3, 4.0);
+        const double a_px = std::clamp(field.contact_radius_mm() * ppm * 1.3, 4.0, 0.5 * lens_r);
         cv::Mat glow;
         cv::resize(contact_glow, glow, cv::Size(), a_px / 16.0, a_px / 16.0, cv::INTER_LINEAR);
         detail::add_light(frame, glow, {static_cast<int>(c.x - glow.cols * 0.5), static_cast<int>(c.y - glow.rows * 0.5)},

@@ -176,5 +176,34 @@ TEST(SimLive, StepFollowsTheContactStateAndRelaxesAfterRelease) {
   EXPECT_FLOAT_EQ(static_cast<float>(sim.object().friction), 0.4f);
 }
 
+TEST(SimLive, ExtremeButValidStatesRenderWithoutTrouble) {
+  SimConfig c;
+  c.sensor = SensorModel::fv320();
+  c.render = RenderOptions::worst();
+  Simulator sim(c);
+  ContactState s = touching("soda_can", 200);
+  s.radius_mm = 100;
+  s.shear_x_n = 500;
+  s.torque_nm = -50;
+  s.slip_state = static_cast<uint8_t>(SlipState::GrossSlip);
+  s.slip_velocity_x_mmps = 1e4f;
+  s.slip_angular_velocity_radps = 100;
+  for (const cv::Point2f centre : {cv::Point2f(0, 0), cv::Point2f(900, -900), cv::Point2f(15.9f, 11.9f)}) {
+    s.center_x_mm = centre.x;
+    s.center_y_mm = centre.y;
+    for (double dt : {1e-6, 1.0 / 30, 10.0}) {
+      const Frame f = sim.step(s, dt);
+      ASSERT_EQ(f.image.cols, 320);
+      for (size_t m = 0; m < f.truth.marker_px.size(); ++m) {
+        ASSERT_TRUE(std::isfinite(f.truth.marker_px[m].x) && std::isfinite(f.truth.marker_px[m].y));
+      }
+      for (size_t i = 0; i < f.truth.field.size(); ++i) {
+        // The gel saturates: never more than its maximum displacement (2.2 mm = 22 px here) plus noise.
+        ASSERT_LT(std::hypot(f.truth.field_clean.dx[i], f.truth.field_clean.dy[i]), 22.01);
+      }
+    }
+  }
+}
+
 }  // namespace
 }  // namespace tactile::sim

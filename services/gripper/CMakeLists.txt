@@ -1,0 +1,6 @@
+# The gripper driver service: library gripper_service (driver interface, simulated driver, DDS service) +
+# tactile-gripper.
+tactile_library(gripper_service
+  SOURCES src/driver.cpp src/service.cpp
+  PUBLIC_DEPS tactile::core tactile::dds tactile::grasp)
+tactile_executable(tactile-gripper SOURCES main.cpp DEPS tactile::gripper_service tactile::cli)

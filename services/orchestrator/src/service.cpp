@@ -1,0 +1,235 @@
+#include "tactile/services/orchestrator.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <sstream>
+
+#include "tactile/core/error.hpp"
+#include "tactile/dds/convert.hpp"
+
+namespace tactile::services {
+namespace td = tactile::dds;
+namespace {
+
+std::vector<std::string> words(const std::string& s) {
+  std::istringstream in(s);
+  std::vector<std::string> v;
+  for (std::string w; in >> w;) v.push_back(w);
+  return v;
+}
+
+double parse_number(const std::string& s, const std::string& what) {
+  try {
+    size_t used = 0;
+    const double v = std::stod(s, &used);
+    if (used != s.size() || !std::isfinite(v)) throw std::invalid_argument(s);
+    return v;
+  } catch (const std::exception&) {
+    throw InvalidInput(what + ": '" + s + "' is not a number");
+  }
+}
+
+uint64_t micro(double mm) { return std::isfinite(mm) && mm > 0 ? static_cast<uint64_t>(std::llround(mm * 1000.0)) : 0; }
+
+}  // namespace
+
+void OrchestratorConfig::validate() const {
+  if (sensors.empty()) throw InvalidInput("orchestrator config: no sensors");
+  for (const auto& s : sensors) td::check_sensor_name(s);
+  controller.validate();
+  if (!(std::isfinite(rate_hz) && rate_hz >= 1 && rate_hz <= 1000))
+    throw InvalidInput("orchestrator config: rate_hz = " + std::to_string(rate_hz) + " must be in 1..1000");
+  if (auto_start && controller.mode == grasp::GraspMode::OpenLoop && !open_loop_opening_mm)
+    throw InvalidInput("orchestrator config: auto_start in open loop needs an opening (--opening)");
+}
+
+OrchestratorService::OrchestratorService(dds::Participant& participant, OrchestratorConfig config)
+    : config_((config.validate(), std::move(config))),
+      t0_ns_(monotonic_ns()),
+      controller_(config_.controller),
+      gripper_pub_(participant, "gripper/command", td::qos(td::QosPreset::Reliable)),
+      arm_pub_(participant, "command", td::qos(td::QosPreset::Reliable)),
+      state_pub_(participant, "orchestrator/state", td::qos(td::QosPreset::State)) {
+  for (const auto& s : config_.sensors) {
+    event_subs_.push_back(std::make_unique<td::Subscriber<tactile_msgs::msg::ContactEvent>>(
+        participant, td::sensor_topic(s, "events"), td::qos(td::QosPreset::Reliable),
+        [this](const tactile_msgs::msg::ContactEvent& m, const td::ReceiveInfo&) {
+          const double p = m.probabilities()[m.class_id()];
+          std::lock_guard<std::mutex> lock(mutex_);
+          apply(controller_.on_event({m.sensor(), static_cast<EventClass>(m.class_id()), p, now_s()}));
+        }));
+    forecast_subs_.push_back(std::make_unique<td::Subscriber<tactile_msgs::msg::ContactForecast>>(
+        participant, td::sensor_topic(s, "forecast"), td::qos(td::QosPreset::Reliable),
+        [this](const tactile_msgs::msg::ContactForecast& m, const td::ReceiveInfo&) {
+          grasp::ForecastInput f;
+          f.sensor = m.sensor();
+          for (size_t h = 0; h < m.class_ids().size(); ++h) {
+            f.classes.push_back(static_cast<EventClass>(m.class_ids()[h]));
+            const size_t k = 7 * h + m.class_ids()[h];
+            f.confidence.push_back(k < m.probabilities().size() ? m.probabilities()[k] : 0.0);
+          }
+          std::lock_guard<std::mutex> lock(mutex_);
+          f.time_s = now_s();
+          apply(controller_.on_forecast(f));
+        }));
+  }
+  gripper_sub_ = std::make_unique<td::Subscriber<tactile_msgs::msg::GripperState>>(
+      participant, "gripper/state", td::qos(td::QosPreset::State),
+      [this](const tactile_msgs::msg::GripperState& m, const td::ReceiveInfo&) {
+        grasp::GripperReading r;
+        r.status = static_cast<grasp::GripperStatus>(m.status());
+        r.opening_mm = m.opening_m() * 1000.0;
+        r.velocity_mmps = m.velocity_mps() * 1000.0;
+        r.force_n = m.force_n();
+        r.target_opening_mm = m.target_opening_m() * 1000.0;
+        r.object_lift_mm = m.object_lift_m() * 1000.0;
+        r.message = m.message();
+        std::lock_guard<std::mutex> lock(mutex_);
+        r.time_s = now_s();
+        seen_gripper_ = true;
+        apply(controller_.on_gripper(r));
+      });
+  control_sub_ = std::make_unique<td::Subscriber<tactile_msgs::msg::Command>>(
+      participant, "command", td::qos(td::QosPreset::Reliable),
+      [this](const tactile_msgs::msg::Command& m, const td::ReceiveInfo&) { on_control(m); });
+  std::vector<td::StreamStats*> ins = {&gripper_sub_->stats(), &control_sub_->stats()};
+  for (auto& s : event_subs_) ins.push_back(&s->stats());
+  for (auto& s : forecast_subs_) ins.push_back(&s->stats());
+  diag_ = std::make_unique<td::DiagnosticsReporter>(
+      participant, "orchestrator", "", ins,
+      std::vector<td::StreamStats*>{&gripper_pub_.stats(), &arm_pub_.stats(), &state_pub_.stats()});
+  thread_ = std::thread([this] { loop(); });
+}
+
+OrchestratorService::~OrchestratorService() {
+  stop_ = true;
+  if (thread_.joinable()) thread_.join();
+  // Callbacks may still arrive until the subscribers are gone; they only lock mutex_ and touch members
+  // declared before them, which outlive them.
+}
+
+double OrchestratorService::now_s() const { return static_cast<double>(monotonic_ns() - t0_ns_) * 1e-9; }
+
+grasp::ControllerStatus OrchestratorService::status() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return controller_.status();
+}
+
+void OrchestratorService::start(std::optional<double> opening_mm) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (!opening_mm) opening_mm = config_.open_loop_opening_mm;
+  apply(controller_.start(now_s(), controller_.config().mode == grasp::GraspMode::OpenLoop ? opening_mm : std::nullopt));
+  ++grasps_;
+  started_once_ = true;
+  spdlog::info("grasp {} started ({}, slip reaction {})", grasps_, grasp::mode_name(controller_.config().mode),
+               grasp::reaction_name(controller_.config().reaction));
+}
+
+void OrchestratorService::apply(const grasp::ControllerOutput& out) {
+  // mutex_ held
+  if (out.gripper) {
+    const auto& c = *out.gripper;
+    tactile_msgs::msg::GripperCommand m;
+    m.header().stamp(td::to_msg(now_stamp()));
+    m.header().frame_id("gripper");
+    m.mode(static_cast<uint8_t>(c.mode));
+    m.opening_m(static_cast<float>(c.opening_mm * 1e-3));
+    m.speed_mps(static_cast<float>(c.speed_mmps * 1e-3));
+    m.force_n(static_cast<float>(c.force_n));
+    m.source("orchestrator");
+    gripper_pub_.publish(m);
+    spdlog::debug("gripper command: mode {} opening {:.2f} mm speed {:.0f} mm/s force {:.0f} N", static_cast<int>(c.mode),
+                  c.opening_mm, c.speed_mmps, c.force_n);
+  }
+  if (out.arm) {
+    tactile_msgs::msg::Command m;
+    m.header().stamp(td::to_msg(now_stamp()));
+    m.target("arm");
+    m.verb("lift");
+    m.argument(std::to_string(out.arm->height_mm));
+    arm_pub_.publish(m);
+  }
+  const auto& st = controller_.status();
+  const std::string s = std::string(grasp::phase_name(st.phase)) + ": " + st.reason;
+  if (s != last_state_) {
+    spdlog::info("{}", s);
+    last_state_ = s;
+    publish_state();
+  }
+}
+
+void OrchestratorService::publish_state() {
+  // mutex_ held
+  const auto& st = controller_.status();
+  tactile_msgs::msg::Diagnostics m;
+  m.header().stamp(td::to_msg(now_stamp()));
+  m.header().frame_id("orchestrator");
+  m.process("orchestrator");
+  m.level(st.phase == grasp::Phase::Failed ? 2 : 0);
+  m.message(last_state_);
+  auto counter = [&](const char* name, uint64_t v) {
+    tactile_msgs::msg::Counter c;
+    c.name(name);
+    c.value(v);
+    m.counters().push_back(c);
+  };
+  counter("phase", static_cast<uint64_t>(st.phase));
+  counter("mode", static_cast<uint64_t>(st.mode));
+  counter("reaction", static_cast<uint64_t>(st.reaction));
+  counter("grasps", grasps_);
+  counter("tightenings", static_cast<uint64_t>(st.tightenings));
+  counter("slip_events", static_cast<uint64_t>(st.slip_events));
+  counter("slip_forecasts", static_cast<uint64_t>(st.slip_forecasts));
+  counter("target_opening_um", micro(st.target_opening_mm));
+  counter("force_limit_mn", micro(st.force_limit_n));
+  counter("contact_opening_um", micro(st.contact_opening_mm));
+  state_pub_.publish(m);
+}
+
+void OrchestratorService::on_control(const tactile_msgs::msg::Command& m) {
+  if (m.target() != "orchestrator") return;
+  const auto args = words(m.argument());
+  if (m.verb() == "grasp") {
+    std::optional<double> opening;
+    if (!args.empty()) opening = parse_number(args[0], "command grasp opening");
+    start(opening);
+    return;
+  }
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (m.verb() == "release") {
+    apply(controller_.release(now_s()));
+  } else if (m.verb() == "reset") {
+    controller_.reset();
+    apply({});
+  } else if (m.verb() == "mode" || m.verb() == "reaction") {
+    if (args.size() != 1) throw InvalidInput("command " + m.verb() + ": argument '" + m.argument() + "' is not one word");
+    auto cfg = controller_.config();
+    if (m.verb() == "mode") cfg.mode = grasp::parse_mode(args[0]);
+    else cfg.reaction = grasp::parse_reaction(args[0]);
+    controller_ = grasp::GraspController(cfg);
+    apply({});
+    spdlog::info("{} set to {}", m.verb(), args[0]);
+  } else {
+    throw InvalidInput("command for orchestrator: unknown verb '" + m.verb() + "' (grasp, release, reset, mode, reaction)");
+  }
+}
+
+void OrchestratorService::loop() {
+  const auto period = std::chrono::duration<double>(1.0 / config_.rate_hz);
+  auto next = std::chrono::steady_clock::now();
+  int n = 0;
+  while (!stop_) {
+    next += std::chrono::duration_cast<std::chrono::steady_clock::duration>(period);
+    bool want_start = false;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      apply(controller_.tick(now_s()));
+      if (++n % static_cast<int>(std::max(1.0, config_.rate_hz / 2)) == 0) publish_state();  // ~2 Hz heartbeat
+      want_start = config_.auto_start && seen_gripper_ && !started_once_;
+    }
+    if (want_start) start();
+    std::this_thread::sleep_until(next);
+  }
+}
+
+}  // namespace tactile::services

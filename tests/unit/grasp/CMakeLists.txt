@@ -1,0 +1,3 @@
+tactile_add_test(grasp_world_test SOURCES world_test.cpp LIBS tactile::grasp LABELS unit TIMEOUT 60)
+tactile_add_test(grasp_controller_test SOURCES controller_test.cpp LIBS tactile::grasp LABELS unit TIMEOUT 60)
+tactile_add_test(grasp_experiment_test SOURCES experiment_test.cpp LIBS tactile::grasp LABELS unit TIMEOUT 60)

@@ -198,40 +198,60 @@ class YamlWriter {
   std::string out_;
 };
 
-nlohmann::ordered_json json_of(const Value& v) {
-  switch (v.kind()) {
-    case Value::Kind::kBool: return v.as_bool();
-    case Value::Kind::kInt: return v.as_int();
-    case Value::Kind::kUInt: return v.as_uint();
-    case Value::Kind::kFloat: {
-      const double d = v.as_float();
-      if (!std::isfinite(d)) return nullptr;
-      return d;
-    }
-    case Value::Kind::kString: return sanitize_utf8(v.as_string());
-    case Value::Kind::kBytes: {
-      auto a = nlohmann::ordered_json::array();
-      for (std::uint8_t b : v.as_bytes()) a.push_back(b);
-      return a;
-    }
-    case Value::Kind::kList: {
-      auto a = nlohmann::ordered_json::array();
-      for (const Value& e : v.as_list()) a.push_back(json_of(e));
-      return a;
-    }
-    case Value::Kind::kStruct: {
-      auto o = nlohmann::ordered_json::object();
-      const Value::Struct& s = v.as_struct();
-      for (std::size_t i = 0; i < s.fields.size(); ++i) {
-        const std::string name =
-            s.type && i < s.type->members().size() ? s.type->members()[i].name : "field" + std::to_string(i);
-        o[name] = json_of(s.fields[i]);
-      }
-      return o;
-    }
-  }
-  return nullptr;
+// float32 values are held as the exact double of the float; printed that way they read
+// 0.10000000149011612. The shortest decimal that reads back to the same float32 ("0.1") is what people
+// expect and still gives the same float to any reader that stores it as float32.
+double shortest_float32(double d) {
+  char buf[32];
+  const auto res = std::to_chars(buf, buf + sizeof buf, static_cast<float>(d));
+  double out = d;
+  std::from_chars(buf, res.ptr, out);
+  return out;
 }
+
+class JsonWriter {
+ public:
+  explicit JsonWriter(const JsonOptions& o) : o_(o) {}
+
+  nlohmann::ordered_json value(const Value& v, const ElementType* element) const {
+    switch (v.kind()) {
+      case Value::Kind::kBool: return v.as_bool();
+      case Value::Kind::kInt: return v.as_int();
+      case Value::Kind::kUInt: return v.as_uint();
+      case Value::Kind::kFloat: {
+        const double d = v.as_float();
+        if (!std::isfinite(d)) return nullptr;
+        const bool single = element && element->kind == ElementType::Kind::kPrimitive &&
+                            element->primitive == Primitive::kFloat32;
+        return single && o_.shortest_float32 ? shortest_float32(d) : d;
+      }
+      case Value::Kind::kString: return sanitize_utf8(v.as_string());
+      case Value::Kind::kBytes: {
+        auto a = nlohmann::ordered_json::array();
+        for (std::uint8_t b : v.as_bytes()) a.push_back(b);
+        return a;
+      }
+      case Value::Kind::kList: {
+        auto a = nlohmann::ordered_json::array();
+        for (const Value& e : v.as_list()) a.push_back(value(e, element));
+        return a;
+      }
+      case Value::Kind::kStruct: {
+        auto o = nlohmann::ordered_json::object();
+        const Value::Struct& s = v.as_struct();
+        for (std::size_t i = 0; i < s.fields.size(); ++i) {
+          const Member* m = s.type && i < s.type->members().size() ? &s.type->members()[i] : nullptr;
+          o[m ? m->name : "field" + std::to_string(i)] = value(s.fields[i], m ? &m->element : nullptr);
+        }
+        return o;
+      }
+    }
+    return nullptr;
+  }
+
+ private:
+  const JsonOptions& o_;
+};
 
 class JsonReader {
  public:
@@ -281,7 +301,12 @@ class JsonReader {
     if (is_floating(p)) {
       if (j.is_null()) return Value(std::numeric_limits<double>::quiet_NaN());
       if (!j.is_number()) fail(std::string("expected a number, got ") + j.type_name());
-      return Value(j.get<double>());
+      const double d = j.get<double>();
+      if (p == Primitive::kFloat64) return Value(d);
+      // Held as the exact value the float32 will have on the wire, as decode_cdr gives it.
+      if (std::isfinite(d) && std::fabs(d) > static_cast<double>(std::numeric_limits<float>::max()))
+        fail("value " + j.dump() + " is out of range for float");
+      return Value(static_cast<double>(static_cast<float>(d)));
     }
     if (!j.is_number_integer()) fail(std::string("expected an integer, got ") + j.dump());
     const std::size_t bits = primitive_size(p) * 8;
@@ -354,7 +379,9 @@ std::string to_yaml(const Value& message, const TextOptions& options) {
   return w.take();
 }
 
-nlohmann::ordered_json to_json(const Value& message) { return json_of(message); }
+nlohmann::ordered_json to_json(const Value& message, const JsonOptions& options) {
+  return JsonWriter(options).value(message, nullptr);
+}
 
 Value from_json(const StructType& type, const nlohmann::ordered_json& json) {
   return JsonReader(type).read_struct(type, json);

@@ -69,7 +69,7 @@ TEST(TypesysFoxglove, SchemasParseAndSamplesDecodeToTheSameValues) {
     jt["samples"] = nlohmann::ordered_json::array();
     for (int i = 0; i < 40; ++i) {
       const Value v = i == 0 ? Value::defaults(*t) : rnd.of(*t);
-      auto value = to_json(v);
+      auto value = to_json(v, {.shortest_float32 = false});  // exact: compared with JS doubles
       big_ints_to_strings(value);
       for (Endian e : {Endian::kLittle, Endian::kBig})
         jt["samples"].push_back({{"cdr", hex(encode_cdr(*t, v, {e}))}, {"value", value}});

@@ -199,3 +199,14 @@ TEST(TypesysSchema, CommentsComeFromTheIdl) {
     EXPECT_EQ(std::count(line.begin(), line.end(), ' '), 1) << line;
   }
 }
+
+TEST(TypesysJson, Float32AsShortestDecimal) {
+  const StructType& t = type("tactile_msgs/msg/ContactEvent");
+  Value v = Value::defaults(t);
+  v["probabilities"][1] = static_cast<double>(0.1f);
+  const auto j = to_json(v);
+  EXPECT_EQ(j["probabilities"][1].dump(), "0.1");
+  EXPECT_EQ(to_json(v, {.shortest_float32 = false})["probabilities"][1].dump(), "0.10000000149011612");
+  // Either way the same float32 comes back.
+  EXPECT_EQ(encode_cdr(t, from_json(t, j)), encode_cdr(t, v));
+}

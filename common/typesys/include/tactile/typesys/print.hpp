@@ -29,12 +29,19 @@ struct TextOptions {
 /// to the same value at their IDL width (float32 0.1 prints as 0.1), nan/inf as .nan/.inf/-.inf.
 std::string to_yaml(const Value& message, const TextOptions& options = {});
 
+struct JsonOptions {
+  /// float32 members as the shortest decimal that reads back to the same float32 (0.1), rather than the
+  /// exact double of the float (0.10000000149011612). Either gives the same float32 when read back.
+  bool shortest_float32 = true;
+};
+
 /// JSON of a value: structs as objects in member order, lists and bytes as arrays, 64-bit integers
 /// exactly; NaN and infinities become null (JSON has no representation for them).
-nlohmann::ordered_json to_json(const Value& message);
+nlohmann::ordered_json to_json(const Value& message, const JsonOptions& options = {});
 
-/// A value of the type from JSON (as to_json writes it). Missing members take their defaults; unknown
-/// members, wrong kinds and out-of-range numbers throw InvalidInput naming the member path.
+/// A value of the type from JSON (as to_json writes it). Missing members take their defaults; float32
+/// members are rounded to float32 (so from_json(to_json(v)) == v for decoded values); null reads as NaN;
+/// unknown members, wrong kinds and out-of-range numbers throw InvalidInput naming the member path.
 Value from_json(const StructType& type, const nlohmann::ordered_json& json);
 
 }  // namespace tactile::typesys

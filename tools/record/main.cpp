@@ -4,7 +4,11 @@
 #include <ctime>
 #include <unistd.h>
 
+#include <pthread.h>
+#include <sched.h>
+
 #include <cstdlib>
+#include <cstring>
 #include <fstream>
 
 #include "tactile/cli/main.hpp"
@@ -38,6 +42,16 @@ void request_socket_buffer(uint64_t bytes) {
   ::setenv("CYCLONEDDS_URI", xml.c_str(), 1);
 }
 
+/// SCHED_FIFO for this thread, and so for every thread started after it (Cyclone's receive threads, the
+/// writer's compression thread): on a saturated machine they then drain the sockets before they overflow.
+void request_realtime(int priority) {
+  if (priority <= 0) return;
+  sched_param p{};
+  p.sched_priority = priority;
+  int rc = pthread_setschedparam(pthread_self(), SCHED_FIFO, &p);
+  if (rc != 0) spdlog::warn("cannot use real-time priority {}: {}", priority, std::strerror(rc));
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -51,6 +65,7 @@ int main(int argc, char** argv) {
     double chunk_seconds = 1.0, max_duration_s = 0, duration_s = 0, status_s = 1.0;
     bool sync_disk = false;
     uint64_t socket_buffer = 8u << 20;
+    int realtime = 0;
     int domain = -1;
     std::string level;
     std::time_t now = std::time(nullptr);
@@ -82,6 +97,9 @@ int main(int argc, char** argv) {
     app.add_option("--socket-buffer", socket_buffer,
                    "UDP receive buffer to ask Cyclone for, bytes (default 8 MiB, capped at net.core.rmem_max; 0 = "
                    "Cyclone's default)");
+    app.add_option("--realtime", realtime,
+                   "run the receive and writer threads SCHED_FIFO at this priority (1-99, root or CAP_SYS_NICE)")
+        ->check(CLI::Range(0, 99));
     app.add_option("--log-level", level, "trace, debug, info (default), warn, error, off");
     tactile::cli::add_domain_option(app, domain);
     CLI11_PARSE(app, argc, argv);
@@ -94,6 +112,7 @@ int main(int argc, char** argv) {
     o.split.max_duration_ns = static_cast<int64_t>(max_duration_s * 1e9);
     tactile::install_shutdown_handlers();
     request_socket_buffer(socket_buffer);
+    request_realtime(realtime);
 
     auto bus = tactile::record::make_cyclone_bus(domain >= 0 ? std::optional<int>(domain) : std::nullopt);
     tactile::record::Recorder rec(*bus, o);

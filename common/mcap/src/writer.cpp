@@ -234,6 +234,8 @@ struct Writer::Impl {
     if (!pool.empty()) {
       cur.records = std::move(pool.back());
       pool.pop_back();
+    } else {
+      cur.records.reserve(opt.chunk_size + 4096);
     }
     enqueue_locked(std::move(job));
   }

@@ -79,7 +79,7 @@ int main(int argc, char** argv) {
   CLI::App app{"tactile-record benchmark: simulated 640x480 mono8 cameras at 30 Hz, recorded with zstd"};
   int streams = 8, frames_per_stream = 30, level = 1;
   double seconds = 10;
-  std::string compression = "zstd", qos = "sensor", out = "/tmp/tactile-bench-record.mcap";
+  std::string compression = "zstd", qos = "sensor", out = "/tmp/tactile-bench-record.mcap", realtime = "0";
   app.add_option("--streams", streams, "camera streams (default 8)");
   app.add_option("--seconds", seconds, "publishing time (default 10)");
   app.add_option("--compression", compression, "zstd (default), lz4 or none");
@@ -87,6 +87,7 @@ int main(int argc, char** argv) {
   app.add_option("--qos", qos, "publisher QoS preset: sensor (default, as the camera) or reliable");
   app.add_option("--frames", frames_per_stream, "distinct rendered frames per stream, cycled (default 30)");
   app.add_option("-o,--output", out, "recording file");
+  app.add_option("--realtime", realtime, "tactile-record --realtime priority (0 = normal scheduling)");
   CLI11_PARSE(app, argc, argv);
 
   std::fprintf(stderr, "rendering %d x %d frames...\n", streams, frames_per_stream);
@@ -112,7 +113,7 @@ int main(int argc, char** argv) {
   if (rec == 0) {
     ::execl((bin_dir + "/tactile-record").c_str(), "tactile-record", "-o", out.c_str(), "--compression",
             compression.c_str(), "--compression-level", level_s.c_str(), "--status-period", "0", "--log-level", "warn",
-            "-e", "/bench/.*", static_cast<char*>(nullptr));
+            "-e", "/bench/.*", "--realtime", realtime.c_str(), static_cast<char*>(nullptr));
     ::_exit(127);
   }
   rawdds::Participant p;
@@ -171,8 +172,8 @@ int main(int argc, char** argv) {
   }
   double wall = static_cast<double>(t1 - t0) * 1e-9;
   double cpu_wall = static_cast<double>(t2 - t0) * 1e-9;
-  std::printf("streams %d x 640x480 mono8 @ 30 Hz, %.1f s, QoS %s, %s level %d\n", streams, wall, qos.c_str(),
-              compression.c_str(), level);
+  std::printf("streams %d x 640x480 mono8 @ 30 Hz, %.1f s, QoS %s, %s level %d, recorder realtime %s\n", streams,
+              wall, qos.c_str(), compression.c_str(), level, realtime.c_str());
   std::printf("published        %llu messages, %.1f MB/s payload (publisher worst lateness %.1f ms)\n",
               static_cast<unsigned long long>(published), static_cast<double>(bytes) / wall / 1e6,
               static_cast<double>(late_max) * 1e-6);

@@ -27,7 +27,7 @@
 namespace {
 
 using namespace tactile;
-namespace dds = tactile::dds;
+namespace tdds = tactile::dds;
 
 const cv::Scalar kClassColours[kNumEventClasses] = {{60, 60, 230},  {40, 170, 250}, {60, 200, 60}, {200, 160, 60},
                                                     {160, 160, 160}, {200, 80, 200}, {80, 200, 220}};
@@ -153,7 +153,7 @@ int main(int argc, char** argv) {
     app.add_flag("--headless", headless, "no window (scripted runs without a display)");
     app.add_option("--log-level", log_level, "trace, debug, info, warn, error, off");
     cli::add_domain_option(app, domain);
-    app.parse(argc, argv);
+    CLI11_PARSE(app, argc, argv);
     log::init("label", log_level);
     install_shutdown_handlers();
 
@@ -168,7 +168,7 @@ int main(int argc, char** argv) {
     lo.rate_hz = static_cast<float>(rate);
     lo.object = object;
     lo.split = *split;
-    const std::string source_name = source_text.empty() ? dds::sensor_topic(sensor, "image_raw") : source_text;
+    const std::string source_name = source_text.empty() ? tdds::sensor_topic(sensor, "image_raw") : source_text;
     dataset::Metadata meta{{"generator", "tactile label"},
                            {"source", "labelled by hand"},
                            {"sensor", source_name},
@@ -283,20 +283,20 @@ int main(int argc, char** argv) {
     };
 
     // Frame delivery: DDS subscription or a local source on its own paced thread.
-    std::unique_ptr<dds::Participant> participant;
-    std::unique_ptr<dds::Subscriber<sensor_msgs::msg::Image>> sub;
+    std::unique_ptr<tdds::Participant> participant;
+    std::unique_ptr<tdds::Subscriber<sensor_msgs::msg::Image>> sub;
     std::unique_ptr<camera::SourceRunner> runner;
     uint64_t received = 0;
     if (source_text.empty()) {
-      dds::check_sensor_name(sensor);
-      dds::ParticipantOptions po;
+      tdds::check_sensor_name(sensor);
+      tdds::ParticipantOptions po;
       po.name = "label";
       if (domain >= 0) po.domain = domain;
-      participant = std::make_unique<dds::Participant>(po);
-      sub = std::make_unique<dds::Subscriber<sensor_msgs::msg::Image>>(
-          *participant, dds::sensor_topic(sensor, "image_raw"), dds::qos(dds::QosPreset::Sensor),
-          [&](const sensor_msgs::msg::Image& m, const dds::ReceiveInfo&) {
-            on_frame(dds::view_image(m), dds::from_msg(m.header().stamp()), received++);
+      participant = std::make_unique<tdds::Participant>(po);
+      sub = std::make_unique<tdds::Subscriber<sensor_msgs::msg::Image>>(
+          *participant, tdds::sensor_topic(sensor, "image_raw"), tdds::qos(tdds::QosPreset::Sensor),
+          [&](const sensor_msgs::msg::Image& m, const tdds::ReceiveInfo&) {
+            on_frame(tdds::view_image(m), tdds::from_msg(m.header().stamp()), received++);
           });
       spdlog::info("labelling {} into {} (delay {} frames)", source_name, output, lo.delay_frames);
     } else {

@@ -1,0 +1,102 @@
+// tactile-camera: the camera sensor service (see tactile/services/camera.hpp and docs/sensors.md).
+#include <optional>
+
+#include "tactile/cli/main.hpp"
+#include "tactile/core/log.hpp"
+#include "tactile/core/shutdown.hpp"
+#include "tactile/services/camera.hpp"
+
+int main(int argc, char** argv) {
+  using namespace tactile;
+  return cli::run_main("tactile-camera", [&] {
+    CLI::App app{
+        "The camera sensor service: publishes sensor_msgs/Image on tactile/<sensor>/image_raw (QoS sensor,\n"
+        "header.stamp = capture time, frame_id = <sensor>_optical) and tactile_msgs/Diagnostics on diagnostics.\n"
+        "\n"
+        "SOURCE (the part after NAME= in --sensor), optionally followed by ,key=value options:\n"
+        "  sim[:CLASSES]       simulated FingerVision playing scripted episodes of the 7 contact events.\n"
+        "                      CLASSES: all (default) or names/ids joined by '+', e.g. sim:rolling+stable.\n"
+        "                      keys: order=cycle|random, seed=N, objects=training|held_out|all, object=NAME,\n"
+        "                      episodes=N (0 endless), preset=clean|typical|worst, size=640x480|320x240,\n"
+        "                      encoding=bgr8|mono8, fps=HZ\n"
+        "  sim-live            simulator driven by tactile_msgs/ContactState on tactile/<sensor>/contact_state\n"
+        "                      (no contact until a message arrives). keys: seed, preset, size, encoding, fps\n"
+        "  v4l2:/dev/videoN    a camera through OpenCV's V4L2 backend. keys: width, height, fps, fourcc=MJPG|YUYV,\n"
+        "                      encoding\n"
+        "  video:FILE          .mp4/.m4v/.avi at its native rate (or --as-fast-as-consumed). keys: loop=0|1, fps,\n"
+        "                      encoding, size\n"
+        "  images:FOLDER       the folder's .png/.jpg files in name order. keys: loop=0|1, fps, encoding, size\n"
+        "  /dev/videoN, FILE.mp4, FOLDER   the same, the kind guessed from the path\n"
+        "Examples:\n"
+        "  tactile camera --sensor left=sim\n"
+        "  tactile camera --sensor left=sim:translational_slip+rolling,seed=4 --sensor right=video:/data/x.mp4,loop=1\n"
+        "  tactile camera --sensor left=v4l2:/dev/video0,width=640,height=480,fps=30\n"
+        "  tactile camera --config deploy/cameras.yaml\n"
+        "Without --sensor or --config: --sensor left=sim. The process ends by itself when every source has ended\n"
+        "(files and folders without loop, sim with episodes=N); otherwise on SIGINT/SIGTERM.\n"
+        "Diagnostics per sensor: OK while frames flow, STALE when none came for --stale-after (or 5 periods),\n"
+        "ERROR while the source fails (it is reopened); counters frames, dropped_frames, late_frames,\n"
+        "source_failures (and contact_states for sim-live). See docs/sensors.md."};
+    std::vector<std::string> sensor_args;
+    std::string config_file, size, encoding, log_level;
+    std::optional<double> rate;
+    std::optional<uint64_t> seed;
+    bool loop = false, fast = false;
+    double stale_s = 1.0;
+    int domain = -1;
+    app.add_option("-s,--sensor", sensor_args, "NAME=SOURCE, repeatable: a sensor and where its frames come from");
+    app.add_option("-c,--config", config_file,
+                   "YAML file: defaults (rate, size, encoding, loop, seed, as_fast_as_consumed) and sensors: {NAME: "
+                   "SOURCE or {source: SOURCE, key: value...}}; --sensor adds to it");
+    app.add_option("-r,--rate", rate, "frames per second for every sensor (default: the source's own; sim 30)")
+        ->check(CLI::Range(0.01, 1000.0));
+    app.add_option("--size", size, "default image size of simulated sensors (640x480, the default, or 320x240) and the size asked of V4L2 devices; files keep theirs unless a sensor says size=WxH");
+    app.add_option("--encoding", encoding, "bgr8, mono8 or native (default: the source's; sim bgr8)")
+        ->check(CLI::IsMember({"bgr8", "mono8", "native"}));
+    app.add_flag("--loop", loop, "loop video files and image folders (per sensor: loop=1)");
+    app.add_option("--seed", seed, "default seed of simulated sensors (default 1)");
+    app.add_flag("--as-fast-as-consumed", fast,
+                 "publish the next frame only when every reliable reader acknowledged the previous one (reliable "
+                 "keep-last-1 writer; nothing is sent before a reader matched). For replaying files into a pipeline "
+                 "that must see every frame; readers should subscribe reliably");
+    app.add_option("--stale-after", stale_s, "seconds without a frame before a sensor is reported STALE")
+        ->check(CLI::Range(0.05, 3600.0))
+        ->capture_default_str();
+    app.add_option("--log-level", log_level, "trace, debug, info, warn, error, off (default info or TACTILE_LOG_LEVEL)");
+    cli::add_domain_option(app, domain);
+    CLI11_PARSE(app, argc, argv);
+    log::init("camera", log_level);
+
+    camera::CameraConfig cfg;
+    if (!config_file.empty()) cfg = camera::load_config(config_file);
+    if (rate) cfg.defaults.fps = *rate;
+    if (!size.empty()) std::tie(cfg.defaults.width, cfg.defaults.height) = camera::parse_size(size, "--size");
+    if (!encoding.empty()) cfg.defaults.format = camera::parse_format(encoding, "--encoding");
+    if (loop) cfg.defaults.loop = true;
+    if (seed) cfg.defaults.seed = *seed;
+    for (const auto& a : sensor_args) cfg.sensors.push_back(camera::parse_sensor(a));
+    if (cfg.sensors.empty()) cfg.sensors.push_back(camera::parse_sensor("left=sim", "default sensor"));
+
+    camera::ServiceOptions so;
+    so.as_fast_as_consumed = fast || cfg.as_fast_as_consumed.value_or(false);
+    so.rate_hz = rate.value_or(0.0);
+    if (!rate && cfg.given.count("rate")) so.rate_hz = cfg.defaults.fps;
+    so.stale_after = std::chrono::milliseconds(static_cast<int64_t>(stale_s * 1000));
+
+    install_shutdown_handlers();
+    auto sources = camera::open_sensors(cfg.sensors, cfg.defaults);
+    tactile::dds::ParticipantOptions po;
+    po.name = "camera";
+    if (domain >= 0) po.domain = domain;
+    tactile::dds::Participant participant(po);
+    camera::CameraService service(participant, std::move(sources), so);
+    service.start();
+    service.run();
+    service.stop();
+    for (const auto& s : service.status()) {
+      spdlog::info("sensor '{}': {} frames, {} dropped, {} late, {} source failures", s.name, s.stats.frames,
+                   s.stats.dropped, s.stats.late, s.stats.failures);
+    }
+    return 0;
+  });
+}

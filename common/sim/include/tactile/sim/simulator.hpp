@@ -57,11 +57,11 @@ struct RenderOptions {
 /// noncontact, per-frame max 0.4-1.0 px, at 640x480; scaled by image width for other sizes).
 struct NoiseModel {
   /// Per-marker jitter, px (standard deviation per axis, at 640x480), AR(1) over frames.
-  double jitter_px = 0.085;
+  double jitter_px = 0.09;
   double jitter_correlation = 0.6;
   /// Probability per marker and frame of a one-frame outlier of spike_px.
-  double spike_rate = 0.002;
-  double spike_px = 0.7;
+  double spike_rate = 0.008;
+  double spike_px = 0.9;
 
   static NoiseModel real_sensor() { return {}; }
   static NoiseModel none() { return {0.0, 0.0, 0.0, 0.0}; }

@@ -1,6 +1,8 @@
 // tactile-classifier: contact events from displacement fields, per sensor (docs/inference.md).
 #include <spdlog/spdlog.h>
 
+#include <cstdio>
+
 #include "tactile/cli/main.hpp"
 #include "tactile/core/log.hpp"
 #include "tactile/core/shutdown.hpp"
@@ -39,7 +41,12 @@ int main(int argc, char** argv) {
     app.add_option("--profile", profile, "Fast DDS participant profile name (FASTRTPS_DEFAULT_PROFILES_FILE)");
     app.add_option("--log-level", log_level, "trace, debug, info, warn, error, off (default: TACTILE_LOG_LEVEL or info)");
     tactile::cli::add_domain_option(app, domain);
-    CLI11_PARSE(app, argc, argv);
+    try {
+      app.parse(argc, argv);
+    } catch (const CLI::CallForHelp&) {
+      std::printf("%s", app.help().c_str());
+      return 0;
+    }  // other parse errors: run_main prints them and exits 2
 
     tactile::log::init("classifier", log_level);
     if (!sensors.empty()) c.sensors = sensors;

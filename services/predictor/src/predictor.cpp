@@ -80,7 +80,16 @@ std::string label(const std::filesystem::path& file, const std::string& fallback
 }  // namespace
 
 PredictorService::PredictorService(dds::Participant& participant, PredictorConfig config)
-    : PredictorService(participant, config, load_predictor(config.model), load_classifier(config.classifier)) {}
+    : PredictorService(participant, config, load_models(config)) {}
+
+PredictorService::PredictorService(dds::Participant& participant, PredictorConfig config, Models models)
+    : PredictorService(participant, std::move(config), std::move(models.first), std::move(models.second)) {}
+
+PredictorService::Models PredictorService::load_models(const PredictorConfig& config) {
+  // In this order, so a missing predictor is reported before a missing classifier.
+  auto predictor = load_predictor(config.model);
+  return {std::move(predictor), load_classifier(config.classifier)};
+}
 
 PredictorService::PredictorService(dds::Participant& participant, PredictorConfig config,
                                    std::shared_ptr<const nn::Predictor> predictor,

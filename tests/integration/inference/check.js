@@ -86,10 +86,10 @@ if (mode === 'events') {
   const ok = (m) => conds.every((c) => {
     if (c.startsWith('level=')) return m.level === Number(c.slice(6));
     if (c.startsWith('message~')) return m.message.includes(c.slice(8));
-    const [k, v] = c.split('=');
+    const [, k, op, v] = c.match(/^([^=>]+)(>=|=)(.*)$/) || fail(`bad condition ${c}`);
     const ctr = m.counters.find((x) => x.name === k);
     if (!ctr) return false;
-    return v.startsWith('>=') ? ctr.value >= Number(v.slice(2)) : ctr.value === Number(v);
+    return op === '>=' ? ctr.value >= Number(v) : ctr.value === Number(v);
   });
   const hit = mine.find(ok);
   if (!hit) fail(`no Diagnostics of ${proc}/${sensor} with ${conds.join(' ')}; last: ${JSON.stringify(mine[mine.length - 1])}`);

@@ -42,7 +42,7 @@ class SensorHealth {
   bool has_error_ = false;
   std::string warn_;
   std::string error_;
-  std::string activity_ = "starting";
+  std::string activity_ = "filling the window";
 };
 
 }  // namespace tactile::inference

@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "tactile/inference/forecast.hpp"
@@ -52,6 +53,9 @@ class PredictorService {
   SensorPipeline& pipeline() { return *pipeline_; }
 
  private:
+  using Models = std::pair<std::shared_ptr<const nn::Predictor>, std::shared_ptr<const nn::Classifier>>;
+  PredictorService(dds::Participant& participant, PredictorConfig config, Models models);
+  static Models load_models(const PredictorConfig& config);
   PredictorConfig config_;
   std::shared_ptr<const inference::Forecaster> forecaster_;
   std::unique_ptr<SensorPipeline> pipeline_;

@@ -1,0 +1,142 @@
+#!/usr/bin/env bash
+# run.sh CASE BIN_DIR TEST_BIN_DIR SOURCE_DIR: one integration case of the inference services, real processes on
+# DDS (ctest runs it in its own domain and network namespace). Outputs are read with `tactile echo --json`
+# (Cyclone DDS) and checked by check.js. Models: random weights from inference-make-test-models.
+set -u
+case_name="$1" bin="$2" tbin="$3" src="$4"
+tmp="${TACTILE_TEST_TMP:-/tmp/inference-$$}/$case_name"
+rm -rf "$tmp"; mkdir -p "$tmp"
+pids=()
+cleanup() { for p in "${pids[@]}"; do kill "$p" 2>/dev/null; done; wait 2>/dev/null; }
+trap cleanup EXIT
+fail() { echo "FAIL ($case_name): $*"; for f in "$tmp"/*.log; do [ -f "$f" ] && { echo "--- $f"; tail -20 "$f"; }; done; exit 1; }
+check() { node "$src/check.js" "$@" || fail "check $*"; }
+echo_json() {  # echo_json TOPIC TYPE COUNT FILE: background echo, pid in $!
+  timeout 30 "$bin/tactile" echo "$1" --type "$2" --json ${3:+--count $3} > "$4" 2> "$4.err" &
+}
+EV=tactile_msgs/msg/ContactEvent
+DIAG=tactile_msgs/msg/Diagnostics
+"$tbin/inference-make-test-models" "$tmp/models" > /dev/null || fail "making test models"
+M="$tmp/models"
+
+start_classifier() {  # extra args; pid in $clf
+  "$bin/tactile-classifier" -m "$M/lstm.tnn" --diagnostics-period 200 "$@" > "$tmp/classifier.log" 2>&1 &
+  clf=$!; pids+=($clf)
+}
+
+case "$case_name" in
+classifier_events)
+  # Two sensors in one process; 60 fields at 30 Hz each: the window is ready at field 22 (12 frames at stride 2),
+  # then an event every 2nd field: 22, 24, ..., 58 = 19 events per sensor.
+  start_classifier -s left,right
+  echo_json tactile/left/events $EV 19 "$tmp/left.jsonl"; e1=$!
+  echo_json tactile/right/events $EV 19 "$tmp/right.jsonl"; e2=$!
+  echo_json diagnostics $DIAG "" "$tmp/diag.jsonl"; d=$!; pids+=($d)
+  "$tbin/inference-field-pub" -s left,right -n 60 --settle 1 --linger 0.8 > "$tmp/pub.log" 2>&1 || fail "publisher"
+  wait $e1 || fail "left echo (got $(wc -l < "$tmp/left.jsonl") events)"
+  wait $e2 || fail "right echo (got $(wc -l < "$tmp/right.jsonl") events)"
+  sleep 0.5; kill $d 2>/dev/null
+  check events "$tmp/left.jsonl" left 19
+  check events "$tmp/right.jsonl" right 19
+  # The same input on both sensors: the same events.
+  diff <(sed 's/"sensor":"[a-z]*"//' "$tmp/left.jsonl") <(sed 's/"sensor":"[a-z]*"//' "$tmp/right.jsonl") > /dev/null ||
+    fail "left and right events differ for the same fields"
+  for s in left right; do
+    check diag "$tmp/diag.jsonl" classifier $s window_accepted=60 windows=19 skipped_busy=0 inference_failed=0
+    check diag "$tmp/diag.jsonl" classifier $s level=0 "message~classifying:" "forward_count>=1"
+  done
+  ;;
+classifier_faults)
+  # 90 fields: 30 not sent, 35 sent twice, 40 stamped 0.1 s too old, a 0.5 s gap before 50, 70 with a NaN (dropped
+  # by message validation), 85.. a 20x20 grid (the model reads 30x30). Events (cadence over accepted fields):
+  # 22 24 26 28, 31 33 35 37 39, 42 44 46 48, then the window restarts at 50: 72 74 ... 84 = 20 events.
+  # Window pushes: 88 fields that pass validation + 1 duplicate = 89; accepted 89 - 1 dup - 1 old - 5 grid = 82.
+  start_classifier -s left
+  echo_json tactile/left/events $EV "" "$tmp/events.jsonl"; e=$!; pids+=($e)
+  echo_json diagnostics $DIAG "" "$tmp/diag.jsonl"; d=$!; pids+=($d)
+  "$tbin/inference-field-pub" -s left -n 90 --settle 1 --linger 1 --drop 30 --duplicate 35 --back 40:0.1 \
+    --gap 50:0.5 --nan 70 --grid-at 85 > "$tmp/pub.log" 2>&1 || fail "publisher"
+  kill $e $d 2>/dev/null; wait $e $d 2>/dev/null
+  check events "$tmp/events.jsonl" left 20
+  check diag "$tmp/diag.jsonl" classifier left window_accepted=82 window_duplicate=1 window_out_of_order=1 \
+    window_reset_gap=1 window_wrong_grid=5 window_invalid=0 "window_interpolated_frames>=1" windows=20
+  check diag "$tmp/diag.jsonl" classifier left level=1 "message~gap of 0.5"
+  check diag "$tmp/diag.jsonl" classifier left level=2 "message~the model reads 30x30"
+  node -e 'const l=require("fs").readFileSync(process.argv[1],"utf8").trim().split("\n").map(JSON.parse)
+    .filter(m=>m.process==="classifier");const m=l[l.length-1];
+    if(m.rejected!==1){console.log("FAIL: rejected "+m.rejected+", expected 1 (the NaN field)");process.exit(1)}
+    console.log("ok: NaN field rejected by validation")' "$tmp/diag.jsonl" || fail "NaN rejection"
+  # The window restarted: the first event after the gap covers fields 50..72 only.
+  node -e 'const l=require("fs").readFileSync(process.argv[1],"utf8").trim().split("\n").map(JSON.parse);
+    const ns=t=>BigInt(t.sec)*1000000000n+BigInt(t.nanosec);const e=l[13];
+    const t50=1700000000n*1000000000n+BigInt(Math.round(50e9/30))+500000000n;
+    if(ns(e.window_start)!==t50){console.log("FAIL: event 13 starts at "+ns(e.window_start)+", expected "+t50);process.exit(1)}
+    console.log("ok: first event after the gap starts at field 50")' "$tmp/events.jsonl" || fail "restart"
+  ;;
+classifier_determinism)
+  # The same fields (with a missing one, so interpolation is exercised) give the same events on two runs; a
+  # different stream gives different events (so this check can fail).
+  run_once() {  # seed out
+    start_classifier -s left
+    echo_json tactile/left/events $EV 19 "$2"; local e=$!
+    "$tbin/inference-field-pub" -s left -n 60 --seed "$1" --drop 33 --settle 1 --linger 0.5 > "$tmp/pub.log" 2>&1 ||
+      fail "publisher"
+    wait $e || fail "echo (got $(wc -l < "$2") events)"
+    kill $clf; wait $clf 2>/dev/null
+  }
+  run_once 1 "$tmp/run1.jsonl"
+  run_once 1 "$tmp/run2.jsonl"
+  run_once 2 "$tmp/run3.jsonl"
+  check events "$tmp/run1.jsonl" left 19
+  cmp -s "$tmp/run1.jsonl" "$tmp/run2.jsonl" || { diff "$tmp/run1.jsonl" "$tmp/run2.jsonl" | head; fail "two runs differ"; }
+  cmp -s "$tmp/run1.jsonl" "$tmp/run3.jsonl" && fail "a different input gave identical events"
+  echo "ok: two runs gave byte-identical events ($(wc -l < "$tmp/run1.jsonl") lines)"
+  ;;
+predictor_forecast)
+  # PixelMotionNet (N_in 10, trained horizons 5) + LSTM (N_in 12): the window needs 12 frames -> 19 outputs.
+  "$bin/tactile-predictor" -m "$M/pixelmotionnet.tnn" -c "$M/lstm.tnn" --diagnostics-period 200 -s left \
+    > "$tmp/predictor.log" 2>&1 & pr=$!; pids+=($pr)
+  echo_json tactile/left/predicted tactile_msgs/msg/PredictedFields 19 "$tmp/predicted.jsonl"; e1=$!
+  echo_json tactile/left/forecast tactile_msgs/msg/ContactForecast 19 "$tmp/forecast.jsonl"; e2=$!
+  echo_json diagnostics $DIAG "" "$tmp/diag.jsonl"; d=$!; pids+=($d)
+  "$tbin/inference-field-pub" -s left -n 60 --settle 1 --linger 0.8 > "$tmp/pub.log" 2>&1 || fail "publisher"
+  wait $e1 || fail "predicted echo (got $(wc -l < "$tmp/predicted.jsonl"))"
+  wait $e2 || fail "forecast echo (got $(wc -l < "$tmp/forecast.jsonl"))"
+  sleep 0.4; kill $d 2>/dev/null
+  check predicted "$tmp/predicted.jsonl" left 5 30 30
+  check forecast "$tmp/forecast.jsonl" left 5
+  check diag "$tmp/diag.jsonl" predictor left window_accepted=60 windows=19 inference_failed=0 skipped_busy=0
+  check diag "$tmp/diag.jsonl" predictor left level=0 "message~forecasting:" "forward_count>=1"
+  kill $pr; wait $pr 2>/dev/null
+  # Predicted fields only, N_p 3.
+  "$bin/tactile-predictor" -m "$M/pixelmotionnet.tnn" --no-forecast -p 3 -s right > "$tmp/predictor2.log" 2>&1 &
+  pr=$!; pids+=($pr)
+  echo_json tactile/right/predicted tactile_msgs/msg/PredictedFields 19 "$tmp/predicted2.jsonl"; e1=$!
+  "$tbin/inference-field-pub" -s right -n 60 --settle 1 --linger 0.5 > "$tmp/pub.log" 2>&1 || fail "publisher 2"
+  wait $e1 || fail "predicted echo 2 (got $(wc -l < "$tmp/predicted2.jsonl"))"
+  check predicted "$tmp/predicted2.jsonl" right 3 30 30
+  grep -q "forecast off" "$tmp/predictor2.log" || fail "predictor did not say the forecast is off"
+  ;;
+service_errors)
+  expect() {  # expect RC TEXT command...
+    local rc=$1 text=$2; shift 2
+    "$@" > "$tmp/out.log" 2>&1; local got=$?
+    [ $got = "$rc" ] || fail "'$*' exited $got, expected $rc: $(cat "$tmp/out.log")"
+    grep -qF -- "$text" "$tmp/out.log" || fail "'$*' did not say '$text': $(cat "$tmp/out.log")"
+  }
+  expect 1 "classifier model '$tmp/none.tnn' does not exist" "$bin/tactile-classifier" -m "$tmp/none.tnn"
+  expect 2 "is not a classifier" "$bin/tactile-classifier" -m "$M/pixelmotionnet.tnn"
+  head -c 1000 "$M/lstm.tnn" > "$tmp/cut.tnn"
+  expect 2 "cut.tnn" "$bin/tactile-classifier" -m "$tmp/cut.tnn"
+  expect 2 "--every" "$bin/tactile-classifier" -m "$M/lstm.tnn" --every 0
+  expect 2 "bad-name!" "$bin/tactile-classifier" -m "$M/lstm.tnn" -s 'bad-name!'
+  expect 2 "sensor 'left' given twice" "$bin/tactile-classifier" -m "$M/lstm.tnn" -s left,left
+  expect 2 "max gap" "$bin/tactile-classifier" -m "$M/lstm.tnn" --max-gap 0.01
+  expect 1 "predictor model '$tmp/none.tnn' does not exist" "$bin/tactile-predictor" -m "$tmp/none.tnn"
+  expect 2 "not a predictor" "$bin/tactile-predictor" -m "$M/lstm.tnn" -c "$M/lstm.tnn"
+  expect 2 "horizons" "$bin/tactile-predictor" -m "$M/pixelmotionnet.tnn" -p 5000
+  echo "ok: errors name the bad value"
+  ;;
+*) fail "unknown case" ;;
+esac
+echo PASS

@@ -130,6 +130,15 @@ void end_to_end(const std::string& what, const std::vector<std::string>& service
                              std::lock_guard<std::mutex> l(m);
                              lat.push_back(d);
                            });
+  uint64_t skipped = 0, windows = 0;
+  td::Subscriber<tactile_msgs::msg::Diagnostics> diag(
+      p, "diagnostics", td::qos(td::QosPreset::Reliable), [&](const tactile_msgs::msg::Diagnostics& d, const td::ReceiveInfo&) {
+        std::lock_guard<std::mutex> l(m);
+        for (const auto& c : d.counters()) {
+          if (c.name() == "skipped_busy") skipped = c.value();
+          if (c.name() == "windows") windows = c.value();
+        }
+      });
   const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(15);
   while ((pub.matched() == 0 || sub.matched() == 0) && std::chrono::steady_clock::now() < until)
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
@@ -147,12 +156,15 @@ void end_to_end(const std::string& what, const std::vector<std::string>& service
     meta.stamp = now_stamp();
     pub.publish(td::to_msg(fields[static_cast<size_t>(i) % fields.size()], meta));
   }
-  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));  // outputs in flight, one more Diagnostics
   std::lock_guard<std::mutex> l(m);
   const auto s = inference::DurationStats::summarize(lat);
-  std::printf("%-34s %5zu outputs for %d fields: latency p50 %.3f ms  p90 %.3f ms  p99 %.3f ms  max %.3f ms\n",
-              what.c_str(), lat.size(), n, static_cast<double>(s.p50_ns) * 1e-6, static_cast<double>(s.p90_ns) * 1e-6,
-              static_cast<double>(s.p99_ns) * 1e-6, static_cast<double>(s.max_ns) * 1e-6);
+  std::printf("%-30s %4zu outputs for %d fields (service: %llu windows, %llu skipped_busy): latency p50 %.3f ms  "
+              "p90 %.3f ms  p99 %.3f ms  max %.3f ms\n",
+              what.c_str(), lat.size(), n, static_cast<unsigned long long>(windows),
+              static_cast<unsigned long long>(skipped), static_cast<double>(s.p50_ns) * 1e-6,
+              static_cast<double>(s.p90_ns) * 1e-6, static_cast<double>(s.p99_ns) * 1e-6,
+              static_cast<double>(s.max_ns) * 1e-6);
 }
 
 std::string bin_dir() { return fs::canonical("/proc/self/exe").parent_path().string(); }

@@ -228,14 +228,14 @@ float ncc_at(const cv::Mat& g, const DiscTemplate& t, int cx, int cy) {
   return static_cast<float>(sti / std::sqrt(var));
 }
 
-// Hill-climbs the NCC surface from start in windows of +-2 px; returns the sub-pixel peak and its score.
+// Hill-climbs the NCC surface from start in 3x3 windows; returns the sub-pixel peak and its score.
 bool ncc_peak(const cv::Mat& g, const DiscTemplate& t, cv::Point2f start, float max_travel, cv::Point2f& peak,
               float& score) {
   int cx = static_cast<int>(std::lround(start.x)), cy = static_cast<int>(std::lround(start.y));
-  constexpr int kW = 2;
+  constexpr int kW = 1;
   const int margin = t.half + kW + 1;
   float grid[2 * kW + 1][2 * kW + 1];
-  for (int iter = 0; iter < 6; ++iter) {
+  for (int iter = 0; iter < 16; ++iter) {
     if (cx - margin < 0 || cy - margin < 0 || cx + margin >= g.cols || cy + margin >= g.rows) return false;
     int bx = 0, by = 0;
     float best = -2.f;
@@ -256,7 +256,13 @@ bool ncc_peak(const cv::Mat& g, const DiscTemplate& t, cv::Point2f start, float 
       if (std::hypot(static_cast<float>(cx) - start.x, static_cast<float>(cy) - start.y) > max_travel) return false;
       continue;
     }
+    // Gaussian (log-parabola) peak interpolation where the scores are positive, parabola otherwise.
     auto sub = [](float l, float c, float r) {
+      if (l > 1e-3f && c > 1e-3f && r > 1e-3f) {
+        const float ll = std::log(l), lc = std::log(c), lr = std::log(r);
+        const float den = ll - 2.f * lc + lr;
+        if (den < -1e-6f) return std::clamp(0.5f * (ll - lr) / den, -0.5f, 0.5f);
+      }
       const float den = l - 2.f * c + r;
       return den < -1e-6f ? std::clamp(0.5f * (l - r) / den, -0.5f, 0.5f) : 0.f;
     };

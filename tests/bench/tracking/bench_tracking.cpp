@@ -11,7 +11,7 @@
 // loops and printed beside the speeds, with the speed ratio.
 #include <benchmark/benchmark.h>
 
-#include <chrono>
+#include <ctime>
 #include <cstdio>
 #include <map>
 #include <string>
@@ -28,6 +28,13 @@ using namespace tactile;
 using namespace tactile::tracking;
 
 namespace {
+
+// Thread CPU time: the machine is shared, so wall time would count other processes' work.
+double cpu_seconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
 
 struct Clip {
   std::vector<sim::Episode> episodes;
@@ -204,7 +211,7 @@ void BM_Pipeline(benchmark::State& state) {
   }
   size_t k = 0;
   int64_t n = 0;
-  const auto t0 = std::chrono::steady_clock::now();
+  const double t0 = cpu_seconds();
   for (auto _ : state) {
     const auto& [e, img] = frames[k];
     pipes[e].process(*img, r);
@@ -212,7 +219,7 @@ void BM_Pipeline(benchmark::State& state) {
     k = (k + 1) % frames.size();
     ++n;
   }
-  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double s = cpu_seconds() - t0;
   state.SetItemsProcessed(n);
   g_summary["ours/" + std::to_string(width)].fps = static_cast<double>(n) / s;
 }
@@ -233,7 +240,7 @@ void BM_Baseline(benchmark::State& state) {
   }
   size_t k = 0;
   int64_t n = 0;
-  const auto t0 = std::chrono::steady_clock::now();
+  const double t0 = cpu_seconds();
   for (auto _ : state) {
     const auto& [e, img] = frames[k];
     bases[e].process(*img, f);
@@ -241,13 +248,13 @@ void BM_Baseline(benchmark::State& state) {
     k = (k + 1) % frames.size();
     ++n;
   }
-  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double s = cpu_seconds() - t0;
   state.SetItemsProcessed(n);
   g_summary["baseline/" + std::to_string(width)].fps = static_cast<double>(n) / s;
 }
 
-BENCHMARK(BM_Pipeline)->Arg(320)->Arg(640)->Unit(benchmark::kMicrosecond)->MinTime(2.0);
-BENCHMARK(BM_Baseline)->Arg(320)->Arg(640)->Unit(benchmark::kMicrosecond)->MinTime(2.0);
+BENCHMARK(BM_Pipeline)->Arg(320)->Arg(640)->Unit(benchmark::kMicrosecond)->MinTime(1.0);
+BENCHMARK(BM_Baseline)->Arg(320)->Arg(640)->Unit(benchmark::kMicrosecond)->MinTime(1.0);
 
 }  // namespace
 
@@ -262,7 +269,7 @@ int main(int argc, char** argv) {
     g_summary["ours/" + std::to_string(w)].score = score_ours(clip(w));
     g_summary["baseline/" + std::to_string(w)].score = score_baseline(clip(w));
   }
-  std::printf("\n%-9s %-9s %10s %10s %12s %12s %10s %8s\n", "size", "method", "frames/s", "med err px",
+  std::printf("\nframes/s from the thread's CPU time (one core)\n%-9s %-9s %10s %10s %12s %12s %10s %8s\n", "size", "method", "frames/s", "med err px",
               "field RMSE", "tracked %", "swaps", "speedup");
   for (int w : {320, 640}) {
     const auto& o = g_summary["ours/" + std::to_string(w)];

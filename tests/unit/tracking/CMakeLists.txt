@@ -5,3 +5,7 @@ if(TARGET tactile::sim)
   tactile_add_test(tracking_sim_acceptance_test SOURCES test_sim_acceptance.cpp LIBS tactile::tracking tactile::sim
                    LABELS unit TIMEOUT 300)
 endif()
+if(TARGET tactile-track)
+  tactile_add_test(tracking_tool_test SOURCES test_track_tool.cpp LABELS unit TIMEOUT 180)
+  add_dependencies(tracking_tool_test tactile-track)
+endif()

@@ -1,0 +1,56 @@
+// tactile-displacement: camera images -> marker displacement fields, per sensor (docs/tracking.md).
+#include <spdlog/spdlog.h>
+
+#include "tactile/cli/main.hpp"
+#include "tactile/core/log.hpp"
+#include "tactile/core/shutdown.hpp"
+#include "tactile/dds/participant.hpp"
+#include "tactile/services/displacement.hpp"
+
+int main(int argc, char** argv) {
+  return tactile::cli::run_main("tactile-displacement", [&] {
+    CLI::App app{"Marker tracking: subscribes tactile/<sensor>/image_raw, publishes tactile/<sensor>/displacement\n"
+                 "(tactile_msgs/DisplacementField) per frame and an HSV picture on tactile/<sensor>/displacement/hsv;\n"
+                 "'rereference' on the command topic takes a new reference. See docs/tracking.md."};
+    tactile::services::DisplacementConfig c;
+    std::vector<std::string> sensors;
+    std::string log_level, profile;
+    int domain = -1;
+    int diag_ms = static_cast<int>(c.diagnostics_period.count());
+    app.add_option("-s,--sensor", sensors, "sensor name(s) to serve; repeat or comma-separate (default left)")
+        ->delimiter(',');
+    app.add_option("--hsv-rate", c.hsv_rate_hz, "HSV pictures per second per sensor (0: none)")->capture_default_str();
+    app.add_option("--hsv-max-px", c.hsv_max_px, "displacement at full HSV value, px (0: per picture)")
+        ->capture_default_str();
+    app.add_option("--reference-frames", c.pipeline.tracker.reference_frames, "frames the reference is taken over")
+        ->capture_default_str()->check(CLI::Range(1, 1000));
+    app.add_option("--marker-radius", c.pipeline.detector.marker_radius, "marker radius, px (0: 6 px x width/640)")
+        ->capture_default_str();
+    app.add_option("--stale-after", c.stale_after_s, "Diagnostics STALE after this long without an image, s")
+        ->capture_default_str();
+    app.add_option("--diagnostics-period", diag_ms, "ms between Diagnostics reports")->capture_default_str()
+        ->check(CLI::Range(10, 3600000));
+    app.add_option("--input", c.input_leaf, "input topic leaf: tactile/<sensor>/<leaf>")->capture_default_str();
+    app.add_option("--output", c.output_leaf, "output topic leaf")->capture_default_str();
+    app.add_option("--hsv-output", c.hsv_leaf, "HSV picture topic leaf")->capture_default_str();
+    app.add_option("--profile", profile, "Fast DDS participant profile name (FASTRTPS_DEFAULT_PROFILES_FILE)");
+    app.add_option("--log-level", log_level, "trace, debug, info, warn, error, off (default: TACTILE_LOG_LEVEL or info)");
+    tactile::cli::add_domain_option(app, domain);
+    CLI11_PARSE(app, argc, argv);
+
+    tactile::log::init("displacement", log_level);
+    if (!sensors.empty()) c.sensors = sensors;
+    c.diagnostics_period = std::chrono::milliseconds(diag_ms);
+    tactile::install_shutdown_handlers();
+    tactile::dds::ParticipantOptions po{.name = "tactile-displacement", .domain = std::nullopt, .profile = profile};
+    if (domain >= 0) po.domain = domain;
+    tactile::dds::Participant participant(po);
+    tactile::services::DisplacementService service(participant, c);
+    std::string names;
+    for (const auto& s : service.config().sensors) names += (names.empty() ? "" : ", ") + s;
+    spdlog::info("sensors {}; HSV at {} Hz; domain {}", names, c.hsv_rate_hz, participant.domain());
+    tactile::wait_for_shutdown();
+    spdlog::info("shutting down");
+    return 0;
+  });
+}

@@ -92,6 +92,57 @@ classifier_determinism)
   cmp -s "$tmp/run1.jsonl" "$tmp/run3.jsonl" && fail "a different input gave identical events"
   echo "ok: two runs gave byte-identical events ($(wc -l < "$tmp/run1.jsonl") lines)"
   ;;
+classifier_parity)
+  # Through DDS the service computes exactly what the model computes offline on the same window, resampled the
+  # way training reads a dataset sample: 4 windows of 30 fields, each after a 0.5 s gap (the window restarts), an
+  # event on every field once ready (--every 1): fields 22..29 of each window; the one at field 29 must match.
+  "$tbin/inference-offline" windows "$tmp/win" --count 4 || fail "writing windows"
+  "$tbin/inference-offline" classify "$M/lstm.tnn" "$tmp"/win/w0.csv "$tmp"/win/w1.csv "$tmp"/win/w2.csv \
+    "$tmp"/win/w3.csv > "$tmp/offline.jsonl" || fail "offline classification"
+  start_classifier -s left --every 1
+  echo_json tactile/left/events $EV 32 "$tmp/events.jsonl"; e=$!
+  "$tbin/inference-field-pub" -s left -n 120 --csv "$tmp"/win/w0.csv --csv "$tmp"/win/w1.csv --csv "$tmp"/win/w2.csv \
+    --csv "$tmp"/win/w3.csv --gap 30:0.5,60:0.5,90:0.5 --settle 1 --linger 0.5 > "$tmp/pub.log" 2>&1 || fail "publisher"
+  wait $e || fail "echo (got $(wc -l < "$tmp/events.jsonl") events)"
+  check events "$tmp/events.jsonl" left 32
+  node -e '
+    const fs=require("fs");const rd=f=>fs.readFileSync(f,"utf8").trim().split("\n").map(JSON.parse);
+    const off=rd(process.argv[1]), ev=rd(process.argv[2]);
+    const ns=t=>BigInt(t.sec)*1000000000n+BigInt(t.nanosec);
+    for(let k=0;k<4;++k){
+      const n=30*k+29, t=1700000000n*1000000000n+BigInt(Math.round(n*1e9/30))+BigInt(k)*500000000n;
+      const e=ev.find(m=>ns(m.window_end)===t);
+      if(!e){console.log(`FAIL: no event ends at field ${n} (${t})`);process.exit(1)}
+      if(e.class_id!==off[k].class_id){console.log(`FAIL: window ${k}: class ${e.class_id}, offline ${off[k].class_id}`);process.exit(1)}
+      for(let c=0;c<7;++c) if(Math.abs(e.probabilities[c]-off[k].probabilities[c])>1e-6){
+        console.log(`FAIL: window ${k} class ${c}: ${e.probabilities[c]} vs offline ${off[k].probabilities[c]}`);process.exit(1)}
+    }
+    console.log("ok: the 4 service events equal the offline classification of the same windows");
+  ' "$tmp/offline.jsonl" "$tmp/events.jsonl" || fail "parity"
+  ;;
+shipped_models)
+  # The default model paths, with the models training ships (skipped until they are committed).
+  root="${TACTILE_SOURCE_DIR:-$src/../../..}"
+  [ -f "$root/models/lstm.tnn" ] || { echo "SKIP: no shipped $root/models/lstm.tnn yet"; exit 77; }
+  cd "$root"
+  "$bin/tactile-classifier" -s left --diagnostics-period 200 > "$tmp/classifier.log" 2>&1 & clf=$!; pids+=($clf)
+  echo_json tactile/left/events $EV 19 "$tmp/events.jsonl"; e=$!
+  "$tbin/inference-field-pub" -s left -n 60 --settle 1 --linger 0.5 > "$tmp/pub.log" 2>&1 || fail "publisher"
+  wait $e || fail "echo (got $(wc -l < "$tmp/events.jsonl") events)"
+  check events "$tmp/events.jsonl" left 19 lstm@
+  kill $clf; wait $clf 2>/dev/null
+  if [ -f "$root/models/pixelmotionnet.tnn" ]; then
+    "$bin/tactile-predictor" -s left > "$tmp/predictor.log" 2>&1 & pr=$!; pids+=($pr)
+    echo_json tactile/left/forecast tactile_msgs/msg/ContactForecast 5 "$tmp/forecast.jsonl"; e=$!
+    echo_json tactile/left/predicted tactile_msgs/msg/PredictedFields 5 "$tmp/predicted.jsonl"; e2=$!
+    "$tbin/inference-field-pub" -s left -n 40 --settle 1 --linger 0.5 > "$tmp/pub.log" 2>&1 || fail "publisher 2"
+    wait $e || fail "forecast echo"
+    wait $e2 || fail "predicted echo"
+    np=$(grep -o "N_p [0-9]*" "$tmp/predictor.log" | head -1 | cut -d' ' -f2)
+    check forecast "$tmp/forecast.jsonl" left "$np"
+    check predicted "$tmp/predicted.jsonl" left "$np" 30 30
+  fi
+  ;;
 predictor_forecast)
   # PixelMotionNet (N_in 10, trained horizons 5) + LSTM (N_in 12): the window needs 12 frames -> 19 outputs.
   "$bin/tactile-predictor" -m "$M/pixelmotionnet.tnn" -c "$M/lstm.tnn" --diagnostics-period 200 -s left \

@@ -91,6 +91,22 @@ classifier_determinism)
   cmp -s "$tmp/run1.jsonl" "$tmp/run2.jsonl" || { diff "$tmp/run1.jsonl" "$tmp/run2.jsonl" | head; fail "two runs differ"; }
   cmp -s "$tmp/run1.jsonl" "$tmp/run3.jsonl" && fail "a different input gave identical events"
   echo "ok: two runs gave byte-identical events ($(wc -l < "$tmp/run1.jsonl") lines)"
+  # The predictor too: predicted fields and forecasts.
+  predict_once() {  # out-prefix
+    "$bin/tactile-predictor" -m "$M/pixelmotionnet.tnn" -c "$M/lstm.tnn" -s left > "$tmp/predictor.log" 2>&1 &
+    local pr=$!; pids+=($pr)
+    echo_json tactile/left/forecast tactile_msgs/msg/ContactForecast 19 "$1.forecast.jsonl"; local e1=$!
+    echo_json tactile/left/predicted tactile_msgs/msg/PredictedFields 19 "$1.predicted.jsonl"; local e2=$!
+    "$tbin/inference-field-pub" -s left -n 60 --drop 33 --settle 1 --linger 0.5 > "$tmp/pub.log" 2>&1 || fail "publisher"
+    wait $e1 || fail "forecast echo (got $(wc -l < "$1.forecast.jsonl"))"
+    wait $e2 || fail "predicted echo (got $(wc -l < "$1.predicted.jsonl"))"
+    kill $pr; wait $pr 2>/dev/null
+  }
+  predict_once "$tmp/p1"
+  predict_once "$tmp/p2"
+  cmp -s "$tmp/p1.forecast.jsonl" "$tmp/p2.forecast.jsonl" || fail "two predictor runs gave different forecasts"
+  cmp -s "$tmp/p1.predicted.jsonl" "$tmp/p2.predicted.jsonl" || fail "two predictor runs gave different predicted fields"
+  echo "ok: two predictor runs gave byte-identical forecasts and predicted fields"
   ;;
 classifier_parity)
   # Through DDS the service computes exactly what the model computes offline on the same window, resampled the

@@ -6,6 +6,7 @@
 #include "tactile/core/log.hpp"
 #include "tactile/core/shutdown.hpp"
 #include "tactile/services/gripper.hpp"
+#include "tactile/services/robotiq.hpp"
 
 int main(int argc, char** argv) {
   return tactile::cli::run_main("tactile-gripper", [&] {
@@ -16,8 +17,15 @@ int main(int argc, char** argv) {
     grasp::WorldParams world;
     std::string driver = "sim", object = "bottle", level;
     int domain = -1;
-    app.add_option("--driver", driver, "Gripper driver: sim (see docs/grasping.md for adding a real one)")
-        ->check(CLI::IsMember({"sim"}));
+    services::RobotiqOptions robotiq;
+    int slave = robotiq.slave_id;
+    app.add_option("--driver", driver, "Gripper driver: sim, or robotiq (a 2F-85 over Modbus RTU on --port)")
+        ->check(CLI::IsMember({"sim", "robotiq"}));
+    app.add_option("--port", robotiq.port, "robotiq: serial port (RS-485 adapter)");
+    app.add_option("--baud", robotiq.baud, "robotiq: baud rate");
+    app.add_option("--slave", slave, "robotiq: Modbus slave id")->check(CLI::Range(1, 247));
+    app.add_option("--closed-count", robotiq.closed_count, "robotiq: POSITION count of closed fingers (calibration)");
+    app.add_option("--newton-per-ma", robotiq.newton_per_ma, "robotiq: grip force per mA of motor current (calibration)");
     app.add_flag("--sim", [&](int64_t) { driver = "sim"; }, "Use the simulated gripper (the default)");
     app.add_option("--object", object, "Simulation: object between the fingers (box, ball, chess, yellow, bottle, cup, "
                                        "cone, rabbit, mouse, power or a tactile-sim object)");
@@ -46,9 +54,16 @@ int main(int argc, char** argv) {
     po.name = "gripper";
     if (domain >= 0) po.domain = domain;
     tactile::dds::Participant participant(po);
-    auto drv = std::make_unique<services::SimGripperDriver>(world, *obj);
-    spdlog::info("simulated gripper {} holding '{}' ({} mm, {} kg), sensors {} and {}", drv->name(), obj->name,
-                 obj->width_mm, obj->mass_kg, world.left_sensor, world.right_sensor);
+    std::unique_ptr<services::GripperDriver> drv;
+    if (driver == "robotiq") {
+      robotiq.slave_id = static_cast<uint8_t>(slave);
+      drv = std::make_unique<services::RobotiqModbusDriver>(robotiq);
+      spdlog::info("Robotiq 2F-85 on {} activated", robotiq.port);
+    } else {
+      drv = std::make_unique<services::SimGripperDriver>(world, *obj);
+      spdlog::info("simulated gripper {} holding '{}' ({} mm, {} kg), sensors {} and {}", drv->name(), obj->name,
+                   obj->width_mm, obj->mass_kg, world.left_sensor, world.right_sensor);
+    }
     services::GripperService service(participant, cfg, std::move(drv));
     wait_for_shutdown();
     return 0;

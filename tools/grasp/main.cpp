@@ -14,6 +14,7 @@
 #include "tactile/core/error.hpp"
 #include "tactile/core/log.hpp"
 #include "tactile/core/progress.hpp"
+#include "tactile/core/shutdown.hpp"
 #include "tactile/grasp/experiment.hpp"
 
 namespace fs = std::filesystem;
@@ -65,7 +66,11 @@ int run(const Options& o) {
   GroundTruthEventSource truth(tp);
   std::unique_ptr<ExperimentBackend> backend;
   if (o.in_process) backend = std::make_unique<InProcessBackend>(truth);
-  else backend = std::make_unique<ProcessBackend>(o.proc);
+  else {
+    ProcessOptions po = o.proc;
+    po.truth_latency_s = o.latency_s;
+    backend = std::make_unique<ProcessBackend>(po, o.params, o.out);
+  }
 
   std::ostringstream md;
   md << "# Grasping experiments (paper Sec. 4.3)\n\n";
@@ -184,6 +189,7 @@ int main(int argc, char** argv) {
     add_process_options(app, o.proc);
     app.parse(argc, argv);
     log::init("tactile-grasp");
+    install_shutdown_handlers();
     o.run_contact = what != "weights";
     o.run_weights = what != "contact";
     o.params.validate();

@@ -63,8 +63,10 @@ struct ProcessOptions {
   std::string classifier_model;
   std::string predictor_model;
   std::vector<std::string> sensors = {"left", "right"};
-  /// Simulation speed relative to real time for the gripper process (1: real time).
-  double time_scale = 1.0;
+  /// Latency of the stand-in's decisions (truth), s.
+  double truth_latency_s = 0.3;
+  /// Where the processes' logs go (default OUT/logs).
+  std::string log_dir;
 };
 void add_process_options(CLI::App& app, ProcessOptions& o);
 
@@ -72,7 +74,9 @@ void add_process_options(CLI::App& app, ProcessOptions& o);
 /// gripper/state and orchestrator/state.
 class ProcessBackend : public ExperimentBackend {
  public:
-  explicit ProcessBackend(ProcessOptions options);
+  /// Starts the processes (the orchestrator with params.controller) and waits until they are on DDS.
+  /// Throws IoError if a program is missing, Error if they do not come up.
+  ProcessBackend(ProcessOptions options, const grasp::ExperimentParams& params, const std::string& out_dir);
   ~ProcessBackend() override;
   std::string source_name() const override;
   bool stand_in() const override { return options_.perception == "truth"; }
@@ -86,8 +90,9 @@ class ProcessBackend : public ExperimentBackend {
   grasp::TrialResult weights_trial(const grasp::GraspObject& object, grasp::SlipReaction reaction,
                                    const grasp::ExperimentParams& params, uint64_t seed) override;
 
+ struct Impl;
+
  private:
-  struct Impl;
   ProcessOptions options_;
   std::unique_ptr<Impl> impl_;
 };

@@ -96,6 +96,7 @@ void GraspController::reset() {
   contact_sensors_.clear();
   last_tighten_s_ = -1e9;
   target_reached_ = false;
+  pre_grasp_mm_ = config_.pre_grasp_opening_mm;
 }
 
 void GraspController::enter(Phase p, double now_s, std::string reason) {
@@ -119,8 +120,12 @@ ControllerOutput GraspController::start(double now_s, std::optional<double> open
   reset();
   ControllerOutput out;
   if (config_.mode == GraspMode::ClosedLoop) {
-    enter(Phase::PreOpen, now_s, "grasp started (closed loop)");
-    out.gripper = position(config_.pre_grasp_opening_mm, config_.open_speed_mmps, config_.close_force_n);
+    if (opening_mm && !(std::isfinite(*opening_mm) && *opening_mm > config_.min_opening_mm)) {
+      throw InvalidInput("grasp controller: pre-grasp opening " + num(*opening_mm) + " mm must be above min_opening_mm");
+    }
+    pre_grasp_mm_ = opening_mm.value_or(config_.pre_grasp_opening_mm);
+    enter(Phase::PreOpen, now_s, "grasp started (closed loop from " + num(pre_grasp_mm_) + " mm)");
+    out.gripper = position(pre_grasp_mm_, config_.open_speed_mmps, config_.close_force_n);
   } else {
     if (!opening_mm || !std::isfinite(*opening_mm) || *opening_mm < 0.0) {
       throw InvalidInput("grasp controller: an open-loop grasp needs a target opening >= 0 mm, got " +
@@ -161,7 +166,7 @@ ControllerOutput GraspController::on_gripper(const GripperReading& r) {
   const bool fresh = t >= status_.phase_since_s + kCommandLatencyS;
   switch (status_.phase) {
     case Phase::PreOpen:
-      if (std::abs(r.opening_mm - config_.pre_grasp_opening_mm) <= 1.0 ||
+      if (std::abs(r.opening_mm - pre_grasp_mm_) <= 1.0 ||
           (fresh && r.status == GripperStatus::AtTarget)) {
         enter(Phase::Closing, t, "pre-grasp opening reached");
         closing_since_s_ = t;

@@ -133,13 +133,12 @@ TrialResult run_contact_trial(const GraspObject& object, GraspMode mode, double 
   const double measured = object.width_mm + opening_noise_mm;
   if (mode == GraspMode::OpenLoop) {
     cfg.reaction = SlipReaction::None;  // the paper's baseline: close to the measured opening, lift
-  } else {
-    cfg.pre_grasp_opening_mm = std::clamp(measured + params.pre_grasp_margin_mm, cfg.min_opening_mm + 1.0,
-                                          params.world.gripper.max_opening_mm);
   }
+  const double pre = std::clamp(measured + params.pre_grasp_margin_mm, cfg.min_opening_mm + 1.0,
+                                params.world.gripper.max_opening_mm);
   Runner r(object, cfg, params, source, seed);
   r.res_.opening_noise_mm = opening_noise_mm;
-  r.apply(mode == GraspMode::OpenLoop ? r.ctl_.start(0.0, std::max(0.0, measured)) : r.ctl_.start(0.0));
+  r.apply(mode == GraspMode::OpenLoop ? r.ctl_.start(0.0, std::max(0.0, measured)) : r.ctl_.start(0.0, pre));
   const double limit_s = 30.0;
   while (r.world_.time() < limit_s) {
     r.step();

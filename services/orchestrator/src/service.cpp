@@ -117,8 +117,8 @@ grasp::ControllerStatus OrchestratorService::status() const {
 
 void OrchestratorService::start(std::optional<double> opening_mm) {
   std::lock_guard<std::mutex> lock(mutex_);
-  if (!opening_mm) opening_mm = config_.open_loop_opening_mm;
-  apply(controller_.start(now_s(), controller_.config().mode == grasp::GraspMode::OpenLoop ? opening_mm : std::nullopt));
+  if (!opening_mm && controller_.config().mode == grasp::GraspMode::OpenLoop) opening_mm = config_.open_loop_opening_mm;
+  apply(controller_.start(now_s(), opening_mm));
   ++grasps_;
   started_once_ = true;
   spdlog::info("grasp {} started ({}, slip reaction {})", grasps_, grasp::mode_name(controller_.config().mode),

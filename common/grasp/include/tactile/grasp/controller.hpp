@@ -124,8 +124,8 @@ class GraspController {
   /// Throws InvalidInput on a bad config.
   explicit GraspController(ControllerConfig config);
 
-  /// Starts a grasp in the configured mode (closed loop). For open loop, opening_mm is the target opening.
-  /// Throws InvalidInput when open loop is configured and no (valid) opening is given.
+  /// Starts a grasp in the configured mode. Open loop: opening_mm is the target opening (required); closed
+  /// loop: opening_mm, if given, replaces pre_grasp_opening_mm. Throws InvalidInput for a missing or bad opening.
   ControllerOutput start(double now_s, std::optional<double> opening_mm = std::nullopt);
   /// Opens the gripper and lowers the arm (RELEASING, then IDLE once open).
   ControllerOutput release(double now_s);
@@ -155,6 +155,7 @@ class GraspController {
   double closing_since_s_ = 0.0;
   double last_tighten_s_ = -1e9;
   bool target_reached_ = false;
+  double pre_grasp_mm_ = 85.0;
 };
 
 }  // namespace tactile::grasp

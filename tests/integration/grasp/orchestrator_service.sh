@@ -1,0 +1,49 @@
+#!/usr/bin/env bash
+# tactile-orchestrator closes the simulated gripper until a "making_contact" event (published with tactile pub),
+# squeezes, lifts, and tightens when a slip event arrives.
+set -u
+bin="$1"
+. "$(dirname "$0")/common.sh"
+"$bin/tactile-gripper" --object bottle > "$out/gripper.log" 2>&1 & pids+=($!)
+"$bin/tactile-orchestrator" --sensors left,right --reaction detected --close-timeout 60 --lift-time 1.5 \
+  --hold-time 0 > "$out/orchestrator.log" 2>&1 & pids+=($!)
+state gripper/state > /dev/null || fail "no gripper/state"
+wait_for orchestrator/state '"message":"idle' 10 || fail "orchestrator/state not idle"
+pub command tactile_msgs/msg/Command '{target: orchestrator, verb: grasp}'
+wait_for orchestrator/state '"message":"closing' 10 || fail "the orchestrator did not start closing"
+# Until an event says so, the gripper closes onto the bottle (32 mm) and stalls at its 20 N closing limit.
+sleep 3.5
+s=$(state orchestrator/state); echo "$s" | grep -q '"message":"closing' || fail "left CLOSING without an event: $s"
+o=$(state gripper/state | field opening_m)
+check 'x < 0.0320' "$o" || fail "gripper at $o m: not closed onto the object"
+pub tactile/left/events tactile_msgs/msg/ContactEvent \
+  '{sensor: left, class_id: 5, class_name: making_contact, probabilities: [0, 0, 0, 0, 0, 1, 0]}'
+wait_for orchestrator/state '"message":"(squeezing|lifting|holding)' 5 || fail "making_contact did not end CLOSING"
+c=$(state orchestrator/state)
+contact=$(echo "$c" | counter contact_opening_um); target=$(echo "$c" | counter target_opening_um)
+[ -n "$contact" ] && [ -n "$target" ] || fail "no opening counters: $c"
+d=$((contact - target))
+[ "$d" -ge 950 ] && [ "$d" -le 1050 ] || fail "squeeze target $target um is not 1 mm inside the contact opening $contact um"
+wait_for orchestrator/state '"message":"holding' 10 || fail "never reached HOLDING"
+l=$(state gripper/state | field object_lift_m)
+check 'x > 0.09' "$l" || fail "object lift $l m after the lift"
+t0=$(state orchestrator/state | counter tightenings)
+[ "$t0" = "0" ] || fail "tightened before any slip: $t0"
+f0=$(state orchestrator/state | counter force_limit_mn)
+pub tactile/right/events tactile_msgs/msg/ContactEvent \
+  '{sensor: right, class_id: 0, class_name: translational_slip, probabilities: [0.9, 0.02, 0.02, 0.02, 0.02, 0.01, 0.01]}'
+wait_for orchestrator/state '{"name":"tightenings","value":1}' 5 || fail "slip did not tighten"
+c=$(state orchestrator/state)
+t1=$(echo "$c" | counter target_opening_um); f1=$(echo "$c" | counter force_limit_mn)
+[ "$t1" -lt "$target" ] || fail "tightening did not close further: $t1 um vs $target um"
+[ "$f1" -gt "$f0" ] || fail "tightening did not raise the force limit: $f1 vs $f0"
+# The gripper follows the tighter command.
+sleep 1
+g=$(state gripper/state | field target_opening_m)
+check "x < $target / 1000000.0" "$g" || fail "gripper target $g m not below $target um"
+# A low-confidence slip is ignored.
+pub tactile/right/events tactile_msgs/msg/ContactEvent \
+  '{sensor: right, class_id: 0, class_name: translational_slip, probabilities: [0.3, 0.2, 0.1, 0.1, 0.1, 0.1, 0.1]}'
+sleep 1
+state orchestrator/state | grep -q '{"name":"tightenings","value":1}' || fail "a low-confidence slip tightened"
+echo "PASS"

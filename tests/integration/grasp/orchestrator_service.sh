@@ -9,7 +9,13 @@ bin="$1"
   --hold-time 0 > "$out/orchestrator.log" 2>&1 & pids+=($!)
 state gripper/state > /dev/null || fail "no gripper/state"
 wait_for orchestrator/state '"message":"idle' 10 || fail "orchestrator/state not idle"
-pub command tactile_msgs/msg/Command '{target: orchestrator, verb: grasp}'
+# Two processes read `command`: tactile pub may see the gripper's reader before the orchestrator's, so retry.
+started=0
+for attempt in 1 2 3; do
+  pub command tactile_msgs/msg/Command '{target: orchestrator, verb: grasp}'
+  if wait_for orchestrator/state '"message":"(pre_open|closing)' 4; then started=1; break; fi
+done
+[ $started = 1 ] || fail "the orchestrator did not start the grasp"
 wait_for orchestrator/state '"message":"closing' 10 || fail "the orchestrator did not start closing"
 # Until an event says so, the gripper closes onto the bottle (32 mm) and stalls at its 20 N closing limit.
 sleep 3.5

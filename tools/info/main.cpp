@@ -1,12 +1,13 @@
 // tactile info FILE.mcap...: what a recording holds, like `ros2 bag info`: duration, start and end, and per
 // topic the type, message count, rate and size; the chunks' compression.
+#include "tactile/cli/main.hpp"
+
 #include <cinttypes>
 #include <cstdio>
 #include <ctime>
 #include <filesystem>
 #include <map>
 
-#include "tactile/cli/main.hpp"
 #include "tactile/mcap/reader.hpp"
 
 namespace {
@@ -71,7 +72,8 @@ void info(const std::string& path, bool scan) {
   std::printf("Chunks:            %zu (%s)\n", s.chunk_indexes.size(), cs.empty() ? "-" : cs.c_str());
   if (uncomp > 0) {
     std::printf("Compression:       %s -> %s (%.1f %%)\n", human_bytes(static_cast<double>(uncomp)).c_str(),
-                human_bytes(static_cast<double>(comp)).c_str(), 100.0 * static_cast<double>(comp) / static_cast<double>(uncomp));
+                human_bytes(static_cast<double>(comp)).c_str(),
+                100.0 * static_cast<double>(comp) / static_cast<double>(uncomp));
   }
   std::printf("Topic information:");
   bool first = true;
@@ -83,8 +85,9 @@ void info(const std::string& path, bool scan) {
     }
     auto sc = s.schemas.find(c.schema_id);
     std::string type = sc == s.schemas.end() ? "(no schema)" : sc->second.name;
-    std::printf("%sTopic: %s | Type: %s | Count: %" PRIu64 " | Serialization Format: %s | Rate: %.2f Hz", first ? " " : "\n                   ",
-                c.topic.c_str(), type.c_str(), n, c.message_encoding.c_str(), duration > 0 ? static_cast<double>(n) / duration : 0.0);
+    std::printf("%sTopic: %s | Type: %s | Count: %" PRIu64 " | Serialization Format: %s | Rate: %.2f Hz",
+                first ? " " : "\n                   ", c.topic.c_str(), type.c_str(), n, c.message_encoding.c_str(),
+                duration > 0 ? static_cast<double>(n) / duration : 0.0);
     if (scan) std::printf(" | Size: %s", human_bytes(static_cast<double>(bytes[id])).c_str());
     first = false;
   }
@@ -95,9 +98,10 @@ void info(const std::string& path, bool scan) {
 
 int main(int argc, char** argv) {
   return tactile::cli::run_main("tactile info", [&] {
-    CLI::App app{"Show what MCAP recordings hold, like `ros2 bag info`: duration, start, end, messages,\n"
-                 "compression and, per topic, type, count, rate and payload size.\n"
-                 "A file cut short by a crash has no summary: repair it with `tactile mcap recover`."};
+    CLI::App app{
+        "Show what MCAP recordings hold, like `ros2 bag info`: duration, start, end, messages,\n"
+        "compression and, per topic, type, count, rate and payload size.\n"
+        "A file cut short by a crash has no summary: repair it with `tactile mcap recover`."};
     std::vector<std::string> files;
     bool fast = false;
     app.add_option("files", files, "MCAP files")->required()->check(CLI::ExistingFile);

@@ -1,8 +1,9 @@
 // tactile mcap recover|doctor: repair and check MCAP files.
+#include "tactile/cli/main.hpp"
+
 #include <cinttypes>
 #include <cstdio>
 
-#include "tactile/cli/main.hpp"
 #include "tactile/mcap/recover.hpp"
 
 int main(int argc, char** argv) {
@@ -33,8 +34,8 @@ int main(int argc, char** argv) {
       std::printf("%s -> %s\n", in.c_str(), out.c_str());
       std::printf("  read %" PRIu64 " of %" PRIu64 " bytes; stopped at: %s\n", r.valid_bytes, r.input_bytes,
                   r.stop_reason.c_str());
-      std::printf("  kept %" PRIu64 " messages in %" PRIu64 " chunks, %" PRIu64 " schemas, %" PRIu64 " channels, %" PRIu64
-                  " metadata\n",
+      std::printf("  kept %" PRIu64 " messages in %" PRIu64 " chunks, %" PRIu64 " schemas, %" PRIu64
+                  " channels, %" PRIu64 " metadata\n",
                   r.messages, r.chunks_kept, r.schemas, r.channels, r.metadata);
       if (r.messages > 0) {
         std::printf("  log time %.3f .. %.3f s\n", static_cast<double>(r.first_log_time) * 1e-9,

@@ -1,17 +1,17 @@
 // tactile record: records DDS topics to MCAP, like `ros2 bag record`, with payloads byte for byte as received.
-#include <cinttypes>
-#include <cstdio>
-#include <ctime>
-#include <unistd.h>
+#include "tactile/cli/main.hpp"
 
 #include <pthread.h>
 #include <sched.h>
+#include <unistd.h>
 
+#include <cinttypes>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <ctime>
 #include <fstream>
 
-#include "tactile/cli/main.hpp"
 #include "tactile/core/log.hpp"
 #include "tactile/core/shutdown.hpp"
 #include "tactile/core/time.hpp"
@@ -29,8 +29,10 @@ void request_socket_buffer(uint64_t bytes) {
   f >> max;
   if (max < bytes) {
     if (max < (1u << 20)) {
-      spdlog::warn("net.core.rmem_max is {} bytes: large messages may be dropped (raise it, e.g. sysctl -w "
-                   "net.core.rmem_max=8388608)", max);
+      spdlog::warn(
+          "net.core.rmem_max is {} bytes: large messages may be dropped (raise it, e.g. sysctl -w "
+          "net.core.rmem_max=8388608)",
+          max);
     }
     bytes = max;
   }
@@ -56,10 +58,11 @@ void request_realtime(int priority) {
 
 int main(int argc, char** argv) {
   return tactile::cli::run_main("tactile record", [&] {
-    CLI::App app{"Record DDS topics to an MCAP file (ros2 profile: ros2msg schemas, cdr channels with\n"
-                 "offered_qos_profiles, log time = receive time, publish time = source timestamp).\n"
-                 "Topics are discovered as they appear. Without -a, topic names or -e, every ROS 2 topic is\n"
-                 "recorded. Stops cleanly on SIGINT/SIGTERM; after a crash, `tactile mcap recover FILE`."};
+    CLI::App app{
+        "Record DDS topics to an MCAP file (ros2 profile: ros2msg schemas, cdr channels with\n"
+        "offered_qos_profiles, log time = receive time, publish time = source timestamp).\n"
+        "Topics are discovered as they appear. Without -a, topic names or -e, every ROS 2 topic is\n"
+        "recorded. Stops cleanly on SIGINT/SIGTERM; after a crash, `tactile mcap recover FILE`."};
     tactile::record::RecorderOptions o;
     std::string compression = "zstd";
     double chunk_seconds = 1.0, max_duration_s = 0, duration_s = 0, status_s = 1.0;
@@ -80,7 +83,8 @@ int main(int argc, char** argv) {
     app.add_option("-o,--output", o.output, "output file (default tactile_<date>.mcap); split files: NAME_<i>.mcap");
     app.add_option("--compression", compression, "chunk compression: zstd (default), lz4 or none")
         ->check(CLI::IsMember({"zstd", "lz4", "none"}));
-    app.add_option("--compression-level", o.writer.compression_level, "zstd level (default 1) or lz4 HC level (0 = fast)");
+    app.add_option("--compression-level", o.writer.compression_level,
+                   "zstd level (default 1) or lz4 HC level (0 = fast)");
     app.add_option("--chunk-size", o.writer.chunk_size, "uncompressed bytes per chunk (default 1048576)")
         ->check(CLI::Range(uint64_t{4096}, uint64_t{1} << 30));
     app.add_option("--chunk-max-duration", chunk_seconds,
@@ -129,8 +133,8 @@ int main(int argc, char** argv) {
         double dt = static_cast<double>(now_ns - last_status) * 1e-9;
         std::fprintf(stderr, "%s[record] %.1f s  %zu topics  %" PRIu64 " msgs  %.1f MB/s in  %.1f MB written%s",
                      tty ? "\r" : "", static_cast<double>(now_ns - start) * 1e-9, rec.topics().size(), rec.messages(),
-                     static_cast<double>(rec.bytes() - last_bytes) / dt / 1e6,
-                     static_cast<double>(ws.file_bytes) / 1e6, tty ? "   " : "\n");
+                     static_cast<double>(rec.bytes() - last_bytes) / dt / 1e6, static_cast<double>(ws.file_bytes) / 1e6,
+                     tty ? "   " : "\n");
         last_bytes = rec.bytes();
         last_status = now_ns;
       }
@@ -146,8 +150,8 @@ int main(int argc, char** argv) {
       std::printf("  %s [%s] %" PRIu64 " msgs%s\n", t.topic.c_str(), t.type.c_str(), t.messages,
                   t.has_schema ? "" : " (no schema)");
     }
-    std::printf("  chunks %" PRIu64 ", %.1f MB -> %.1f MB\n", ws.chunks, static_cast<double>(ws.uncompressed_bytes) / 1e6,
-                static_cast<double>(ws.compressed_bytes) / 1e6);
+    std::printf("  chunks %" PRIu64 ", %.1f MB -> %.1f MB\n", ws.chunks,
+                static_cast<double>(ws.uncompressed_bytes) / 1e6, static_cast<double>(ws.compressed_bytes) / 1e6);
     return 0;
   });
 }

@@ -1,5 +1,7 @@
 // tactile replay: publishes an MCAP recording on DDS with its recorded timing, payloads byte for byte,
 // like `ros2 bag play`.
+#include "tactile/cli/main.hpp"
+
 #include <unistd.h>
 
 #include <cinttypes>
@@ -9,7 +11,6 @@
 #include <regex>
 #include <thread>
 
-#include "tactile/cli/main.hpp"
 #include "tactile/core/log.hpp"
 #include "tactile/core/shutdown.hpp"
 #include "tactile/core/time.hpp"
@@ -54,9 +55,10 @@ rawdds::Qos qos_from_metadata(const mcap::Channel& c) {
 
 int main(int argc, char** argv) {
   return cli::run_main("tactile replay", [&] {
-    CLI::App app{"Publish an MCAP recording on the DDS domain with its recorded timing (like `ros2 bag play`).\n"
-                 "Payloads are sent exactly as recorded. QoS per topic comes from the recorded\n"
-                 "offered_qos_profiles unless --qos overrides it."};
+    CLI::App app{
+        "Publish an MCAP recording on the DDS domain with its recorded timing (like `ros2 bag play`).\n"
+        "Payloads are sent exactly as recorded. QoS per topic comes from the recorded\n"
+        "offered_qos_profiles unless --qos overrides it."};
     std::string file, qos_name, level, include_regex, exclude_regex;
     std::vector<std::string> topics, remaps;
     mcap::PlayOptions po;
@@ -77,7 +79,8 @@ int main(int argc, char** argv) {
     app.add_option("--qos", qos_name, "override every topic's QoS with a preset: sensor, reliable or state");
     app.add_option("--wait-for-subscribers", wait_subs,
                    "wait up to this many seconds until every topic has a subscriber before playing");
-    app.add_option("--delay", delay, "seconds to wait after creating the writers (discovery)")->check(CLI::NonNegativeNumber);
+    app.add_option("--delay", delay, "seconds to wait after creating the writers (discovery)")
+        ->check(CLI::NonNegativeNumber);
     app.add_flag("--keep-timestamps", keep_stamps, "send the recorded publish time as source timestamp (default: now)");
     app.add_flag("-q,--quiet", quiet, "no progress line");
     app.add_option("--realtime", po.realtime_priority,
@@ -103,7 +106,10 @@ int main(int argc, char** argv) {
       if (p == std::string::npos || p == 0 || p + 2 == r.size()) {
         throw InvalidInput("--remap '" + r + "' is not FROM:=TO");
       }
-      auto norm = [](std::string t) { return t.rfind('/', 0) == 0 ? t : "/" + t; };
+      auto norm = [](std::string t) {
+        if (t.rfind('/', 0) != 0) t.insert(t.begin(), '/');
+        return t;
+      };
       remap[norm(r.substr(0, p))] = norm(r.substr(p + 2));
     }
     std::optional<rawdds::Qos> qos_override;
@@ -115,7 +121,9 @@ int main(int argc, char** argv) {
     std::map<uint16_t, Out> outs;
     for (const auto& [id, c] : s.channels) {
       bool chosen = topics.empty() && !inc;
-      for (const auto& t : topics) chosen = chosen || t == c.topic || "/" + t == c.topic;
+      for (const auto& t : topics)
+        chosen = chosen || t == c.topic ||
+                 (c.topic.size() == t.size() + 1 && c.topic[0] == '/' && c.topic.compare(1, std::string::npos, t) == 0);
       if (inc && std::regex_match(c.topic, *inc)) chosen = true;
       if (exc && std::regex_match(c.topic, *exc)) chosen = false;
       if (!chosen) continue;

@@ -180,8 +180,8 @@ struct Reader::Impl {
         fail(abs, "summary " + opcode_name(op) + " record declares " + std::to_string(len) + " bytes, only " +
                       std::to_string(buf.size() - pos - kRecordPrefix) + " remain");
       }
-      Cursor c(&buf[pos + 9], len, opcode_name(op) + " record in the summary of " + name() + " at offset " +
-                                       std::to_string(abs));
+      Cursor c(&buf[pos + 9], len,
+               opcode_name(op) + " record in the summary of " + name() + " at offset " + std::to_string(abs));
       switch (static_cast<Opcode>(op)) {
         case Opcode::Schema: {
           Schema sc = detail::decode_schema(c);
@@ -319,8 +319,10 @@ SequentialResult Reader::read_sequential(const RecordVisitor& v, const ReadOptio
       Footer footer = detail::decode_footer(fc);
       if (o.validate_crc && footer.summary_crc != 0 && summary_start != 0) {
         if (footer.summary_start != summary_start) {
-          d.fail(pos, "footer's summary_start " + std::to_string(footer.summary_start) + " is not where the summary "
-                      "starts (" + std::to_string(summary_start) + ")");
+          d.fail(pos, "footer's summary_start " + std::to_string(footer.summary_start) +
+                          " is not where the summary "
+                          "starts (" +
+                          std::to_string(summary_start) + ")");
         }
         uint8_t pre[kRecordPrefix + 16];
         d.src->read(pos, pre, sizeof pre);
@@ -357,8 +359,8 @@ SequentialResult Reader::read_sequential(const RecordVisitor& v, const ReadOptio
       continue;
     }
     if (len > detail::kMaxChunkBytes) {
-      d.fail(pos, opcode_name(op) + " record of " + std::to_string(len) + " bytes is larger than this reader accepts (" +
-                      std::to_string(detail::kMaxChunkBytes) + ")");
+      d.fail(pos, opcode_name(op) + " record of " + std::to_string(len) +
+                      " bytes is larger than this reader accepts (" + std::to_string(detail::kMaxChunkBytes) + ")");
     }
     rec.resize(kRecordPrefix + len);
     d.src->read(pos, rec.data(), rec.size());
@@ -413,7 +415,8 @@ SequentialResult Reader::read_sequential(const RecordVisitor& v, const ReadOptio
         d.unpack_chunk(k, records, chunk, pos, o.validate_crc);
         size_t ip = 0;
         while (ip < chunk.size()) {
-          if (chunk.size() - ip < kRecordPrefix) d.fail(pos, "truncated record inside the chunk at byte " + std::to_string(ip));
+          if (chunk.size() - ip < kRecordPrefix)
+            d.fail(pos, "truncated record inside the chunk at byte " + std::to_string(ip));
           uint8_t iop = chunk[ip];
           uint64_t ilen = detail::load_le(&chunk[ip + 1], 8);
           if (ilen > chunk.size() - ip - kRecordPrefix) {
@@ -421,8 +424,8 @@ SequentialResult Reader::read_sequential(const RecordVisitor& v, const ReadOptio
                             std::to_string(ilen) + " bytes, only " + std::to_string(chunk.size() - ip - kRecordPrefix) +
                             " remain");
           }
-          Cursor ic(&chunk[ip + kRecordPrefix], ilen, opcode_name(iop) + " record at byte " + std::to_string(ip) +
-                                                           " of the chunk " + at(d.name(), pos));
+          Cursor ic(&chunk[ip + kRecordPrefix], ilen,
+                    opcode_name(iop) + " record at byte " + std::to_string(ip) + " of the chunk " + at(d.name(), pos));
           switch (static_cast<Opcode>(iop)) {
             case Opcode::Schema:
               add_schema(detail::decode_schema(ic), pos);
@@ -488,7 +491,8 @@ void Reader::read_indexed(const std::function<void(const Channel&, const Message
       d.fail(off, "chunk index points outside the file (length " + std::to_string(ci.chunk_length) + ")");
     }
     auto [op, len] = d.prefix(off, off + ci.chunk_length, "chunk");
-    if (op != static_cast<uint8_t>(Opcode::Chunk)) d.fail(off, "chunk index points at a " + opcode_name(op) + " record");
+    if (op != static_cast<uint8_t>(Opcode::Chunk))
+      d.fail(off, "chunk index points at a " + opcode_name(op) + " record");
     rec.resize(len);
     d.src->read(off + kRecordPrefix, rec.data(), len);
     Cursor c(rec.data(), len, "Chunk record " + at(d.name(), off));
@@ -561,7 +565,8 @@ void Reader::read_indexed(const std::function<void(const Channel&, const Message
     Cursor mc(&data[e.offset + kRecordPrefix], mlen, "Message in the chunk " + at(d.name(), coff));
     MessageView m = detail::decode_message(mc);
     auto ch = s.channels.find(m.channel_id);
-    if (ch == s.channels.end()) d.fail(coff, "message on channel " + std::to_string(m.channel_id) + ", not in the summary");
+    if (ch == s.channels.end())
+      d.fail(coff, "message on channel " + std::to_string(m.channel_id) + ", not in the summary");
     on_message(ch->second, m);
     if (--slot.second == 0) loaded.erase(e.chunk);
   }

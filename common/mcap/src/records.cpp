@@ -1,10 +1,11 @@
+#include "tactile/mcap/records.hpp"
+
 #include <zlib.h>
 
 #include <climits>
 
 #include "bytes.hpp"
 #include "tactile/mcap/crc32.hpp"
-#include "tactile/mcap/records.hpp"
 
 namespace tactile::mcap {
 
@@ -21,10 +22,10 @@ uint32_t crc32(const void* data, size_t size, uint32_t crc) {
 }
 
 std::string opcode_name(uint8_t op) {
-  static const char* const names[] = {"0x00",          "Header",          "Footer",     "Schema",  "Channel",
-                                      "Message",       "Chunk",           "MessageIndex", "ChunkIndex",
-                                      "Attachment",    "AttachmentIndex", "Statistics", "Metadata",
-                                      "MetadataIndex", "SummaryOffset",   "DataEnd"};
+  static const char* const names[] = {"0x00",       "Header",        "Footer",          "Schema",
+                                      "Channel",    "Message",       "Chunk",           "MessageIndex",
+                                      "ChunkIndex", "Attachment",    "AttachmentIndex", "Statistics",
+                                      "Metadata",   "MetadataIndex", "SummaryOffset",   "DataEnd"};
   if (op < 16) return names[op];
   char buf[8];
   std::snprintf(buf, sizeof buf, "0x%02x", op);

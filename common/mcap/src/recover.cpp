@@ -267,13 +267,15 @@ DoctorReport doctor(const std::string& path) {
       for (const auto& [id, c] : channels) {
         auto it = s.channels.find(id);
         if (it == s.channels.end() || !(it->second == c)) {
-          rep.problems.push_back("channel " + std::to_string(id) + " '" + c.topic + "' missing from the summary or different");
+          rep.problems.push_back("channel " + std::to_string(id) + " '" + c.topic +
+                                 "' missing from the summary or different");
         }
       }
       for (const auto& [id, sc] : schemas) {
         auto it = s.schemas.find(id);
         if (it == s.schemas.end() || !(it->second == sc)) {
-          rep.problems.push_back("schema " + std::to_string(id) + " '" + sc.name + "' missing from the summary or different");
+          rep.problems.push_back("schema " + std::to_string(id) + " '" + sc.name +
+                                 "' missing from the summary or different");
         }
       }
       if (s.chunk_indexes.size() != chunks.size()) {

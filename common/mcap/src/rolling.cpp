@@ -94,8 +94,8 @@ void RollingWriter::write(uint16_t channel_id, uint64_t log_time, uint64_t publi
   std::lock_guard lock(d.mu);
   if (d.closed) throw InvalidInput("mcap rolling writer: write after close of " + d.path);
   if (d.have_first) {
-    bool by_time = d.split.max_duration_ns > 0 &&
-                   log_time >= d.first_log_time + static_cast<uint64_t>(d.split.max_duration_ns);
+    bool by_time =
+        d.split.max_duration_ns > 0 && log_time >= d.first_log_time + static_cast<uint64_t>(d.split.max_duration_ns);
     bool by_size = d.split.max_bytes > 0 && d.cur->stats().file_bytes >= d.split.max_bytes;
     if (by_time || by_size) d.roll();
   }

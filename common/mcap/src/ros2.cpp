@@ -37,10 +37,14 @@ std::vector<Ros2Qos> parse_qos_profiles(const std::string& yaml) {
         if (n[key]) {
           // rosbag2 of later releases spells enums as words ("reliable", "keep_last", ...).
           std::string s = n[key].as<std::string>();
-          if (s == "keep_last" || s == "reliable" || s == "transient_local") v = 1;
-          else if (s == "keep_all" || s == "best_effort" || s == "volatile") v = 2;
-          else if (s == "system_default") v = 0;
-          else v = n[key].as<int>();
+          if (s == "keep_last" || s == "reliable" || s == "transient_local")
+            v = 1;
+          else if (s == "keep_all" || s == "best_effort" || s == "volatile")
+            v = 2;
+          else if (s == "system_default")
+            v = 0;
+          else
+            v = n[key].as<int>();
         }
       };
       get("history", q.history);

@@ -46,7 +46,7 @@ struct Job {
   std::vector<uint8_t> raw;
   std::string metadata_name;  // for a Metadata record in raw
   bool is_chunk = true;
-  ChunkIndex done_index;      // filled by process()
+  ChunkIndex done_index;  // filled by process()
 };
 
 }  // namespace
@@ -57,8 +57,8 @@ struct Writer::Impl {
   int fd = -1;
 
   mutable std::mutex mu;
-  std::condition_variable cv_work;   // writer thread: a job or stop
-  std::condition_variable cv_done;   // producers: space in the queue, or idle
+  std::condition_variable cv_work;  // writer thread: a job or stop
+  std::condition_variable cv_done;  // producers: space in the queue, or idle
   std::deque<Job> queue;
   bool busy = false;
   bool stop = false;
@@ -347,8 +347,8 @@ uint16_t Writer::add_channel(Channel channel) {
     channel.id = id;
   } else if (auto it = d.channels.find(channel.id); it != d.channels.end()) {
     if (it->second == channel) return channel.id;
-    throw InvalidInput("mcap writer: channel id " + std::to_string(channel.id) + " already holds '" +
-                       it->second.topic + "', not '" + channel.topic + "'");
+    throw InvalidInput("mcap writer: channel id " + std::to_string(channel.id) + " already holds '" + it->second.topic +
+                       "', not '" + channel.topic + "'");
   }
   std::vector<uint8_t> rec;
   ByteWriter w(rec);

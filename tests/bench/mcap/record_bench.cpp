@@ -120,8 +120,9 @@ int main(int argc, char** argv) {
   std::vector<std::unique_ptr<rawdds::RawTopic>> topics;
   std::vector<std::unique_ptr<rawdds::RawWriter>> writers;
   for (int s = 0; s < streams; ++s) {
-    topics.push_back(std::make_unique<rawdds::RawTopic>(p, "rt/bench/cam" + std::to_string(s) + "/image_raw",
-                                                        "sensor_msgs::msg::dds_::Image_"));
+    topics.push_back(std::make_unique<rawdds::RawTopic>(
+        p, std::string("rt/bench/cam").append(std::to_string(s)).append("/image_raw"),
+        "sensor_msgs::msg::dds_::Image_"));
     writers.push_back(std::make_unique<rawdds::RawWriter>(p, *topics.back(), rawdds::qos_from_name(qos)));
   }
   for (auto& w : writers) {
@@ -148,7 +149,7 @@ int main(int argc, char** argv) {
     late_max = std::max(late_max, monotonic_ns() - due);
     for (int s = 0; s < streams; ++s) {
       const auto& img = frames[static_cast<size_t>(s)][static_cast<size_t>(r % frames_per_stream)];
-      auto payload = image_cdr(img, now_ns_for_bench(), "cam" + std::to_string(s));
+      auto payload = image_cdr(img, now_ns_for_bench(), std::string("cam").append(std::to_string(s)));
       writers[static_cast<size_t>(s)]->write(payload);
       published++;
       bytes += payload.size();
@@ -172,8 +173,8 @@ int main(int argc, char** argv) {
   }
   double wall = static_cast<double>(t1 - t0) * 1e-9;
   double cpu_wall = static_cast<double>(t2 - t0) * 1e-9;
-  std::printf("streams %d x 640x480 mono8 @ 30 Hz, %.1f s, QoS %s, %s level %d, recorder realtime %s\n", streams,
-              wall, qos.c_str(), compression.c_str(), level, realtime.c_str());
+  std::printf("streams %d x 640x480 mono8 @ 30 Hz, %.1f s, QoS %s, %s level %d, recorder realtime %s\n", streams, wall,
+              qos.c_str(), compression.c_str(), level, realtime.c_str());
   std::printf("published        %llu messages, %.1f MB/s payload (publisher worst lateness %.1f ms)\n",
               static_cast<unsigned long long>(published), static_cast<double>(bytes) / wall / 1e6,
               static_cast<double>(late_max) * 1e-6);

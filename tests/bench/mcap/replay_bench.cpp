@@ -45,7 +45,7 @@ int main(int argc, char** argv) {
     uint16_t sc = w.add_schema("sensor_msgs/msg/Image", "ros2msg", "");
     std::vector<uint16_t> ch;
     for (int s = 0; s < streams; ++s) {
-      ch.push_back(w.add_channel(sc, "/bench/cam" + std::to_string(s) + "/image_raw", "cdr"));
+      ch.push_back(w.add_channel(sc, std::string("/bench/cam").append(std::to_string(s)).append("/image_raw"), "cdr"));
     }
     const uint64_t t0 = 1'800'000'000'000'000'000ull;
     const int64_t n = static_cast<int64_t>(seconds * 30);
@@ -68,7 +68,7 @@ int main(int argc, char** argv) {
   std::vector<std::unique_ptr<rawdds::RawTopic>> topics;
   std::vector<std::unique_ptr<rawdds::RawReader>> readers;
   for (const auto& [id, c] : summary.channels) {
-    std::string wire = "rt" + c.topic;
+    std::string wire = std::string("rt").append(c.topic);
     topics.push_back(std::make_unique<rawdds::RawTopic>(pub, wire, "sensor_msgs::msg::dds_::Image_"));
     writers[id] = std::make_unique<rawdds::RawWriter>(pub, *topics.back(), rawdds::qos_from_name("sensor"));
     if (subscribe) {

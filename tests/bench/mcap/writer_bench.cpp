@@ -45,8 +45,8 @@ void write_frames(benchmark::State& state, mcap::Compression c, int level, bool 
       bytes += d.size();
     }
     w.close();
-    state.counters["ratio_%"] = 100.0 * static_cast<double>(w.stats().compressed_bytes) /
-                                static_cast<double>(w.stats().uncompressed_bytes);
+    state.counters["ratio_%"] =
+        100.0 * static_cast<double>(w.stats().compressed_bytes) / static_cast<double>(w.stats().uncompressed_bytes);
   }
   state.SetBytesProcessed(static_cast<int64_t>(bytes));
   std::filesystem::remove(path);
@@ -54,10 +54,20 @@ void write_frames(benchmark::State& state, mcap::Compression c, int level, bool 
 
 }  // namespace
 
-BENCHMARK_CAPTURE(write_frames, zstd1_background, mcap::Compression::Zstd, 1, true)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK_CAPTURE(write_frames, zstd3_background, mcap::Compression::Zstd, 3, true)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK_CAPTURE(write_frames, zstd1_caller, mcap::Compression::Zstd, 1, false)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK_CAPTURE(write_frames, lz4_background, mcap::Compression::Lz4, 0, true)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK_CAPTURE(write_frames, none_background, mcap::Compression::None, 0, true)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK_CAPTURE(write_frames, zstd1_background, mcap::Compression::Zstd, 1, true)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK_CAPTURE(write_frames, zstd3_background, mcap::Compression::Zstd, 3, true)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK_CAPTURE(write_frames, zstd1_caller, mcap::Compression::Zstd, 1, false)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK_CAPTURE(write_frames, lz4_background, mcap::Compression::Lz4, 0, true)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK_CAPTURE(write_frames, none_background, mcap::Compression::None, 0, true)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 BENCHMARK_MAIN();

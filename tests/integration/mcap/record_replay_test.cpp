@@ -60,7 +60,9 @@ int wait_exit(pid_t pid, std::chrono::seconds timeout) {
   return -1;
 }
 
-int run(const std::vector<std::string>& args, std::chrono::seconds timeout = 30s) { return wait_exit(spawn(args), timeout); }
+int run(const std::vector<std::string>& args, std::chrono::seconds timeout = 30s) {
+  return wait_exit(spawn(args), timeout);
+}
 
 bool wait_matched(const rawdds::RawWriter& w, std::chrono::seconds timeout) {
   auto deadline = std::chrono::steady_clock::now() + timeout;
@@ -139,7 +141,8 @@ TEST(McapRecordReplay, RecordsByteExactAndReplaysByteExact) {
   auto qos = mcap::parse_qos_profiles(ic.metadata.at("offered_qos_profiles"));
   ASSERT_EQ(qos.size(), 1u);
   EXPECT_TRUE(qos[0].reliable());
-  auto hq = mcap::parse_qos_profiles(s.channels.at(by_topic["/tactile/left/stamp"]).metadata.at("offered_qos_profiles"));
+  auto hq =
+      mcap::parse_qos_profiles(s.channels.at(by_topic["/tactile/left/stamp"]).metadata.at("offered_qos_profiles"));
   ASSERT_EQ(hq.size(), 1u);
   EXPECT_FALSE(hq[0].reliable());
   std::vector<Published> got_img, got_hdr;
@@ -234,8 +237,8 @@ TEST(McapRecordReplay, SigkilledRecorderLosesAtMostTheLastSecond) {
   for (size_t i = 0; i < got.size(); ++i) EXPECT_EQ(got[i].payload, sent[i].payload) << i;
   size_t older_than_a_second = 0;
   for (const auto& x : sent) older_than_a_second += x.source_ns <= kill_time - 1'000'000'000;
-  EXPECT_GE(got.size(), older_than_a_second) << "lost more than the last second: kept " << got.size() << " of "
-                                             << sent.size();
+  EXPECT_GE(got.size(), older_than_a_second)
+      << "lost more than the last second: kept " << got.size() << " of " << sent.size();
 }
 
 TEST(McapRecordReplay, RecordsTheFastDdsCameraService) {
@@ -243,8 +246,8 @@ TEST(McapRecordReplay, RecordsTheFastDdsCameraService) {
   if (!std::filesystem::exists(bin("tactile-camera"))) GTEST_SKIP() << "tactile-camera is not built";
   const std::string file = tmp("camera.mcap");
   std::filesystem::remove(file);
-  pid_t cam = spawn({bin("tactile-camera"), "-s", "left=sim", "--size", "320x240", "--encoding", "mono8",
-                     "--log-level", "warn"});
+  pid_t cam = spawn(
+      {bin("tactile-camera"), "-s", "left=sim", "--size", "320x240", "--encoding", "mono8", "--log-level", "warn"});
   pid_t rec = spawn({bin("tactile-record"), "-o", file, "--status-period", "0", "/tactile/left/image_raw"});
   // Record until 30 frames are in the file's chunks (or give up after 30 s).
   auto deadline = std::chrono::steady_clock::now() + 30s;

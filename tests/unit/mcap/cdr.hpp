@@ -54,13 +54,12 @@ inline std::string time_msg() { return "int32 sec\nuint32 nanosec\n"; }
 inline std::string header_msg() { return "builtin_interfaces/Time stamp\nstring frame_id\n"; }
 
 /// std_msgs/msg/Header with its dependency, as `ros2 bag` writes ros2msg schemas.
-inline std::string header_schema() {
-  return header_msg() + kSeparator + "MSG: builtin_interfaces/Time\n" + time_msg();
-}
+inline std::string header_schema() { return header_msg() + kSeparator + "MSG: builtin_interfaces/Time\n" + time_msg(); }
 
 inline std::string image_schema() {
-  return std::string("std_msgs/Header header\nuint32 height\nuint32 width\nstring encoding\nuint8 is_bigendian\n"
-                     "uint32 step\nuint8[] data\n") +
+  return std::string(
+             "std_msgs/Header header\nuint32 height\nuint32 width\nstring encoding\nuint8 is_bigendian\n"
+             "uint32 step\nuint8[] data\n") +
          kSeparator + "MSG: std_msgs/Header\n" + header_msg() + kSeparator + "MSG: builtin_interfaces/Time\n" +
          time_msg();
 }

@@ -2,11 +2,11 @@
 // readers, CRCs validated) and every message is decoded from its ros2msg schema by @foxglove/rosmsg +
 // @foxglove/rosmsg2-serialization (tests/npm/check.js); the decoded values must be what was written.
 #include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
 
 #include <array>
 #include <cstdio>
 #include <filesystem>
+#include <nlohmann/json.hpp>
 
 #include "tactile/mcap/writer.hpp"
 #include "util.hpp"
@@ -48,7 +48,10 @@ TEST_P(NodeReader, DecodesHeaderAndImageMessages) {
   WriterOptions opt;
   opt.compression = GetParam();
   opt.chunk_size = 1500;
-  std::string path = tmp_path("npm_" + (compression_name(GetParam()).empty() ? std::string("none") : std::string(compression_name(GetParam()))) + ".mcap");
+  std::string path = tmp_path(
+      "npm_" +
+      (compression_name(GetParam()).empty() ? std::string("none") : std::string(compression_name(GetParam()))) +
+      ".mcap");
   auto written = write_sample(path, opt, 40);
   json j = run_check(path);
   ASSERT_FALSE(j.is_null());
@@ -90,7 +93,8 @@ TEST_P(NodeReader, DecodesHeaderAndImageMessages) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(All, NodeReader, ::testing::Values(Compression::Zstd, Compression::Lz4, Compression::None), compression_param_name);
+INSTANTIATE_TEST_SUITE_P(All, NodeReader, ::testing::Values(Compression::Zstd, Compression::Lz4, Compression::None),
+                         compression_param_name);
 
 TEST(NodeReader, DecodesAlignmentHeavyTypesAndRecoveredFiles) {
   std::string path = tmp_path("npm_mixed.mcap");

@@ -1,8 +1,9 @@
 // Playback selection and order (tactile::mcap::Player) and the ros2 profile helpers.
+#include "tactile/mcap/player.hpp"
+
 #include <gtest/gtest.h>
 
 #include "tactile/core/error.hpp"
-#include "tactile/mcap/player.hpp"
 #include "tactile/mcap/ros2.hpp"
 #include "util.hpp"
 
@@ -18,8 +19,8 @@ std::vector<Written> play(const std::string& path, PlayOptions o, PlayStats* st 
   std::atomic<bool> stop{false};
   PlayStats s = p.play(
       [&](const PlayedMessage& m) {
-        got.push_back({m.channel->id, m.sequence, m.log_time, m.publish_time,
-                       std::string(m.data->begin(), m.data->end())});
+        got.push_back(
+            {m.channel->id, m.sequence, m.log_time, m.publish_time, std::string(m.data->begin(), m.data->end())});
         if (o.loop && got.size() >= 25) stop = true;
       },
       stop);
@@ -53,9 +54,9 @@ TEST(McapPlayer, RangeOffsetChannelsAndLoop) {
   auto written = write_sample(path, WriterOptions{}, 20, 1'000'000'000, 1'000'000);
   PlayOptions o;
   o.rate = 10.0;
-  o.start_offset_ns = 5'000'000;                 // skip the first 5 messages
-  o.end_time = written[14].log_time;             // up to message 14
-  o.channels = {2};                              // odd messages only
+  o.start_offset_ns = 5'000'000;      // skip the first 5 messages
+  o.end_time = written[14].log_time;  // up to message 14
+  o.channels = {2};                   // odd messages only
   auto got = play(path, o);
   std::vector<uint64_t> times;
   for (const auto& g : got) times.push_back(g.log_time);
@@ -83,7 +84,8 @@ TEST(McapRos2, QosProfilesRoundTripAndParseRosbag2Words) {
   std::string y = qos_profiles_yaml(q);
   EXPECT_NE(y.find("reliability: 2"), std::string::npos);
   EXPECT_EQ(parse_qos_profiles(y), q);
-  auto words = parse_qos_profiles("- history: keep_last\n  depth: 7\n  reliability: reliable\n  durability: volatile\n");
+  auto words =
+      parse_qos_profiles("- history: keep_last\n  depth: 7\n  reliability: reliable\n  durability: volatile\n");
   ASSERT_EQ(words.size(), 1u);
   EXPECT_EQ(words[0], (Ros2Qos{1, 7, 1, 2}));
   EXPECT_TRUE(parse_qos_profiles("").empty());

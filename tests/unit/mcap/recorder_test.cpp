@@ -1,12 +1,13 @@
 // The recorder (tools/record's library) against a fake Bus: topic selection, schemas from typesys, QoS
 // metadata, timestamps, late topics, and samples from several threads.
+#include "tactile/record/recorder.hpp"
+
 #include <gtest/gtest.h>
 
 #include <thread>
 
 #include "tactile/core/error.hpp"
 #include "tactile/mcap/reader.hpp"
-#include "tactile/record/recorder.hpp"
 #include "tactile/typesys/registry.hpp"
 #include "tactile/typesys/schema.hpp"
 #include "util.hpp"
@@ -22,7 +23,9 @@ class FakeBus : public Bus {
   std::map<std::string, std::function<void(BusSample&&)>> subs;
   bool stopped = false;
   std::vector<BusTopic> discover(std::chrono::milliseconds) override { return topics; }
-  void subscribe(const BusTopic& t, std::function<void(BusSample&&)> cb) override { subs[t.wire_topic] = std::move(cb); }
+  void subscribe(const BusTopic& t, std::function<void(BusSample&&)> cb) override {
+    subs[t.wire_topic] = std::move(cb);
+  }
   void stop() override { stopped = true; }
   void send(const std::string& wire, const std::vector<uint8_t>& payload, int64_t src, int64_t rcv) {
     subs.at(wire)(BusSample{payload, src, rcv});

@@ -119,7 +119,8 @@ TEST_P(Truncation, EveryOffsetFailsCleanlyAndRecovers) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(All, Truncation, ::testing::Values(Compression::Zstd, Compression::Lz4, Compression::None), compression_param_name);
+INSTANTIATE_TEST_SUITE_P(All, Truncation, ::testing::Values(Compression::Zstd, Compression::Lz4, Compression::None),
+                         compression_param_name);
 
 class Flips : public ::testing::TestWithParam<Compression> {};
 
@@ -158,7 +159,8 @@ TEST_P(Flips, EveryFlippedByteIsDetectedOrHarmless) {
   EXPECT_EQ(undetected_payload_changes, 0u);
 }
 
-INSTANTIATE_TEST_SUITE_P(All, Flips, ::testing::Values(Compression::Zstd, Compression::Lz4, Compression::None), compression_param_name);
+INSTANTIATE_TEST_SUITE_P(All, Flips, ::testing::Values(Compression::Zstd, Compression::Lz4, Compression::None),
+                         compression_param_name);
 
 TEST(McapRecover, SkipsACorruptChunkAndKeepsTheRest) {
   WriterOptions opt;

@@ -1,13 +1,13 @@
 #pragma once
 // Shared helpers of the mcap tests: temp paths, file bytes, writing a standard test file.
+#include <gtest/gtest.h>
+
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
 #include <vector>
-
-#include <gtest/gtest.h>
 
 #include "cdr.hpp"
 #include "tactile/mcap/writer.hpp"

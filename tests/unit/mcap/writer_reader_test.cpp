@@ -57,7 +57,10 @@ TEST_P(Compressions, RoundTripSequentialAndIndexed) {
   WriterOptions opt;
   opt.compression = GetParam();
   opt.chunk_size = 2000;  // many chunks
-  std::string path = tmp_path("roundtrip_" + (compression_name(GetParam()).empty() ? std::string("none") : std::string(compression_name(GetParam()))) + ".mcap");
+  std::string path = tmp_path(
+      "roundtrip_" +
+      (compression_name(GetParam()).empty() ? std::string("none") : std::string(compression_name(GetParam()))) +
+      ".mcap");
   auto written = write_sample(path, opt, 301);
 
   Reader r(path);
@@ -103,7 +106,8 @@ TEST_P(Compressions, RoundTripSequentialAndIndexed) {
   EXPECT_EQ(d.messages, 301u);
 }
 
-INSTANTIATE_TEST_SUITE_P(All, Compressions, ::testing::Values(Compression::Zstd, Compression::Lz4, Compression::None), compression_param_name);
+INSTANTIATE_TEST_SUITE_P(All, Compressions, ::testing::Values(Compression::Zstd, Compression::Lz4, Compression::None),
+                         compression_param_name);
 
 TEST(McapWriter, SynchronousModeWritesTheSameContent) {
   WriterOptions opt;

@@ -29,7 +29,8 @@ class CycloneBus final : public Bus {
     for (const auto& t : discovery_.topics()) {
       if (t.publishers == 0 || t.types.empty()) continue;
       if (t.types.size() > 1) {
-        if (warned_.insert(t.topic).second) spdlog::warn("topic {} has {} types on the domain: not recorded", t.topic, t.types.size());
+        if (warned_.insert(t.topic).second)
+          spdlog::warn("topic {} has {} types on the domain: not recorded", t.topic, t.types.size());
         continue;
       }
       BusTopic b{t.topic, t.types[0], {}};

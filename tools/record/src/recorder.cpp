@@ -3,8 +3,8 @@
 #include <spdlog/spdlog.h>
 
 #include "tactile/core/error.hpp"
-#include "tactile/typesys/registry.hpp"
 #include "tactile/typesys/names.hpp"
+#include "tactile/typesys/registry.hpp"
 #include "tactile/typesys/schema.hpp"
 
 namespace tactile::record {
@@ -15,7 +15,8 @@ bool Selection::matches(const std::string& ros_topic, bool is_ros) const {
   bool chosen = !topics.empty() || !include_regex.empty();
   if (all || !chosen) return true;
   for (const auto& t : topics) {
-    std::string n = t.rfind('/', 0) == 0 || !is_ros ? t : "/" + t;
+    std::string n = t;
+    if (is_ros && t.rfind('/', 0) != 0) n.insert(n.begin(), '/');
     if (n == ros_topic) return true;
   }
   return !include_regex.empty() && std::regex_match(ros_topic, std::regex(include_regex));

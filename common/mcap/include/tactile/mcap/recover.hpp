@@ -16,14 +16,14 @@ struct RecoverOptions {
 };
 
 struct RecoverReport {
-  uint64_t messages = 0;        ///< messages kept
+  uint64_t messages = 0;          ///< messages kept
   uint64_t messages_skipped = 0;  ///< messages whose channel record was lost with a bad chunk
-  uint64_t chunks_kept = 0;     ///< good chunks read
-  uint64_t chunks_dropped = 0;  ///< chunks with a bad CRC or bad content (framing intact), skipped
+  uint64_t chunks_kept = 0;       ///< good chunks read
+  uint64_t chunks_dropped = 0;    ///< chunks with a bad CRC or bad content (framing intact), skipped
   uint64_t schemas = 0;
   uint64_t channels = 0;
   uint64_t metadata = 0;
-  uint64_t valid_bytes = 0;     ///< offset where reading stopped
+  uint64_t valid_bytes = 0;  ///< offset where reading stopped
   uint64_t input_bytes = 0;
   bool input_complete = false;  ///< the input had its Data End (only the summary was rebuilt)
   std::string stop_reason;      ///< why reading stopped ("end of data section", "truncated ...")

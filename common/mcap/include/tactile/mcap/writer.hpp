@@ -100,8 +100,8 @@ class Writer {
 
 /// When a RollingWriter starts the next file.
 struct SplitOptions {
-  uint64_t max_bytes = 0;        ///< file size (compressed, as written) before a new file; 0 = never
-  int64_t max_duration_ns = 0;   ///< log-time span per file; 0 = never
+  uint64_t max_bytes = 0;       ///< file size (compressed, as written) before a new file; 0 = never
+  int64_t max_duration_ns = 0;  ///< log-time span per file; 0 = never
 };
 
 /// A recording split over several files the way `ros2 bag record` splits a bag: without splitting the

@@ -38,10 +38,7 @@ class ClassifierOutput final : public SensorOutput {
 };
 
 std::shared_ptr<const nn::Classifier> load(const std::filesystem::path& path) {
-  if (!std::filesystem::exists(path))
-    throw IoError("classifier model '" + path.string() +
-                  "' does not exist (train one with `tactile train`, see docs/training.md, or pass --model)");
-  return nn::load_classifier(path);
+  return nn::load_classifier(inference::resolve_model_path(path, "classifier"));
 }
 
 }  // namespace
@@ -54,8 +51,15 @@ ClassifierService::ClassifierService(dds::Participant& participant, ClassifierCo
     : config_(std::move(config)), model_(std::move(model)) {
   if (!model_) throw InvalidInput("classifier: no model");
   if (config_.output_leaf.empty()) throw InvalidInput("classifier: empty output topic leaf");
-  if (config_.model_name.empty())
-    config_.model_name = std::filesystem::exists(config_.model) ? inference::model_label(config_.model) : model_->spec().arch;
+  if (config_.model_name.empty()) {
+    std::filesystem::path file;
+    try {
+      file = inference::resolve_model_path(config_.model, "classifier");
+    } catch (const IoError&) {
+      // A model given in memory (tests) need not exist as a file.
+    }
+    config_.model_name = file.empty() ? model_->spec().arch : inference::model_label(file);
+  }
   PipelineOptions o;
   o.process = "classifier";
   o.sensors = config_.sensors;

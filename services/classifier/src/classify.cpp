@@ -1,6 +1,7 @@
 #include "tactile/inference/classify.hpp"
 
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 
 #include "tactile/core/error.hpp"
@@ -41,6 +42,23 @@ Decision classify(const nn::Classifier& model, const Sampled& window) {
   d.window_end_ns = window.stamps_ns.back();
   for (size_t i = window.frames.size() - n; i < window.interpolated_at.size(); ++i) d.interpolated += window.interpolated_at[i];
   return d;
+}
+
+std::filesystem::path resolve_model_path(const std::filesystem::path& path, const std::string& what) {
+  if (std::filesystem::exists(path)) return path;
+  std::string tried;  // appended piecewise: GCC 12 warns falsely (-Wrestrict) on "'" + string here
+  tried.append("'").append(path.string()).append("'");
+  if (path.is_relative()) {
+    if (const char* dir = std::getenv("TACTILE_MODELS_DIR"); dir != nullptr && *dir != '\0') {
+      const std::filesystem::path alt = std::filesystem::path(dir) / path.filename();
+      if (std::filesystem::exists(alt)) return alt;
+      tried += " or '" + alt.string() + "' ($TACTILE_MODELS_DIR)";
+    } else {
+      tried += " (relative to " + std::filesystem::current_path().string() + "; $TACTILE_MODELS_DIR is not set)";
+    }
+  }
+  throw IoError(what + " model " + tried + " does not exist (train one with `tactile train`, see docs/training.md, " +
+                "or pass the path)");
 }
 
 std::string model_label(const std::filesystem::path& file) {

@@ -56,25 +56,22 @@ class PredictorOutput final : public SensorOutput {
   std::unique_ptr<dds::Publisher<ForecastMsg>> forecast_;
 };
 
-void require_file(const std::filesystem::path& path, const char* what) {
-  if (!std::filesystem::exists(path))
-    throw IoError(std::string(what) + " model '" + path.string() +
-                  "' does not exist (train one with `tactile train`, see docs/training.md, or pass the option)");
-}
-
 std::shared_ptr<const nn::Predictor> load_predictor(const std::filesystem::path& path) {
-  require_file(path, "predictor");
-  return nn::load_predictor(path);
+  return nn::load_predictor(inference::resolve_model_path(path, "predictor"));
 }
 
 std::shared_ptr<const nn::Classifier> load_classifier(const std::filesystem::path& path) {
   if (path.empty()) return nullptr;
-  require_file(path, "classifier");
-  return nn::load_classifier(path);
+  return nn::load_classifier(inference::resolve_model_path(path, "classifier"));
 }
 
 std::string label(const std::filesystem::path& file, const std::string& fallback) {
-  return !file.empty() && std::filesystem::exists(file) ? inference::model_label(file) : fallback;
+  if (file.empty()) return fallback;
+  try {
+    return inference::model_label(inference::resolve_model_path(file, "model"));
+  } catch (const IoError&) {
+    return fallback;  // models given in memory (tests) need not exist as files
+  }
 }
 
 }  // namespace

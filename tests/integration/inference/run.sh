@@ -192,6 +192,13 @@ service_errors)
     grep -qF -- "$text" "$tmp/out.log" || fail "'$*' did not say '$text': $(cat "$tmp/out.log")"
   }
   expect 1 "classifier model '$tmp/none.tnn' does not exist" "$bin/tactile-classifier" -m "$tmp/none.tnn"
+  mkdir -p "$tmp/empty"
+  ( cd "$tmp/empty" && TACTILE_MODELS_DIR= timeout 10 "$bin/tactile-classifier" > "$tmp/out.log" 2>&1 ); [ $? = 1 ] &&
+    grep -qF "classifier model 'models/lstm.tnn' (relative to $tmp/empty" "$tmp/out.log" ||
+    fail "default path error: $(cat "$tmp/out.log")"
+  # TACTILE_MODELS_DIR: a relative default found there (the process then runs; stop it after it started).
+  ( cd "$tmp/empty" && TACTILE_MODELS_DIR="$M" timeout -s INT 2 "$bin/tactile-classifier" > "$tmp/out.log" 2>&1 )
+  grep -q "model lstm@" "$tmp/out.log" || fail "TACTILE_MODELS_DIR not used: $(cat "$tmp/out.log")"
   expect 2 "is not a classifier" "$bin/tactile-classifier" -m "$M/pixelmotionnet.tnn"
   head -c 1000 "$M/lstm.tnn" > "$tmp/cut.tnn"
   expect 2 "cut.tnn" "$bin/tactile-classifier" -m "$tmp/cut.tnn"

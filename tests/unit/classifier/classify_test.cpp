@@ -5,6 +5,9 @@
 #include <fstream>
 #include <numeric>
 
+#include <stdlib.h>
+#include <unistd.h>
+
 #include "tactile/core/error.hpp"
 #include "tactile/inference/classify.hpp"
 #include "test_models.hpp"
@@ -102,5 +105,29 @@ TEST(Classify, ModelLabelNamesFileAndContent) {
   EXPECT_EQ(a, model_label(dir / "lstm.tnn"));
   EXPECT_NE(a.substr(5), model_label(dir / "other.tnn").substr(6));
   EXPECT_THROW(model_label(dir / "missing.tnn"), IoError);
+  std::filesystem::remove_all(dir);
+}
+
+TEST(Classify, ResolveModelPathFallsBackToTactileModelsDir) {
+  const auto dir = std::filesystem::temp_directory_path() / ("infer-resolve-" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  nn::write_model_file(dir / "lstm.tnn", test::random_lstm(1));
+  EXPECT_EQ(resolve_model_path(dir / "lstm.tnn", "classifier"), dir / "lstm.tnn");
+  ::setenv("TACTILE_MODELS_DIR", dir.c_str(), 1);
+  EXPECT_EQ(resolve_model_path("no/such/place/lstm.tnn", "classifier"), dir / "lstm.tnn");
+  try {
+    resolve_model_path("models/other.tnn", "predictor");
+    FAIL() << "no error";
+  } catch (const IoError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("predictor model 'models/other.tnn' or '" + (dir / "other.tnn").string() + "'"), std::string::npos) << m;
+  }
+  ::unsetenv("TACTILE_MODELS_DIR");
+  try {
+    resolve_model_path("models/other.tnn", "classifier");
+    FAIL() << "no error";
+  } catch (const IoError& e) {
+    EXPECT_NE(std::string(e.what()).find("$TACTILE_MODELS_DIR is not set"), std::string::npos) << e.what();
+  }
   std::filesystem::remove_all(dir);
 }

@@ -29,6 +29,11 @@ WindowConfig window_for(const nn::ModelSpec& model, WindowConfig base);
 /// window is shorter than that or does not fit the model.
 Decision classify(const nn::Classifier& model, const Sampled& window);
 
+/// Where a model file is: `path` itself if it exists; else, for a relative path, $TACTILE_MODELS_DIR/<its file
+/// name> if that variable is set and the file exists there. Throws IoError naming every place tried and how to
+/// get a model (`what`: "classifier", "predictor").
+std::filesystem::path resolve_model_path(const std::filesystem::path& path, const std::string& what);
+
 /// A name and version for a model file, as carried in ContactEvent.model_name: "<file stem>@<8 hex digits of
 /// the FNV-1a hash of the file's bytes>", e.g. "lstm@3f9a02c1". Throws IoError if the file cannot be read.
 std::string model_label(const std::filesystem::path& file);

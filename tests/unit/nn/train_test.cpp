@@ -126,10 +126,10 @@ TEST(Train, DeterministicAndResumable) {
   const auto dir = tmp_dir("resume");
   auto c1 = cfg;
   c1.checkpoint_dir = dir;
-  c1.max_epochs = 1;
-  (void)train::train(data, c1);
+  c1.time_budget_s = 1e-9;  // stops after the first epoch; a budget stop must not count as early stopping
+  EXPECT_EQ(train::train(data, c1).history.size(), 1u);
   auto c2 = c1;
-  c2.max_epochs = 2;
+  c2.time_budget_s = 0;
   c2.resume = true;
   const auto c = train::train(data, c2);
   ASSERT_EQ(c.history.size(), 2u);

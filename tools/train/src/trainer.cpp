@@ -290,7 +290,8 @@ TrainResult train(const dataset::Dataset& data, const TrainConfig& cfg_in) {
     } else {
       ++bad;
     }
-    const bool stop = bad >= cfg.patience ||
+    const bool early_stop = bad >= cfg.patience;
+    const bool stop = early_stop ||
                       (cfg.time_budget_s > 0 && static_cast<double>(monotonic_ns() - t0) * 1e-9 > cfg.time_budget_s);
     if (!ck.empty()) {
       torch::serialize::OutputArchive am, ao;
@@ -305,7 +306,7 @@ TrainResult train(const dataset::Dataset& data, const TrainConfig& cfg_in) {
       j["n_in"] = cfg.n_in;
       j["epoch"] = epoch;
       j["best"] = best;
-      j["bad"] = stop ? std::max(bad, cfg.patience) : bad;
+      j["bad"] = bad;  // a resumed run stops at once if this reached the patience (early stopping is final)
       j["best_epoch"] = result.best_epoch;
       j["history"] = nlohmann::json::array();
       for (const auto& e : result.history)

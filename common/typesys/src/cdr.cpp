@@ -19,9 +19,12 @@ bool bytes_element(const ElementType& e) {
 
 std::size_t min_element_size(const ElementType& e) {
   switch (e.kind) {
-    case ElementType::Kind::kPrimitive: return primitive_size(e.primitive);
-    case ElementType::Kind::kString: return 4;
-    case ElementType::Kind::kStruct: return min_body_size(*e.struct_type);
+    case ElementType::Kind::kPrimitive:
+      return primitive_size(e.primitive);
+    case ElementType::Kind::kString:
+      return 4;
+    case ElementType::Kind::kStruct:
+      return min_body_size(*e.struct_type);
   }
   return 1;
 }
@@ -66,10 +69,18 @@ HeaderInfo read_header(const StructType& type, std::span<const std::uint8_t> byt
   const unsigned id = (static_cast<unsigned>(bytes[0]) << 8) | bytes[1];
   HeaderInfo h{};
   switch (id) {
-    case 0x0000: h = {Endian::kBig, CdrVersion::kXcdr1, 0}; break;
-    case 0x0001: h = {Endian::kLittle, CdrVersion::kXcdr1, 0}; break;
-    case 0x0006: h = {Endian::kBig, CdrVersion::kXcdr2, 0}; break;
-    case 0x0007: h = {Endian::kLittle, CdrVersion::kXcdr2, 0}; break;
+    case 0x0000:
+      h = {Endian::kBig, CdrVersion::kXcdr1, 0};
+      break;
+    case 0x0001:
+      h = {Endian::kLittle, CdrVersion::kXcdr1, 0};
+      break;
+    case 0x0006:
+      h = {Endian::kBig, CdrVersion::kXcdr2, 0};
+      break;
+    case 0x0007:
+      h = {Endian::kLittle, CdrVersion::kXcdr2, 0};
+      break;
     default: {
       static const char* hex = "0123456789abcdef";
       std::string shown;
@@ -78,7 +89,7 @@ HeaderInfo read_header(const StructType& type, std::span<const std::uint8_t> byt
         shown += hex[bytes[i] & 15];
         if (i == 0) shown += ' ';
       }
-      std::string what = id == 0x0002 || id == 0x0003 ? " (PL_CDR: mutable types are not supported)"
+      std::string what = id == 0x0002 || id == 0x0003   ? " (PL_CDR: mutable types are not supported)"
                          : id >= 0x0008 && id <= 0x000b ? " (XCDR2 appendable/mutable types are not supported)"
                                                         : "";
       throw InvalidInput(type.ros_name() + ": unsupported CDR encapsulation " + shown + what +
@@ -92,7 +103,9 @@ HeaderInfo read_header(const StructType& type, std::span<const std::uint8_t> byt
 class Reader {
  public:
   Reader(const StructType& root, std::span<const std::uint8_t> body, const HeaderInfo& h)
-      : root_(root), data_(body.data()), size_(body.size()),
+      : root_(root),
+        data_(body.data()),
+        size_(body.size()),
         swap_((h.endian == Endian::kLittle) != (std::endian::native == std::endian::little)),
         max_align_(h.version == CdrVersion::kXcdr1 ? 8 : 4),
         xcdr2_(h.version == CdrVersion::kXcdr2) {}
@@ -178,16 +191,26 @@ class Reader {
       }
       case Primitive::kOctet:
       case Primitive::kChar:
-      case Primitive::kUInt8: return Value(std::uint64_t{raw<std::uint8_t>()});
-      case Primitive::kInt8: return Value(std::int64_t{raw<std::int8_t>()});
-      case Primitive::kInt16: return Value(std::int64_t{raw<std::int16_t>()});
-      case Primitive::kUInt16: return Value(std::uint64_t{raw<std::uint16_t>()});
-      case Primitive::kInt32: return Value(std::int64_t{raw<std::int32_t>()});
-      case Primitive::kUInt32: return Value(std::uint64_t{raw<std::uint32_t>()});
-      case Primitive::kInt64: return Value(std::int64_t{raw<std::int64_t>()});
-      case Primitive::kUInt64: return Value(std::uint64_t{raw<std::uint64_t>()});
-      case Primitive::kFloat32: return Value(static_cast<double>(std::bit_cast<float>(raw<std::uint32_t>())));
-      case Primitive::kFloat64: return Value(std::bit_cast<double>(raw<std::uint64_t>()));
+      case Primitive::kUInt8:
+        return Value(std::uint64_t{raw<std::uint8_t>()});
+      case Primitive::kInt8:
+        return Value(std::int64_t{raw<std::int8_t>()});
+      case Primitive::kInt16:
+        return Value(std::int64_t{raw<std::int16_t>()});
+      case Primitive::kUInt16:
+        return Value(std::uint64_t{raw<std::uint16_t>()});
+      case Primitive::kInt32:
+        return Value(std::int64_t{raw<std::int32_t>()});
+      case Primitive::kUInt32:
+        return Value(std::uint64_t{raw<std::uint32_t>()});
+      case Primitive::kInt64:
+        return Value(std::int64_t{raw<std::int64_t>()});
+      case Primitive::kUInt64:
+        return Value(std::uint64_t{raw<std::uint64_t>()});
+      case Primitive::kFloat32:
+        return Value(static_cast<double>(std::bit_cast<float>(raw<std::uint32_t>())));
+      case Primitive::kFloat64:
+        return Value(std::bit_cast<double>(raw<std::uint64_t>()));
     }
     return Value();
   }
@@ -195,14 +218,15 @@ class Reader {
   template <bool kBuild>
   Value read_element(const ElementType& e) {
     switch (e.kind) {
-      case ElementType::Kind::kPrimitive: return read_primitive<kBuild>(e.primitive);
-      case ElementType::Kind::kStruct: return read_struct<kBuild>(*e.struct_type);
+      case ElementType::Kind::kPrimitive:
+        return read_primitive<kBuild>(e.primitive);
+      case ElementType::Kind::kStruct:
+        return read_struct<kBuild>(*e.struct_type);
       case ElementType::Kind::kString: {
         const std::uint32_t len = raw<std::uint32_t>();
         if (len == 0) return Value(std::string());  // some writers send 0 for an empty string
         if (len > size_ - pos_)
-          fail("string length " + std::to_string(len) + " exceeds the " + std::to_string(size_ - pos_) +
-               " bytes left");
+          fail("string length " + std::to_string(len) + " exceeds the " + std::to_string(size_ - pos_) + " bytes left");
         if (data_[pos_ + len - 1] != 0) fail("string of length " + std::to_string(len) + " lacks its NUL");
         if (e.string_bound && len - 1 > e.string_bound)
           fail("string of " + std::to_string(len - 1) + " characters exceeds its bound " +
@@ -248,21 +272,41 @@ class Reader {
       list.reserve(n);
       for (std::size_t i = 0, at = start; i < n; ++i, at += sz) {
         switch (p) {
-          case Primitive::kBool: list.emplace_back(data_[at] == 1); break;
+          case Primitive::kBool:
+            list.emplace_back(data_[at] == 1);
+            break;
           case Primitive::kOctet:
           case Primitive::kChar:
-          case Primitive::kUInt8: list.emplace_back(std::uint64_t{data_[at]}); break;
-          case Primitive::kInt8: list.emplace_back(std::int64_t{raw_at<std::int8_t>(at)}); break;
-          case Primitive::kInt16: list.emplace_back(std::int64_t{raw_at<std::int16_t>(at)}); break;
-          case Primitive::kUInt16: list.emplace_back(std::uint64_t{raw_at<std::uint16_t>(at)}); break;
-          case Primitive::kInt32: list.emplace_back(std::int64_t{raw_at<std::int32_t>(at)}); break;
-          case Primitive::kUInt32: list.emplace_back(std::uint64_t{raw_at<std::uint32_t>(at)}); break;
-          case Primitive::kInt64: list.emplace_back(std::int64_t{raw_at<std::int64_t>(at)}); break;
-          case Primitive::kUInt64: list.emplace_back(std::uint64_t{raw_at<std::uint64_t>(at)}); break;
+          case Primitive::kUInt8:
+            list.emplace_back(std::uint64_t{data_[at]});
+            break;
+          case Primitive::kInt8:
+            list.emplace_back(std::int64_t{raw_at<std::int8_t>(at)});
+            break;
+          case Primitive::kInt16:
+            list.emplace_back(std::int64_t{raw_at<std::int16_t>(at)});
+            break;
+          case Primitive::kUInt16:
+            list.emplace_back(std::uint64_t{raw_at<std::uint16_t>(at)});
+            break;
+          case Primitive::kInt32:
+            list.emplace_back(std::int64_t{raw_at<std::int32_t>(at)});
+            break;
+          case Primitive::kUInt32:
+            list.emplace_back(std::uint64_t{raw_at<std::uint32_t>(at)});
+            break;
+          case Primitive::kInt64:
+            list.emplace_back(std::int64_t{raw_at<std::int64_t>(at)});
+            break;
+          case Primitive::kUInt64:
+            list.emplace_back(std::uint64_t{raw_at<std::uint64_t>(at)});
+            break;
           case Primitive::kFloat32:
             list.emplace_back(static_cast<double>(std::bit_cast<float>(raw_at<std::uint32_t>(at))));
             break;
-          case Primitive::kFloat64: list.emplace_back(std::bit_cast<double>(raw_at<std::uint64_t>(at))); break;
+          case Primitive::kFloat64:
+            list.emplace_back(std::bit_cast<double>(raw_at<std::uint64_t>(at)));
+            break;
         }
       }
     }
@@ -307,8 +351,7 @@ class Reader {
     if (dheader) {
       const std::uint32_t len = raw<std::uint32_t>();
       if (len > size_ - pos_)
-        fail("DHEADER length " + std::to_string(len) + " exceeds the " + std::to_string(size_ - pos_) +
-             " bytes left");
+        fail("DHEADER length " + std::to_string(len) + " exceeds the " + std::to_string(size_ - pos_) + " bytes left");
       end = pos_ + len;
     }
     Value v;
@@ -339,16 +382,18 @@ class Reader {
 class Writer {
  public:
   Writer(const StructType& root, const EncodeOptions& o)
-      : root_(root), swap_((o.endian == Endian::kLittle) != (std::endian::native == std::endian::little)),
-        max_align_(o.version == CdrVersion::kXcdr1 ? 8 : 4), xcdr2_(o.version == CdrVersion::kXcdr2) {
-    const std::uint8_t id = o.version == CdrVersion::kXcdr1 ? (o.endian == Endian::kLittle ? 1 : 0)
-                                                            : (o.endian == Endian::kLittle ? 7 : 6);
+      : root_(root),
+        swap_((o.endian == Endian::kLittle) != (std::endian::native == std::endian::little)),
+        max_align_(o.version == CdrVersion::kXcdr1 ? 8 : 4),
+        xcdr2_(o.version == CdrVersion::kXcdr2) {
+    const std::uint8_t id =
+        o.version == CdrVersion::kXcdr1 ? (o.endian == Endian::kLittle ? 1 : 0) : (o.endian == Endian::kLittle ? 7 : 6);
     out_ = {0, id, 0, 0};
   }
 
   void write_struct(const StructType& type, const Value& v) {
-    if (!v.is_struct()) fail("expected a " + type.ros_name() + " struct, got a " +
-                             std::string(Value::kind_name(v.kind())));
+    if (!v.is_struct())
+      fail("expected a " + type.ros_name() + " struct, got a " + std::string(Value::kind_name(v.kind())));
     const Value::Struct& s = v.as_struct();
     if (s.type != &type && (!s.type || s.type->idl_name() != type.idl_name()))
       fail("expected a " + type.ros_name() + " value, got a " + (s.type ? s.type->ros_name() : std::string("?")));
@@ -406,17 +451,35 @@ class Writer {
   void write_primitive(Primitive p, const Value& v) {
     try {
       switch (p) {
-        case Primitive::kBool: raw<std::uint8_t>(v.as_bool() ? 1 : 0); return;
+        case Primitive::kBool:
+          raw<std::uint8_t>(v.as_bool() ? 1 : 0);
+          return;
         case Primitive::kOctet:
         case Primitive::kChar:
-        case Primitive::kUInt8: raw(checked_int<std::uint8_t>(v, p)); return;
-        case Primitive::kInt8: raw(checked_int<std::int8_t>(v, p)); return;
-        case Primitive::kInt16: raw(checked_int<std::int16_t>(v, p)); return;
-        case Primitive::kUInt16: raw(checked_int<std::uint16_t>(v, p)); return;
-        case Primitive::kInt32: raw(checked_int<std::int32_t>(v, p)); return;
-        case Primitive::kUInt32: raw(checked_int<std::uint32_t>(v, p)); return;
-        case Primitive::kInt64: raw(checked_int<std::int64_t>(v, p)); return;
-        case Primitive::kUInt64: raw(checked_int<std::uint64_t>(v, p)); return;
+        case Primitive::kUInt8:
+          raw(checked_int<std::uint8_t>(v, p));
+          return;
+        case Primitive::kInt8:
+          raw(checked_int<std::int8_t>(v, p));
+          return;
+        case Primitive::kInt16:
+          raw(checked_int<std::int16_t>(v, p));
+          return;
+        case Primitive::kUInt16:
+          raw(checked_int<std::uint16_t>(v, p));
+          return;
+        case Primitive::kInt32:
+          raw(checked_int<std::int32_t>(v, p));
+          return;
+        case Primitive::kUInt32:
+          raw(checked_int<std::uint32_t>(v, p));
+          return;
+        case Primitive::kInt64:
+          raw(checked_int<std::int64_t>(v, p));
+          return;
+        case Primitive::kUInt64:
+          raw(checked_int<std::uint64_t>(v, p));
+          return;
         case Primitive::kFloat32: {
           const double d = v.as_float();
           if (std::isfinite(d) && std::fabs(d) > static_cast<double>(FLT_MAX))
@@ -424,7 +487,9 @@ class Writer {
           raw(std::bit_cast<std::uint32_t>(static_cast<float>(d)));
           return;
         }
-        case Primitive::kFloat64: raw(std::bit_cast<std::uint64_t>(v.as_float())); return;
+        case Primitive::kFloat64:
+          raw(std::bit_cast<std::uint64_t>(v.as_float()));
+          return;
       }
     } catch (const InvalidInput& e) {
       if (std::string_view(e.what()).starts_with(root_.ros_name() + ": field ")) throw;
@@ -434,8 +499,12 @@ class Writer {
 
   void write_element(const ElementType& e, const Value& v) {
     switch (e.kind) {
-      case ElementType::Kind::kPrimitive: write_primitive(e.primitive, v); return;
-      case ElementType::Kind::kStruct: write_struct(*e.struct_type, v); return;
+      case ElementType::Kind::kPrimitive:
+        write_primitive(e.primitive, v);
+        return;
+      case ElementType::Kind::kStruct:
+        write_struct(*e.struct_type, v);
+        return;
       case ElementType::Kind::kString: {
         if (v.kind() != Value::Kind::kString)
           fail("expected a string, got a " + std::string(Value::kind_name(v.kind())));
@@ -527,9 +596,15 @@ std::size_t min_body_size(const StructType& type) {
   std::size_t total = 0;
   for (const Member& m : type.members()) {
     switch (m.collection) {
-      case Collection::kSingle: total += min_element_size(m.element); break;
-      case Collection::kArray: total += m.length * min_element_size(m.element); break;
-      case Collection::kSequence: total += 4; break;
+      case Collection::kSingle:
+        total += min_element_size(m.element);
+        break;
+      case Collection::kArray:
+        total += m.length * min_element_size(m.element);
+        break;
+      case Collection::kSequence:
+        total += 4;
+        break;
     }
   }
   return total;

@@ -40,8 +40,8 @@ std::string format_float(double d, bool single) {
   if (std::isnan(d)) return ".nan";
   if (std::isinf(d)) return d > 0 ? ".inf" : "-.inf";
   char buf[64];
-  auto res = single ? std::to_chars(buf, buf + sizeof buf, static_cast<float>(d))
-                    : std::to_chars(buf, buf + sizeof buf, d);
+  auto res =
+      single ? std::to_chars(buf, buf + sizeof buf, static_cast<float>(d)) : std::to_chars(buf, buf + sizeof buf, d);
   std::string s(buf, res.ptr);
   if (s.find_first_of(".e") == std::string::npos) s += ".0";
   return s;
@@ -86,11 +86,21 @@ std::string quote(std::string_view raw) {
   for (char ch : s) {
     const auto c = static_cast<unsigned char>(ch);
     switch (c) {
-      case '\n': out += "\\n"; break;
-      case '\t': out += "\\t"; break;
-      case '\r': out += "\\r"; break;
-      case '"': out += "\\\""; break;
-      case '\\': out += "\\\\"; break;
+      case '\n':
+        out += "\\n";
+        break;
+      case '\t':
+        out += "\\t";
+        break;
+      case '\r':
+        out += "\\r";
+        break;
+      case '"':
+        out += "\\\"";
+        break;
+      case '\\':
+        out += "\\\\";
+        break;
       default:
         if (c < 0x20 || c == 0x7f) {
           out += "\\x";
@@ -130,12 +140,18 @@ class YamlWriter {
       return quote(s);
     }
     switch (v.kind()) {
-      case Value::Kind::kBool: return v.as_bool() ? "true" : "false";
-      case Value::Kind::kInt: return std::to_string(v.as_int());
-      case Value::Kind::kUInt: return std::to_string(v.as_uint());
-      case Value::Kind::kFloat: return format_float(v.as_float(), e.primitive == Primitive::kFloat32);
-      case Value::Kind::kString: return quote(v.as_string());
-      default: return "'<" + std::string(Value::kind_name(v.kind())) + ">'";
+      case Value::Kind::kBool:
+        return v.as_bool() ? "true" : "false";
+      case Value::Kind::kInt:
+        return std::to_string(v.as_int());
+      case Value::Kind::kUInt:
+        return std::to_string(v.as_uint());
+      case Value::Kind::kFloat:
+        return format_float(v.as_float(), e.primitive == Primitive::kFloat32);
+      case Value::Kind::kString:
+        return quote(v.as_string());
+      default:
+        return "'<" + std::string(Value::kind_name(v.kind())) + ">'";
     }
   }
 
@@ -215,17 +231,21 @@ class JsonWriter {
 
   nlohmann::ordered_json value(const Value& v, const ElementType* element) const {
     switch (v.kind()) {
-      case Value::Kind::kBool: return v.as_bool();
-      case Value::Kind::kInt: return v.as_int();
-      case Value::Kind::kUInt: return v.as_uint();
+      case Value::Kind::kBool:
+        return v.as_bool();
+      case Value::Kind::kInt:
+        return v.as_int();
+      case Value::Kind::kUInt:
+        return v.as_uint();
       case Value::Kind::kFloat: {
         const double d = v.as_float();
         if (!std::isfinite(d)) return nullptr;
-        const bool single = element && element->kind == ElementType::Kind::kPrimitive &&
-                            element->primitive == Primitive::kFloat32;
+        const bool single =
+            element && element->kind == ElementType::Kind::kPrimitive && element->primitive == Primitive::kFloat32;
         return single && o_.shortest_float32 ? shortest_float32(d) : d;
       }
-      case Value::Kind::kString: return sanitize_utf8(v.as_string());
+      case Value::Kind::kString:
+        return sanitize_utf8(v.as_string());
       case Value::Kind::kBytes: {
         auto a = nlohmann::ordered_json::array();
         for (std::uint8_t b : v.as_bytes()) a.push_back(b);
@@ -327,8 +347,10 @@ class JsonReader {
 
   Value read_element(const ElementType& e, const nlohmann::ordered_json& j) {
     switch (e.kind) {
-      case ElementType::Kind::kPrimitive: return read_primitive(e.primitive, j);
-      case ElementType::Kind::kStruct: return read_struct(*e.struct_type, j);
+      case ElementType::Kind::kPrimitive:
+        return read_primitive(e.primitive, j);
+      case ElementType::Kind::kStruct:
+        return read_struct(*e.struct_type, j);
       case ElementType::Kind::kString:
         if (!j.is_string()) fail(std::string("expected a string, got ") + j.type_name());
         return Value(j.get<std::string>());

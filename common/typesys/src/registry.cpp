@@ -47,16 +47,14 @@ class Lexer {
       }
       if (std::isalpha(static_cast<unsigned char>(c)) || c == '_') {
         const std::size_t start = pos_;
-        while (pos_ < text_.size() &&
-               (std::isalnum(static_cast<unsigned char>(text_[pos_])) || text_[pos_] == '_'))
+        while (pos_ < text_.size() && (std::isalnum(static_cast<unsigned char>(text_[pos_])) || text_[pos_] == '_'))
           ++pos_;
         out.push_back({Token::Kind::kIdent, text_.substr(start, pos_ - start), line_});
         continue;
       }
       if (std::isdigit(static_cast<unsigned char>(c))) {
         const std::size_t start = pos_;
-        while (pos_ < text_.size() &&
-               (std::isalnum(static_cast<unsigned char>(text_[pos_])) || text_[pos_] == '.'))
+        while (pos_ < text_.size() && (std::isalnum(static_cast<unsigned char>(text_[pos_])) || text_[pos_] == '.'))
           ++pos_;
         out.push_back({Token::Kind::kNumber, text_.substr(start, pos_ - start), line_});
         continue;
@@ -152,7 +150,7 @@ struct TypeSpec {
 
 struct Symbols {
   std::map<std::string, std::unique_ptr<StructType>> structs;  // by IDL scoped name
-  std::map<std::string, TypeSpec> typedefs;                     // by IDL scoped name
+  std::map<std::string, TypeSpec> typedefs;                    // by IDL scoped name
 };
 
 std::string join_scope(const std::vector<std::string>& scope, const std::string& name) {
@@ -179,9 +177,7 @@ class Parser {
   [[noreturn]] void fail(const std::string& what, int line = -1) const {
     throw InvalidInput(file_.path + ":" + std::to_string(line < 0 ? peek().line : line) + ": " + what);
   }
-  const Token& peek(std::size_t ahead = 0) const {
-    return tokens_[std::min(pos_ + ahead, tokens_.size() - 1)];
-  }
+  const Token& peek(std::size_t ahead = 0) const { return tokens_[std::min(pos_ + ahead, tokens_.size() - 1)]; }
   bool at_end() const { return peek().kind == Token::Kind::kEnd; }
   const Token& next() {
     const Token& t = peek();
@@ -189,16 +185,14 @@ class Parser {
     return t;
   }
   bool accept(std::string_view punct_or_word) {
-    if ((peek().kind == Token::Kind::kPunct || peek().kind == Token::Kind::kIdent) &&
-        peek().text == punct_or_word) {
+    if ((peek().kind == Token::Kind::kPunct || peek().kind == Token::Kind::kIdent) && peek().text == punct_or_word) {
       next();
       return true;
     }
     return false;
   }
   void expect(std::string_view what) {
-    if (!accept(what))
-      fail("expected '" + std::string(what) + "' but found " + describe(peek()));
+    if (!accept(what)) fail("expected '" + std::string(what) + "' but found " + describe(peek()));
   }
   static std::string describe(const Token& t) {
     if (t.kind == Token::Kind::kEnd) return "the end of the file";
@@ -262,8 +256,8 @@ class Parser {
           if (depth > 0) args += t.text;
         }
       }
-      static const std::set<std::string> ignored = {"verbatim", "default", "unit", "range", "min", "max",
-                                                    "final", "nested", "topic", "transfer_mode"};
+      static const std::set<std::string> ignored = {"verbatim", "default", "unit",   "range", "min",
+                                                    "max",      "final",   "nested", "topic", "transfer_mode"};
       if (name == "extensibility") {
         std::string a = args;
         std::transform(a.begin(), a.end(), a.begin(), [](unsigned char c) { return std::toupper(c); });
@@ -320,8 +314,7 @@ class Parser {
     if (accept(":")) fail("struct inheritance (" + name + " : ...) is not supported", line);
     const std::string scoped = join_scope(scope_, name);
     if (symbols_.structs.count(scoped)) {
-      fail("struct " + scoped + " is defined twice (first at " + symbols_.structs.at(scoped)->origin() + ")",
-           line);
+      fail("struct " + scoped + " is defined twice (first at " + symbols_.structs.at(scoped)->origin() + ")", line);
     }
     auto type = std::make_unique<StructType>(scope_, name, file_.path + ":" + std::to_string(line));
     type->set_comment(std::move(doc));
@@ -365,8 +358,8 @@ class Parser {
       if (peek().kind == Token::Kind::kPunct && peek().text == "[")
         fail("multi-dimensional array '" + m.name + "' is not supported", line);
       if (spec.collection != Collection::kSingle)
-        fail("array of " + std::string(spec.collection == Collection::kArray ? "arrays" : "sequences") +
-                 " ('" + m.name + "') is not supported (no .msg equivalent)",
+        fail("array of " + std::string(spec.collection == Collection::kArray ? "arrays" : "sequences") + " ('" +
+                 m.name + "') is not supported (no .msg equivalent)",
              line);
       m.collection = Collection::kArray;
       m.length = n;
@@ -388,11 +381,11 @@ class Parser {
 
   std::optional<Primitive> primitive_keyword() {
     static const std::map<std::string, Primitive> simple = {
-        {"boolean", Primitive::kBool},    {"octet", Primitive::kOctet},     {"char", Primitive::kChar},
-        {"int8", Primitive::kInt8},       {"uint8", Primitive::kUInt8},     {"int16", Primitive::kInt16},
-        {"uint16", Primitive::kUInt16},   {"int32", Primitive::kInt32},     {"uint32", Primitive::kUInt32},
-        {"int64", Primitive::kInt64},     {"uint64", Primitive::kUInt64},   {"float", Primitive::kFloat32},
-        {"double", Primitive::kFloat64},  {"short", Primitive::kInt16},
+        {"boolean", Primitive::kBool},   {"octet", Primitive::kOctet},   {"char", Primitive::kChar},
+        {"int8", Primitive::kInt8},      {"uint8", Primitive::kUInt8},   {"int16", Primitive::kInt16},
+        {"uint16", Primitive::kUInt16},  {"int32", Primitive::kInt32},   {"uint32", Primitive::kUInt32},
+        {"int64", Primitive::kInt64},    {"uint64", Primitive::kUInt64}, {"float", Primitive::kFloat32},
+        {"double", Primitive::kFloat64}, {"short", Primitive::kInt16},
     };
     const Token& t = peek();
     if (t.kind != Token::Kind::kIdent) return std::nullopt;
@@ -403,8 +396,7 @@ class Parser {
     if (t.text == "long") {
       next();
       if (accept("long")) return Primitive::kInt64;
-      if (peek().kind == Token::Kind::kIdent && peek().text == "double")
-        fail("long double is not supported");
+      if (peek().kind == Token::Kind::kIdent && peek().text == "double") fail("long double is not supported");
       return Primitive::kInt32;
     }
     if (t.text == "unsigned") {
@@ -426,9 +418,9 @@ class Parser {
       spec.element.primitive = *p;
       return spec;
     }
-    static const std::set<std::string> unsupported = {"wchar", "wstring", "map", "fixed", "any", "Object",
-                                                      "ValueBase", "union", "enum", "bitset", "bitmask",
-                                                      "int", "uint"};
+    static const std::set<std::string> unsupported = {"wchar",   "wstring",   "map",   "fixed", "any",
+                                                      "Object",  "ValueBase", "union", "enum",  "bitset",
+                                                      "bitmask", "int",       "uint"};
     if (t.kind == Token::Kind::kIdent && unsupported.count(t.text))
       fail("type '" + t.text + "' is not supported (plain members only)");
     if (accept("string")) {
@@ -459,8 +451,7 @@ class Parser {
     std::string name = identifier("a type name");
     while (accept("::")) name += "::" + identifier("a type name");
     if (auto r = resolve(name, absolute)) return *r;
-    fail("unknown type '" + name + "' (not a primitive and not declared before this point; missing #include?)",
-         line);
+    fail("unknown type '" + name + "' (not a primitive and not declared before this point; missing #include?)", line);
   }
 
   std::optional<TypeSpec> resolve(const std::string& name, bool absolute) const {

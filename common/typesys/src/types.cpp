@@ -30,38 +30,64 @@ std::size_t primitive_size(Primitive p) {
 
 std::string_view idl_spelling(Primitive p) {
   switch (p) {
-    case Primitive::kBool: return "boolean";
-    case Primitive::kOctet: return "octet";
-    case Primitive::kChar: return "char";
-    case Primitive::kInt8: return "int8";
-    case Primitive::kUInt8: return "uint8";
-    case Primitive::kInt16: return "int16";
-    case Primitive::kUInt16: return "uint16";
-    case Primitive::kInt32: return "int32";
-    case Primitive::kUInt32: return "uint32";
-    case Primitive::kInt64: return "int64";
-    case Primitive::kUInt64: return "uint64";
-    case Primitive::kFloat32: return "float";
-    case Primitive::kFloat64: return "double";
+    case Primitive::kBool:
+      return "boolean";
+    case Primitive::kOctet:
+      return "octet";
+    case Primitive::kChar:
+      return "char";
+    case Primitive::kInt8:
+      return "int8";
+    case Primitive::kUInt8:
+      return "uint8";
+    case Primitive::kInt16:
+      return "int16";
+    case Primitive::kUInt16:
+      return "uint16";
+    case Primitive::kInt32:
+      return "int32";
+    case Primitive::kUInt32:
+      return "uint32";
+    case Primitive::kInt64:
+      return "int64";
+    case Primitive::kUInt64:
+      return "uint64";
+    case Primitive::kFloat32:
+      return "float";
+    case Primitive::kFloat64:
+      return "double";
   }
   return "?";
 }
 
 std::string_view msg_spelling(Primitive p) {
   switch (p) {
-    case Primitive::kBool: return "bool";
-    case Primitive::kOctet: return "byte";
-    case Primitive::kChar: return "char";
-    case Primitive::kInt8: return "int8";
-    case Primitive::kUInt8: return "uint8";
-    case Primitive::kInt16: return "int16";
-    case Primitive::kUInt16: return "uint16";
-    case Primitive::kInt32: return "int32";
-    case Primitive::kUInt32: return "uint32";
-    case Primitive::kInt64: return "int64";
-    case Primitive::kUInt64: return "uint64";
-    case Primitive::kFloat32: return "float32";
-    case Primitive::kFloat64: return "float64";
+    case Primitive::kBool:
+      return "bool";
+    case Primitive::kOctet:
+      return "byte";
+    case Primitive::kChar:
+      return "char";
+    case Primitive::kInt8:
+      return "int8";
+    case Primitive::kUInt8:
+      return "uint8";
+    case Primitive::kInt16:
+      return "int16";
+    case Primitive::kUInt16:
+      return "uint16";
+    case Primitive::kInt32:
+      return "int32";
+    case Primitive::kUInt32:
+      return "uint32";
+    case Primitive::kInt64:
+      return "int64";
+    case Primitive::kUInt64:
+      return "uint64";
+    case Primitive::kFloat32:
+      return "float32";
+    case Primitive::kFloat64:
+      return "float64";
   }
   return "?";
 }
@@ -77,28 +103,34 @@ bool is_floating(Primitive p) { return p == Primitive::kFloat32 || p == Primitiv
 
 std::string ElementType::idl_name() const {
   switch (kind) {
-    case Kind::kPrimitive: return std::string(idl_spelling(primitive));
+    case Kind::kPrimitive:
+      return std::string(idl_spelling(primitive));
     case Kind::kString:
       return string_bound ? "string<" + std::to_string(string_bound) + ">" : std::string("string");
-    case Kind::kStruct: return struct_type ? struct_type->idl_name() : std::string("?");
+    case Kind::kStruct:
+      return struct_type ? struct_type->idl_name() : std::string("?");
   }
   return "?";
 }
 
 std::string ElementType::msg_name() const {
   switch (kind) {
-    case Kind::kPrimitive: return std::string(msg_spelling(primitive));
+    case Kind::kPrimitive:
+      return std::string(msg_spelling(primitive));
     case Kind::kString:
       return string_bound ? "string<=" + std::to_string(string_bound) : std::string("string");
-    case Kind::kStruct: return struct_type ? struct_type->msg_name() : std::string("?");
+    case Kind::kStruct:
+      return struct_type ? struct_type->msg_name() : std::string("?");
   }
   return "?";
 }
 
 std::string Member::idl_type() const {
   switch (collection) {
-    case Collection::kSingle: return element.idl_name();
-    case Collection::kArray: return element.idl_name() + "[" + std::to_string(length) + "]";
+    case Collection::kSingle:
+      return element.idl_name();
+    case Collection::kArray:
+      return element.idl_name() + "[" + std::to_string(length) + "]";
     case Collection::kSequence:
       return "sequence<" + element.idl_name() + (length ? ", " + std::to_string(length) : std::string()) + ">";
   }
@@ -107,8 +139,10 @@ std::string Member::idl_type() const {
 
 std::string Member::msg_type() const {
   switch (collection) {
-    case Collection::kSingle: return element.msg_name();
-    case Collection::kArray: return element.msg_name() + "[" + std::to_string(length) + "]";
+    case Collection::kSingle:
+      return element.msg_name();
+    case Collection::kArray:
+      return element.msg_name() + "[" + std::to_string(length) + "]";
     case Collection::kSequence:
       return element.msg_name() + (length ? "[<=" + std::to_string(length) + "]" : std::string("[]"));
   }

@@ -9,14 +9,22 @@ namespace tactile::typesys {
 
 std::string_view Value::kind_name(Kind k) {
   switch (k) {
-    case Kind::kBool: return "bool";
-    case Kind::kInt: return "int";
-    case Kind::kUInt: return "uint";
-    case Kind::kFloat: return "float";
-    case Kind::kString: return "string";
-    case Kind::kBytes: return "bytes";
-    case Kind::kList: return "list";
-    case Kind::kStruct: return "struct";
+    case Kind::kBool:
+      return "bool";
+    case Kind::kInt:
+      return "int";
+    case Kind::kUInt:
+      return "uint";
+    case Kind::kFloat:
+      return "float";
+    case Kind::kString:
+      return "string";
+    case Kind::kBytes:
+      return "bytes";
+    case Kind::kList:
+      return "list";
+    case Kind::kStruct:
+      return "struct";
   }
   return "?";
 }
@@ -33,8 +41,10 @@ bool bytes_element(const ElementType& e) {
 
 Value Value::defaults(const ElementType& element) {
   switch (element.kind) {
-    case ElementType::Kind::kString: return Value(std::string());
-    case ElementType::Kind::kStruct: return defaults(*element.struct_type);
+    case ElementType::Kind::kString:
+      return Value(std::string());
+    case ElementType::Kind::kStruct:
+      return defaults(*element.struct_type);
     case ElementType::Kind::kPrimitive:
       if (element.primitive == Primitive::kBool) return Value(false);
       if (is_signed_integer(element.primitive)) return Value(std::int64_t{0});
@@ -47,8 +57,10 @@ Value Value::defaults(const ElementType& element) {
 Value Value::defaults(const Member& member) {
   const bool bytes = bytes_element(member.element);
   switch (member.collection) {
-    case Collection::kSingle: return defaults(member.element);
-    case Collection::kSequence: return bytes ? Value(Bytes{}) : Value(List{});
+    case Collection::kSingle:
+      return defaults(member.element);
+    case Collection::kSequence:
+      return bytes ? Value(Bytes{}) : Value(List{});
     case Collection::kArray:
       if (bytes) return Value(Bytes(member.length, 0));
       return Value(List(member.length, defaults(member.element)));
@@ -71,7 +83,8 @@ bool Value::as_bool() const {
 
 std::int64_t Value::as_int() const {
   switch (kind()) {
-    case Kind::kInt: return std::get<std::int64_t>(data_);
+    case Kind::kInt:
+      return std::get<std::int64_t>(data_);
     case Kind::kUInt: {
       const auto u = std::get<std::uint64_t>(data_);
       if (u > static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max()))
@@ -84,14 +97,17 @@ std::int64_t Value::as_int() const {
         throw InvalidInput("value " + std::to_string(d) + " is not an integer");
       return static_cast<std::int64_t>(d);
     }
-    case Kind::kBool: return std::get<bool>(data_) ? 1 : 0;
-    default: wrong_kind(kind(), "integer");
+    case Kind::kBool:
+      return std::get<bool>(data_) ? 1 : 0;
+    default:
+      wrong_kind(kind(), "integer");
   }
 }
 
 std::uint64_t Value::as_uint() const {
   switch (kind()) {
-    case Kind::kUInt: return std::get<std::uint64_t>(data_);
+    case Kind::kUInt:
+      return std::get<std::uint64_t>(data_);
     case Kind::kInt: {
       const auto i = std::get<std::int64_t>(data_);
       if (i < 0) throw InvalidInput("value " + std::to_string(i) + " is negative, not an unsigned integer");
@@ -103,17 +119,23 @@ std::uint64_t Value::as_uint() const {
         throw InvalidInput("value " + std::to_string(d) + " is not an unsigned integer");
       return static_cast<std::uint64_t>(d);
     }
-    case Kind::kBool: return std::get<bool>(data_) ? 1 : 0;
-    default: wrong_kind(kind(), "unsigned integer");
+    case Kind::kBool:
+      return std::get<bool>(data_) ? 1 : 0;
+    default:
+      wrong_kind(kind(), "unsigned integer");
   }
 }
 
 double Value::as_float() const {
   switch (kind()) {
-    case Kind::kFloat: return std::get<double>(data_);
-    case Kind::kInt: return static_cast<double>(std::get<std::int64_t>(data_));
-    case Kind::kUInt: return static_cast<double>(std::get<std::uint64_t>(data_));
-    default: wrong_kind(kind(), "number");
+    case Kind::kFloat:
+      return std::get<double>(data_);
+    case Kind::kInt:
+      return static_cast<double>(std::get<std::int64_t>(data_));
+    case Kind::kUInt:
+      return static_cast<double>(std::get<std::uint64_t>(data_));
+    default:
+      wrong_kind(kind(), "number");
   }
 }
 
@@ -148,11 +170,16 @@ Value::Struct& Value::as_struct() {
 
 std::size_t Value::size() const {
   switch (kind()) {
-    case Kind::kString: return std::get<std::string>(data_).size();
-    case Kind::kBytes: return std::get<Bytes>(data_).size();
-    case Kind::kList: return std::get<List>(data_).size();
-    case Kind::kStruct: return std::get<Struct>(data_).fields.size();
-    default: return 1;
+    case Kind::kString:
+      return std::get<std::string>(data_).size();
+    case Kind::kBytes:
+      return std::get<Bytes>(data_).size();
+    case Kind::kList:
+      return std::get<List>(data_).size();
+    case Kind::kStruct:
+      return std::get<Struct>(data_).fields.size();
+    default:
+      return 1;
   }
 }
 
@@ -173,9 +200,7 @@ const Value& Value::operator[](std::size_t index) const {
     throw InvalidInput("index " + std::to_string(index) + " out of range (size " + std::to_string(l.size()) + ")");
   return l[index];
 }
-Value& Value::operator[](std::size_t index) {
-  return const_cast<Value&>(static_cast<const Value&>(*this)[index]);
-}
+Value& Value::operator[](std::size_t index) { return const_cast<Value&>(static_cast<const Value&>(*this)[index]); }
 
 const Value& Value::at_path(std::string_view path) const {
   const Value* v = this;
@@ -232,13 +257,18 @@ bool operator==(const Value& a, const Value& b) {
   }
   if (ka != kb) return false;
   switch (ka) {
-    case K::kBool: return a.as_bool() == b.as_bool();
-    case K::kString: return a.as_string() == b.as_string();
-    case K::kBytes: return a.as_bytes() == b.as_bytes();
-    case K::kList: return a.as_list() == b.as_list();
+    case K::kBool:
+      return a.as_bool() == b.as_bool();
+    case K::kString:
+      return a.as_string() == b.as_string();
+    case K::kBytes:
+      return a.as_bytes() == b.as_bytes();
+    case K::kList:
+      return a.as_list() == b.as_list();
     case K::kStruct:
       return a.as_struct().type == b.as_struct().type && a.as_struct().fields == b.as_struct().fields;
-    default: return false;
+    default:
+      return false;
   }
 }
 

@@ -10,7 +10,8 @@ namespace tactile::typesys::test {
 inline const TypeRegistry& alltypes_registry() {
   static const TypeRegistry reg = [] {
     std::vector<IdlSource> files;
-    for (const char* f : {"typesys_test/msg/Inner.idl", "typesys_test/msg/AllTypes.idl", "typesys_test/msg/StringArray.idl"}) {
+    for (const char* f :
+         {"typesys_test/msg/Inner.idl", "typesys_test/msg/AllTypes.idl", "typesys_test/msg/StringArray.idl"}) {
       std::ifstream in(std::string(TYPESYS_TEST_IDL_DIR) + "/" + f);
       std::stringstream text;
       text << in.rdbuf();

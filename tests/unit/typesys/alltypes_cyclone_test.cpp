@@ -4,8 +4,8 @@
 
 #include "alltypes.hpp"
 #include "cyclone_codec.hpp"
-#include "tactile/core/error.hpp"
 #include "random_value.hpp"
+#include "tactile/core/error.hpp"
 #include "tactile/typesys/cdr.hpp"
 
 extern "C" {
@@ -67,8 +67,12 @@ TEST(TypesysAllTypesCyclone, CorruptionsCycloneRejectsAreRejectedAndNothingCrash
     const bool big = i % 2 == 1;
     Bytes b = encode_cdr(t, rnd.of(t), {big ? Endian::kBig : Endian::kLittle, ver});
     switch (i % 4) {
-      case 0: b.resize(rnd.pick(4, b.size() - 1)); break;  // truncated
-      case 1: b[rnd.pick(4, b.size() - 1)] = static_cast<std::uint8_t>(rnd.pick(0, 255)); break;
+      case 0:
+        b.resize(rnd.pick(4, b.size() - 1));
+        break;  // truncated
+      case 1:
+        b[rnd.pick(4, b.size() - 1)] = static_cast<std::uint8_t>(rnd.pick(0, 255));
+        break;
       case 2:  // a count or length field made large
         for (int k = 0; k < 4; ++k) b[rnd.pick(4, b.size() - 1)] = 0xff;
         break;

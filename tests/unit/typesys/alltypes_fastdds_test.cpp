@@ -44,8 +44,8 @@ TEST(TypesysAllTypesFastdds, BytesAreIdenticalToFastCdr) {
           } catch (const std::exception& e) {
             diff = e.what();
           }
-          FAIL() << "differs in:" << diff << "\nmax_seq " << max_seq << " value " << i << (big ? " BE" : " LE") << "\nours   " << a
-                 << "\ntheirs " << b;
+          FAIL() << "differs in:" << diff << "\nmax_seq " << max_seq << " value " << i << (big ? " BE" : " LE")
+                 << "\nours   " << a << "\ntheirs " << b;
         }
         ASSERT_EQ(decode_cdr(t, ours), v);
       }

@@ -1,10 +1,11 @@
+#include "tactile/typesys/cdr.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cstring>
 
 #include "random_value.hpp"
 #include "tactile/core/error.hpp"
-#include "tactile/typesys/cdr.hpp"
 #include "tactile/typesys/registry.hpp"
 
 using namespace tactile::typesys;
@@ -182,7 +183,8 @@ TEST(TypesysCdr, RandomBytesNeverCrash) {
         // Valid message with random bytes flipped.
         b = encode_cdr(*t, rnd.of(*t));
         const std::size_t flips = rnd.pick(1, 4);
-        for (std::size_t k = 0; k < flips; ++k) b[rnd.pick(4, b.size() - 1)] = static_cast<std::uint8_t>(rnd.pick(0, 255));
+        for (std::size_t k = 0; k < flips; ++k)
+          b[rnd.pick(4, b.size() - 1)] = static_cast<std::uint8_t>(rnd.pick(0, 255));
       } else {
         b.resize(rnd.pick(0, 200));
         for (auto& x : b) x = static_cast<std::uint8_t>(rnd.pick(0, 255));

@@ -23,8 +23,7 @@ inline std::optional<Bytes> cyclone_reserialize(const dds_topic_descriptor_t* de
   std::vector<char> work(body.begin(), body.end());
   std::uint32_t off = 0;
   const bool bswap = big_endian != (DDSRT_ENDIAN == DDSRT_BIG_ENDIAN);
-  if (!dds_stream_normalize_data(work.data(), &off, static_cast<std::uint32_t>(work.size()), bswap, xcdr,
-                                 desc->m_ops))
+  if (!dds_stream_normalize_data(work.data(), &off, static_cast<std::uint32_t>(work.size()), bswap, xcdr, desc->m_ops))
     return std::nullopt;
   void* sample = dds_alloc(desc->m_size);
   std::memset(sample, 0, desc->m_size);

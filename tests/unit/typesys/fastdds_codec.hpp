@@ -27,9 +27,9 @@ template <typename T>
 inline Bytes serialize_fast(const T& obj, std::size_t max_size, bool big_endian) {
   std::vector<char> buf(max_size + 16);
   eprosima::fastcdr::FastBuffer fb(buf.data(), buf.size());
-  eprosima::fastcdr::Cdr ser(fb, big_endian ? eprosima::fastcdr::Cdr::BIG_ENDIANNESS
-                                            : eprosima::fastcdr::Cdr::LITTLE_ENDIANNESS,
-                             eprosima::fastcdr::Cdr::DDS_CDR);
+  eprosima::fastcdr::Cdr ser(
+      fb, big_endian ? eprosima::fastcdr::Cdr::BIG_ENDIANNESS : eprosima::fastcdr::Cdr::LITTLE_ENDIANNESS,
+      eprosima::fastcdr::Cdr::DDS_CDR);
   ser.serialize_encapsulation();
   obj.serialize(ser);
   return Bytes(buf.begin(), buf.begin() + static_cast<std::ptrdiff_t>(ser.getSerializedDataLength()));

@@ -1,3 +1,5 @@
+#include "tactile/typesys/print.hpp"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -7,7 +9,6 @@
 #include "random_value.hpp"
 #include "tactile/core/error.hpp"
 #include "tactile/typesys/cdr.hpp"
-#include "tactile/typesys/print.hpp"
 #include "tactile/typesys/registry.hpp"
 #include "tactile/typesys/schema.hpp"
 
@@ -173,9 +174,13 @@ TEST(TypesysSchema, Ros2msgLayoutAsRosbag2WritesIt) {
                 sep + "MSG: builtin_interfaces/Time\nint32 sec\nuint32 nanosec\n" + sep +
                 "MSG: std_msgs/Header\nbuiltin_interfaces/Time stamp\nstring frame_id\n");
   const std::string diag = ros2msg_schema(type("tactile_msgs/msg/Diagnostics"), bare);
-  EXPECT_NE(diag.find("uint64 rejected\ntactile_msgs/Counter[] counters\n" + sep + "MSG: std_msgs/Header\n"
-                      "builtin_interfaces/Time stamp\nstring frame_id\n" + sep + "MSG: builtin_interfaces/Time\n"
-                      "int32 sec\nuint32 nanosec\n" + sep + "MSG: tactile_msgs/Counter\nstring name\nuint64 value\n"),
+  EXPECT_NE(diag.find("uint64 rejected\ntactile_msgs/Counter[] counters\n" + sep +
+                      "MSG: std_msgs/Header\n"
+                      "builtin_interfaces/Time stamp\nstring frame_id\n" +
+                      sep +
+                      "MSG: builtin_interfaces/Time\n"
+                      "int32 sec\nuint32 nanosec\n" +
+                      sep + "MSG: tactile_msgs/Counter\nstring name\nuint64 value\n"),
             std::string::npos)
       << diag;
   EXPECT_EQ(ros2msg_schema(type("builtin_interfaces/msg/Time"), bare), "int32 sec\nuint32 nanosec\n");

@@ -38,7 +38,8 @@ class RandomValues {
 
   Value element(const ElementType& e) {
     switch (e.kind) {
-      case ElementType::Kind::kStruct: return of(*e.struct_type);
+      case ElementType::Kind::kStruct:
+        return of(*e.struct_type);
       case ElementType::Kind::kString: {
         std::size_t n = pick(0, 13);
         if (e.string_bound) n = std::min<std::size_t>(n, e.string_bound);
@@ -46,7 +47,8 @@ class RandomValues {
         for (std::size_t i = 0; i < n; ++i) s += static_cast<char>(pick(' ', '~'));
         return Value(s);
       }
-      case ElementType::Kind::kPrimitive: return primitive(e.primitive);
+      case ElementType::Kind::kPrimitive:
+        return primitive(e.primitive);
     }
     return Value();
   }
@@ -54,14 +56,19 @@ class RandomValues {
   Value primitive(Primitive p) {
     const bool extreme = pick(0, 4) == 0;
     switch (p) {
-      case Primitive::kBool: return Value(pick(0, 1) == 1);
-      case Primitive::kFloat32: return Value(static_cast<double>(static_cast<float>(real())));
-      case Primitive::kFloat64: return Value(real());
-      default: break;
+      case Primitive::kBool:
+        return Value(pick(0, 1) == 1);
+      case Primitive::kFloat32:
+        return Value(static_cast<double>(static_cast<float>(real())));
+      case Primitive::kFloat64:
+        return Value(real());
+      default:
+        break;
     }
     const std::size_t bits = primitive_size(p) * 8;
     if (is_signed_integer(p)) {
-      const std::int64_t hi = bits == 64 ? std::numeric_limits<std::int64_t>::max() : (std::int64_t{1} << (bits - 1)) - 1;
+      const std::int64_t hi =
+          bits == 64 ? std::numeric_limits<std::int64_t>::max() : (std::int64_t{1} << (bits - 1)) - 1;
       if (extreme) return Value(pick(0, 1) ? hi : -hi - 1);
       return Value(std::uniform_int_distribution<std::int64_t>(-hi - 1, hi)(rng_));
     }

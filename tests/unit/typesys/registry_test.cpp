@@ -1,9 +1,10 @@
+#include "tactile/typesys/registry.hpp"
+
 #include <gtest/gtest.h>
 
 #include "tactile/core/error.hpp"
 #include "tactile/idl/embedded.hpp"
 #include "tactile/typesys/names.hpp"
-#include "tactile/typesys/registry.hpp"
 
 using namespace tactile::typesys;
 

@@ -16,7 +16,10 @@
 // Decoding never trusts the input: truncated data, a count or length larger than the bytes left, a
 // missing string NUL, a bool that is not 0/1, a bound exceeded or unexpected trailing bytes throw
 // tactile::InvalidInput naming the type, the field path (e.g. "header.frame_id", "counters[3].value")
-// and the byte offset. Memory allocated while decoding is bounded by the input size.
+// and the byte offset. Counts are checked against the bytes left before anything is allocated, so the
+// memory a decoded value takes is bounded by the input size (at most sizeof(Value) = 40 bytes per input
+// byte, the worst case being a sequence of bools; sequences of uint8/octet/char take one byte per byte).
+// The functions are reentrant; a StructType may be used from many threads at once.
 #include <cstddef>
 #include <cstdint>
 #include <span>

@@ -3,9 +3,8 @@
 // indentation, one member per line, lists as "- item"; the caller prints the "---" separators), and JSON
 // (nlohmann::json) for machine use.
 #include <cstddef>
-#include <string>
-
 #include <nlohmann/json.hpp>
+#include <string>
 
 #include "tactile/typesys/types.hpp"
 #include "tactile/typesys/value.hpp"

@@ -27,6 +27,7 @@ struct IdlSource {
   std::string text;
 };
 
+/// Immutable once built: one registry (and its StructTypes) may be used from many threads at once.
 class TypeRegistry {
  public:
   TypeRegistry();

@@ -108,6 +108,13 @@ Action Labeller::label(EventClass c) {
                   std::to_string(ring_[i].index) + " lost); try again";
       return a;
     }
+    if (i > begin && to_nanoseconds(ring_[i].stamp) - to_nanoseconds(ring_[i - 1].stamp) > options_.max_gap_ns) {
+      a.message = "window has a gap of " +
+                  std::to_string((to_nanoseconds(ring_[i].stamp) - to_nanoseconds(ring_[i - 1].stamp)) / 1'000'000) +
+                  " ms between frames " + std::to_string(ring_[i - 1].index) + " and " + std::to_string(ring_[i].index) +
+                  " (frames lost); try again";
+      return a;
+    }
     s.frames.push_back(ring_[i].field);
   }
   a.first_index = ring_[begin].index;

@@ -38,6 +38,8 @@ struct LabelOptions {
   float rate_hz = 30.f;
   std::string object;
   dataset::Split split = dataset::Split::Train;
+  /// Frames further apart than this (stamps) inside a window: frames were lost there; the window is refused.
+  int64_t max_gap_ns = 250'000'000;
 };
 
 /// A processed frame: its field and whether the field is a measurement (a reference exists).

@@ -78,19 +78,23 @@ cv::Mat compose(const View& v, const label::Labeller& lab, const Shared& sh, con
   for (int c = 0; c < kNumEventClasses; ++c) {
     const int y = y0 + c * row;
     const int n = lab.count(static_cast<EventClass>(c));
-    std::snprintf(buf, sizeof buf, "%d %-18s %4d / %d", c + 1, std::string(event_name(static_cast<EventClass>(c))).c_str(), n,
-                  target);
-    text(buf, {10, y + 15}, 0.5, c == sh.flash_class ? cv::Scalar(0, 255, 255) : cv::Scalar(230, 230, 230));
+    const cv::Scalar colour = c == sh.flash_class ? cv::Scalar(0, 255, 255) : cv::Scalar(230, 230, 230);
+    std::snprintf(buf, sizeof buf, "%d %s", c + 1, std::string(event_name(static_cast<EventClass>(c))).c_str());
+    text(buf, {10, y + 15}, 0.5, colour);
+    std::snprintf(buf, sizeof buf, "%d / %d", n, target);
+    text(buf, {215, y + 15}, 0.5, colour);
     const cv::Rect bar(330, y + 3, 400, 14);
     cv::rectangle(canvas, bar, cv::Scalar(80, 80, 80), cv::FILLED);
     const int filled = target > 0 ? std::min(400, 400 * n / target) : 0;
     cv::rectangle(canvas, cv::Rect(bar.x, bar.y, filled, bar.height), kClassColours[c], cv::FILLED);
     cv::rectangle(canvas, bar, cv::Scalar(150, 150, 150), 1);
   }
-  std::snprintf(buf, sizeof buf, "total %d   delay %d frames   window %d frames", lab.total(), lab.options().delay_frames,
-                lab.options().window_frames);
+  std::snprintf(buf, sizeof buf, "total %d samples", lab.total());
   text(buf, {760, y0 + 15}, 0.5, {230, 230, 230});
-  text(lab.output().filename().string(), {760, y0 + 15 + row}, 0.5, {180, 180, 180});
+  std::snprintf(buf, sizeof buf, "window %d frames, delay %d frames", lab.options().window_frames,
+                lab.options().delay_frames);
+  text(buf, {760, y0 + 15 + row}, 0.5, {230, 230, 230});
+  text("file " + lab.output().filename().string(), {760, y0 + 15 + 2 * row}, 0.5, {180, 180, 180});
   text(sh.status, {10, H - 30}, 0.55, {0, 255, 255});
   text("keys: 1-7 label   u undo   r new reference   s save   p screenshot   q/Esc quit", {10, H - 8}, 0.5,
        {170, 170, 170});
@@ -117,7 +121,7 @@ int main(int argc, char** argv) {
         "--keys drives it without a person (tests under xvfb-run). See docs/sensors.md."};
     std::string sensor = "left", source_text, output, keys_text, screenshot, log_path, object, split_name = "train",
                 log_level;
-    double delay_ms = 100, rate = 30, duration = 0, hsv_max = 2.0;
+    double delay_ms = 100, rate = 30, duration = 0, hsv_max = 2.0, max_gap_ms = 250;
     int delay_override = -1, window = 30, target = 500, undo_depth = 10, domain = -1;
     bool resume = false, headless = false;
     app.add_option("-o,--output", output, "dataset file to write (tactile::dataset format)")->required();
@@ -135,6 +139,10 @@ int main(int argc, char** argv) {
         ->capture_default_str();
     app.add_option("--undo-depth", undo_depth, "samples that can be undone (kept back from the file until then)")
         ->check(CLI::Range(1, 1000))
+        ->capture_default_str();
+    app.add_option("--max-gap-ms", max_gap_ms,
+                   "refuse a window in which two frames are further apart than this (frames were lost)")
+        ->check(CLI::Range(1.0, 1e6))
         ->capture_default_str();
     app.add_option("--object", object, "name of the object being used (stored with each sample)");
     app.add_option("--split", split_name, "split stored with the samples: train, validation or held_out")
@@ -168,6 +176,7 @@ int main(int argc, char** argv) {
     lo.rate_hz = static_cast<float>(rate);
     lo.object = object;
     lo.split = *split;
+    lo.max_gap_ns = static_cast<int64_t>(max_gap_ms * 1e6);
     const std::string source_name = source_text.empty() ? tdds::sensor_topic(sensor, "image_raw") : source_text;
     dataset::Metadata meta{{"generator", "tactile label"},
                            {"source", "labelled by hand"},

@@ -16,6 +16,7 @@
 
 extern char** environ;
 using namespace tactile;
+namespace tdds = tactile::dds;
 
 namespace {
 
@@ -58,25 +59,25 @@ bool wait_for(const std::function<bool()>& done, int seconds) {
 TEST(CameraLive, SimLiveReactsToAContactStateFromTactilePub) {
   Process camera({bin("tactile-camera"), "--sensor", "left=sim-live,size=320x240,preset=clean"});
   ASSERT_TRUE(camera.running());
-  dds::ParticipantOptions po;
+  tdds::ParticipantOptions po;
   po.name = "camera-live-test";
-  dds::Participant p(po);
+  tdds::Participant p(po);
   tracking::Pipeline pipeline;
   std::mutex mutex;
   std::vector<float> mean_mag;  // per frame with a reference
   std::atomic<uint64_t> contact_states{0};
-  dds::Subscriber<sensor_msgs::msg::Image> images(
-      p, "tactile/left/image_raw", dds::qos(dds::QosPreset::Sensor), [&](const auto& m, const dds::ReceiveInfo&) {
+  tdds::Subscriber<sensor_msgs::msg::Image> images(
+      p, "tactile/left/image_raw", tdds::qos(tdds::QosPreset::Sensor), [&](const auto& m, const tdds::ReceiveInfo&) {
         EXPECT_EQ(m.header().frame_id(), "left_optical");
-        const auto r = pipeline.process(dds::view_image(m));
+        const auto r = pipeline.process(tdds::view_image(m));
         if (r.stats.status != tracking::TrackingStatus::Ok) return;
         double s = 0;
         for (size_t i = 0; i < r.field.size(); ++i) s += std::hypot(r.field.dx[i], r.field.dy[i]);
         std::lock_guard<std::mutex> lock(mutex);
         mean_mag.push_back(static_cast<float>(s / static_cast<double>(r.field.size())));
       });
-  dds::Subscriber<tactile_msgs::msg::Diagnostics> diag(
-      p, "diagnostics", dds::qos(dds::QosPreset::Reliable), [&](const auto& m, const dds::ReceiveInfo&) {
+  tdds::Subscriber<tactile_msgs::msg::Diagnostics> diag(
+      p, "diagnostics", tdds::qos(tdds::QosPreset::Reliable), [&](const auto& m, const tdds::ReceiveInfo&) {
         if (m.sensor() != "left") return;
         for (const auto& c : m.counters()) {
           if (c.name() == "contact_states") contact_states = c.value();

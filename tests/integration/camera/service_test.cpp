@@ -12,12 +12,13 @@
 #include "tactile/services/camera.hpp"
 
 using namespace tactile;
+namespace tdds = tactile::dds;
 using namespace tactile::camera;
 
 namespace {
 
-dds::ParticipantOptions options() {
-  dds::ParticipantOptions o;
+tdds::ParticipantOptions options() {
+  tdds::ParticipantOptions o;
   o.name = "camera-test";
   return o;
 }
@@ -92,19 +93,19 @@ uint64_t counter(const tactile_msgs::msg::Diagnostics& d, const std::string& nam
 }  // namespace
 
 TEST(CameraService, TwoSensorsStampsFrameIdsAndDiagnostics) {
-  dds::Participant p(options());
+  tdds::Participant p(options());
   Images left, right;
   DiagLog diag;
   auto keep = [](Images& into) {
-    return [&into](const sensor_msgs::msg::Image& m, const dds::ReceiveInfo&) {
+    return [&into](const sensor_msgs::msg::Image& m, const tdds::ReceiveInfo&) {
       std::lock_guard<std::mutex> lock(into.mutex);
       into.msgs.push_back(m);
     };
   };
-  dds::Subscriber<sensor_msgs::msg::Image> sl(p, "tactile/left/image_raw", dds::qos(dds::QosPreset::Sensor), keep(left));
-  dds::Subscriber<sensor_msgs::msg::Image> sr(p, "tactile/right/image_raw", dds::qos(dds::QosPreset::Sensor), keep(right));
-  dds::Subscriber<tactile_msgs::msg::Diagnostics> sd(
-      p, "diagnostics", dds::qos(dds::QosPreset::Reliable), [&](const auto& m, const dds::ReceiveInfo&) {
+  tdds::Subscriber<sensor_msgs::msg::Image> sl(p, "tactile/left/image_raw", tdds::qos(tdds::QosPreset::Sensor), keep(left));
+  tdds::Subscriber<sensor_msgs::msg::Image> sr(p, "tactile/right/image_raw", tdds::qos(tdds::QosPreset::Sensor), keep(right));
+  tdds::Subscriber<tactile_msgs::msg::Diagnostics> sd(
+      p, "diagnostics", tdds::qos(tdds::QosPreset::Reliable), [&](const auto& m, const tdds::ReceiveInfo&) {
         std::lock_guard<std::mutex> lock(diag.mutex);
         diag.msgs.push_back(m);
       });
@@ -132,7 +133,7 @@ TEST(CameraService, TwoSensorsStampsFrameIdsAndDiagnostics) {
   EXPECT_EQ(a.height(), 240u);
   int64_t prev = before - 1;
   for (const auto& m : left.msgs) {
-    const int64_t t = to_nanoseconds(dds::from_msg(m.header().stamp()));
+    const int64_t t = to_nanoseconds(tdds::from_msg(m.header().stamp()));
     EXPECT_GT(t, prev);  // capture stamps: after the start, strictly increasing
     prev = t;
   }
@@ -149,16 +150,16 @@ TEST(CameraService, TwoSensorsStampsFrameIdsAndDiagnostics) {
 }
 
 TEST(CameraService, StalledCameraGoesStaleFailingGoesErrorBothRecover) {
-  dds::Participant p(options());
+  tdds::Participant p(options());
   DiagLog diag;
   Images images;
-  dds::Subscriber<tactile_msgs::msg::Diagnostics> sd(
-      p, "diagnostics", dds::qos(dds::QosPreset::Reliable), [&](const auto& m, const dds::ReceiveInfo&) {
+  tdds::Subscriber<tactile_msgs::msg::Diagnostics> sd(
+      p, "diagnostics", tdds::qos(tdds::QosPreset::Reliable), [&](const auto& m, const tdds::ReceiveInfo&) {
         std::lock_guard<std::mutex> lock(diag.mutex);
         diag.msgs.push_back(m);
       });
-  dds::Subscriber<sensor_msgs::msg::Image> si(p, "tactile/cam/image_raw", dds::qos(dds::QosPreset::Sensor),
-                                              [&](const auto& m, const dds::ReceiveInfo&) {
+  tdds::Subscriber<sensor_msgs::msg::Image> si(p, "tactile/cam/image_raw", tdds::qos(tdds::QosPreset::Sensor),
+                                              [&](const auto& m, const tdds::ReceiveInfo&) {
                                                 std::lock_guard<std::mutex> lock(images.mutex);
                                                 images.msgs.push_back(m);
                                               });
@@ -198,7 +199,7 @@ TEST(CameraService, StalledCameraGoesStaleFailingGoesErrorBothRecover) {
 }
 
 TEST(CameraService, RejectsDuplicateAndBadSensorNames) {
-  dds::Participant p(options());
+  tdds::Participant p(options());
   std::vector<SensorSource> dup;
   dup.push_back({"a", std::make_unique<ControlledSource>()});
   dup.push_back({"a", std::make_unique<ControlledSource>()});

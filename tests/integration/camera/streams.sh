@@ -22,7 +22,7 @@ mkdir -p "$tmp/frames"
   --sensor right=video:"$tmp/clip.avi",loop=1 --sensor pics=images:"$tmp/frames",loop=1,fps=10 \
   > "$tmp/camera.log" 2>&1 & pids+=($!)
 
-yaml=$("$bin/tactile" echo tactile/left/image_raw --once --no-arr) || fail "echo left"
+yaml=$(timeout 60 "$bin/tactile" echo tactile/left/image_raw --once --no-arr) || fail "echo left"
 echo "$yaml" | head -12
 echo "$yaml" | grep -q "frame_id: left_optical" || fail "left frame_id"
 echo "$yaml" | grep -q "^encoding: bgr8" || fail "left encoding"
@@ -32,21 +32,21 @@ sec=$(echo "$yaml" | grep -m1 "sec:" | sed 's/.*sec: *//')
 now=$(date +%s)
 [ "$sec" -gt $((now - 60)) ] && [ "$sec" -le $((now + 1)) ] || fail "left stamp $sec is not the capture time (now $now)"
 
-yaml=$("$bin/tactile" echo tactile/right/image_raw --once --no-arr) || fail "echo right"
+yaml=$(timeout 60 "$bin/tactile" echo tactile/right/image_raw --once --no-arr) || fail "echo right"
 echo "$yaml" | grep -q "frame_id: right_optical" || fail "right frame_id"
 echo "$yaml" | grep -q "^width: 320" || fail "right width"
-yaml=$("$bin/tactile" echo tactile/pics/image_raw --once --no-arr) || fail "echo pics"
+yaml=$(timeout 60 "$bin/tactile" echo tactile/pics/image_raw --once --no-arr) || fail "echo pics"
 echo "$yaml" | grep -q "frame_id: pics_optical" || fail "pics frame_id"
 
 for s in left right; do
-  hz=$("$bin/tactile" hz tactile/$s/image_raw -n 2) || fail "hz $s"
+  hz=$(timeout 60 "$bin/tactile" hz tactile/$s/image_raw -n 2) || fail "hz $s"
   echo "$s: $hz" | tail -1
   rate=$(echo "$hz" | grep -Eo "average rate: [0-9.]+" | tail -1 | awk '{print $3}')
   # Loose: the nominal rate is 30 Hz; a loaded CI machine may run slower, never wildly faster.
   awk -v r="$rate" 'BEGIN { exit !(r > 3 && r < 60) }' || fail "$s rate $rate Hz"
 done
 
-diag=$("$bin/tactile" echo diagnostics --count 12 --no-arr) || fail "echo diagnostics"
+diag=$(timeout 60 "$bin/tactile" echo diagnostics --count 12) || fail "echo diagnostics"
 echo "$diag" | grep -q "^process: camera" || fail "diagnostics process"
 for s in left right pics; do echo "$diag" | grep -q "^sensor: $s" || fail "diagnostics of $s"; done
 echo "$diag" | grep -q "name: dropped_frames" || fail "diagnostics dropped_frames counter"
@@ -61,8 +61,9 @@ grep -q "sensor 'once': 60 frames" "$tmp/once.log" || fail "video frames: $(cat 
 
 # As fast as consumed: a reliable reader gets every frame of the file, in order.
 "$bin/tactile-camera" --sensor fast=video:"$tmp/clip.avi" --as-fast-as-consumed > "$tmp/fast.log" 2>&1 & pids+=($!)
-out=$("$bin/tactile" echo tactile/fast/image_raw --count 60 --qos reliable --no-arr) || fail "echo fast"
+out=$(timeout 60 "$bin/tactile" echo tactile/fast/image_raw --count 60 --qos reliable --no-arr) || fail "echo fast"
 [ "$(echo "$out" | grep -c "frame_id: fast_optical")" = 60 ] || fail "as-fast-as-consumed delivered $(echo "$out" | grep -c fast_optical) of 60"
+timeout 30 tail --pid="${pids[1]}" -f /dev/null || fail "as-fast-as-consumed process did not end"
 wait "${pids[1]}" || fail "as-fast-as-consumed process did not end cleanly"
 grep -q "sensor 'fast': 60 frames" "$tmp/fast.log" || fail "fast log: $(cat "$tmp/fast.log")"
 

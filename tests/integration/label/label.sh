@@ -15,12 +15,13 @@ trap cleanup EXIT
 "$bin/tactile" camera --sensor left=sim:stable+translational_slip,size=320x240,seed=5 > "$tmp/camera.log" 2>&1 &
 pids+=($!)
 
+# (--max-gap-ms 5000: a loaded test machine may pause the camera; the gap check itself is unit-tested.)
 # Keys (stream seconds): stable, making_contact, undo (removes making_contact), translational_slip, rolling, quit.
 keys="4@2.5,6@3.0,u@3.3,1@3.6,3@4.0,p@4.2,q@4.6"
 cat > "$tmp/run.sh" <<EOS
 #!/usr/bin/env bash
 "$bin/tactile" label --sensor left -o "$tmp/labels.tds" --keys "$keys" --log "$tmp/actions.csv" \
-  --screenshot "$tmp/window.png" --target 5 --object plastic_ball > "$tmp/label.log" 2>&1 &
+  --screenshot "$tmp/window.png" --target 5 --object plastic_ball --max-gap-ms 5000 > "$tmp/label.log" 2>&1 &
 label=\$!
 # A picture of the real X display too, while the window is up (after the 3rd key).
 for i in \$(seq 1 200); do grep -q "^label,translational_slip,1" "$tmp/actions.csv" 2>/dev/null && break; sleep 0.1; done
@@ -52,7 +53,7 @@ grep -q "^undo,making_contact,1" "$tmp/actions.csv" || fail "undo row"
 [ -s "$tmp/display.xwd" ] || fail "no xwd of the display"
 
 # A local source, no window, another delay: the windows end 6 frames before the key.
-timeout 60 "$bin/tactile" label --source sim:rolling,size=320x240 --headless -o "$tmp/local.tds" --delay-ms 200 \
+timeout 60 "$bin/tactile" label --source sim:rolling,size=320x240 --headless -o "$tmp/local.tds" --delay-ms 200 --max-gap-ms 5000 \
   --keys "3@2.2,3@2.6,q@3" --log "$tmp/local.csv" > "$tmp/local.log" 2>&1 || fail "local label"
 grep -q "local.tds: 2 samples .*rolling=2" "$tmp/local.log" || fail "local summary"
 awk -F, '$1 == "label" && $3 == 1 { n++; if ($6 != $4 - 6) bad = 1 } END { exit (bad || n != 2) }' "$tmp/local.csv" \

@@ -155,3 +155,16 @@ TEST(Labeller, ResumeKeepsAndCountsEarlierSamples) {
   EXPECT_EQ(ds.samples[1].label, EventClass::RotationalSlip);
   EXPECT_EQ(ds.metadata.at("session"), "1");
 }
+
+TEST(Labeller, RefusesWindowsWithAStampGap) {
+  const auto path = tmp_file("stampgap.tds");
+  Labeller lab(path, {}, false, {});
+  for (uint64_t i = 0; i < 40; ++i) {
+    auto f = frame(i);
+    if (i >= 20) f.stamp = from_nanoseconds(to_nanoseconds(f.stamp) + 500'000'000);  // half a second lost
+    lab.push(f);
+  }
+  const auto a = lab.label(EventClass::Stable);
+  EXPECT_FALSE(a.ok);
+  EXPECT_NE(a.message.find("gap of 533 ms"), std::string::npos) << a.message;
+}

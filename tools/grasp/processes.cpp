@@ -78,6 +78,8 @@ struct ProcessBackend::Impl {
   std::map<std::string, uint64_t> counters;
   EventClass truth = EventClass::Noncontact;
   std::string source_model;
+  /// Object mass plus the weights put on it (known to the tool, which adds them).
+  double load_kg = 0.0;
   // Trial log.
   bool logging = false;
   int64_t t0 = 0;
@@ -163,6 +165,7 @@ struct ProcessBackend::Impl {
     s.force_n = gripper.force_n;
     s.force_limit_n = static_cast<double>(counters["force_limit_mn"]) * 1e-3;
     s.lift_mm = gripper.object_lift_mm;
+    s.load_kg = load_kg;
     s.phase = phase;
     s.truth = truth;
     log->log.push_back(s);
@@ -233,7 +236,9 @@ ProcessBackend::ProcessBackend(ProcessOptions options, const grasp::ExperimentPa
           std::lock_guard<std::mutex> lock(m.mutex);
           m.have_orch = true;
           m.orch_message = d.message();
+          const uint64_t before = m.counters["tightenings"];
           for (const auto& k : d.counters()) m.counters[k.name()] = k.value();
+          if (m.logging && m.log && m.counters["tightenings"] > before) m.log->tighten_times_s.push_back(m.now());
           m.phase = static_cast<Phase>(m.counters["phase"]);
         });
     for (const auto& s : m.o.sensors) {
@@ -332,6 +337,10 @@ TrialResult ProcessBackend::contact_trial(const GraspObject& object, GraspMode m
   r.reaction = mode == GraspMode::OpenLoop ? SlipReaction::None : params.controller.reaction;
   r.opening_noise_mm = noise_mm;
   prepare(m, object, mode, r.reaction);
+  {
+    std::lock_guard<std::mutex> lock(m.mutex);
+    m.load_kg = object.mass_kg;
+  }
   const double measured = object.width_mm + noise_mm;
   const double opening = mode == GraspMode::OpenLoop ? std::max(0.0, measured)
                                                      : std::clamp(measured + params.pre_grasp_margin_mm, 1.0, 85.0);
@@ -377,6 +386,10 @@ TrialResult ProcessBackend::weights_trial(const GraspObject& object, SlipReactio
   r.mode = GraspMode::OpenLoop;
   r.reaction = reaction;
   prepare(m, object, GraspMode::OpenLoop, reaction);
+  {
+    std::lock_guard<std::mutex> lock(m.mutex);
+    m.load_kg = object.mass_kg;
+  }
   begin_log(m, r, params.keep_log);
   m.send("orchestrator", "grasp", fmt(std::max(0.0, object.width_mm - params.initial_squeeze_mm)));
   const bool held = m.wait(30.0, [&] { return m.phase == Phase::Holding || m.phase == Phase::Done; });
@@ -386,6 +399,10 @@ TrialResult ProcessBackend::weights_trial(const GraspObject& object, SlipReactio
     while (added < params.max_weights) {
       m.send("scenario", "add_weight", fmt(params.weight_kg) + " " + fmt(params.weight_offset_mm));
       ++added;
+      {
+        std::lock_guard<std::mutex> lock(m.mutex);
+        m.load_kg += params.weight_kg;
+      }
       if (m.wait(params.weight_interval_s, [&] { return m.gripper.message == "object dropped"; })) break;
     }
   }

@@ -1,0 +1,67 @@
+#!/usr/bin/env bash
+# run.sh BIN_DIR COMPARE SOURCE_DIR: ~3 s of simulated camera images recorded once (tactile-record), then twice:
+# a fresh tactile-displacement (and tactile-classifier when models/lstm.tnn exists) fed by tactile-replay of that
+# recording, its fields (and events) recorded into runN.mcap; the two runs must be byte-identical per header.stamp
+# and every recorded image must have produced a field in each run.
+# Delivery: the services subscribe with the "sensor" preset (best effort, keep last 5) and have no QoS option, so
+# the replay cannot be made reliable end to end; it plays at --rate 0.5 (15 frames/s) with --qos reliable on the
+# writer side and --wait-for-subscribers, and a lost frame is reported as such (not as a determinism failure).
+# DETERMINISM_PERTURB=1 sends a re-reference command to the displacement service in the middle of run 2: the test
+# must then fail naming the first differing field (how the test was checked to be able to fail).
+set -u
+bin="$1" compare="$2" src="$3"
+tmp="${TACTILE_TEST_TMP:-/tmp/determinism-$$}"
+rm -rf "$tmp"; mkdir -p "$tmp"
+pids=()
+cleanup() { for p in "${pids[@]}"; do kill "$p" 2>/dev/null; done; wait 2>/dev/null; }
+trap cleanup EXIT
+fail() { echo "FAIL: $*"; for f in "$tmp"/*.log; do [ -f "$f" ] && { echo "--- $f"; tail -15 "$f"; }; done; exit 1; }
+stop() { kill -INT "$1" 2>/dev/null; wait "$1"; }  # a clean stop (recorder: summary written)
+
+IMG=/tactile/left/image_raw FIELD=/tactile/left/displacement EVENTS=/tactile/left/events
+model="$src/models/lstm.tnn"
+topics=("$FIELD"); [ -f "$model" ] && topics+=("$EVENTS")
+
+# 1. Record the camera once.
+"$bin/tactile-record" -o "$tmp/images.mcap" "$IMG" > "$tmp/record-images.log" 2>&1 & rec=$!; pids+=($rec)
+sleep 1
+"$bin/tactile-camera" --sensor left=sim:making_contact+translational_slip,seed=3 > "$tmp/camera.log" 2>&1 &
+cam=$!; pids+=($cam)
+sleep 4
+stop $cam
+sleep 0.5
+stop $rec || fail "recording the images"
+"$bin/tactile-info" "$tmp/images.mcap" | tee "$tmp/images.info" | grep -E "image_raw|Messages" || fail "tactile-info"
+
+# 2. Replay it twice into fresh services.
+run_once() {  # run_once N
+  local n=$1
+  "$bin/tactile-displacement" --sensor left --hsv-rate 0 > "$tmp/displacement$n.log" 2>&1 & local dsp=$!; pids+=($dsp)
+  local clf=""
+  if [ -f "$model" ]; then
+    "$bin/tactile-classifier" -m "$model" -s left > "$tmp/classifier$n.log" 2>&1 & clf=$!; pids+=($clf)
+  fi
+  "$bin/tactile-record" -o "$tmp/run$n.mcap" "${topics[@]}" > "$tmp/record$n.log" 2>&1 & local r=$!; pids+=($r)
+  sleep 3  # services up, recorder matched to their writers
+  if [ "$n" = 2 ] && [ -n "${DETERMINISM_PERTURB:-}" ]; then
+    ( sleep 3; "$bin/tactile" pub tactile/left/command tactile_msgs/msg/Command \
+        "{target: displacement, sensor: left, verb: rereference}" --once > /dev/null 2>&1 ) &
+  fi
+  "$bin/tactile-replay" "$tmp/images.mcap" --rate 0.5 --qos reliable --wait-for-subscribers 20 --delay 1 -q \
+    > "$tmp/replay$n.log" 2>&1 || fail "replay $n"
+  sleep 3  # the last fields and events arrive
+  stop $r || fail "recording run $n"
+  kill $dsp $clf 2>/dev/null; wait $dsp $clf 2>/dev/null
+  "$bin/tactile-info" "$tmp/run$n.mcap" | grep -E "displacement|events" || fail "tactile-info run $n"
+}
+run_once 1
+run_once 2
+
+# 3. Compare.
+"$compare" "$tmp/run1.mcap" "$tmp/run2.mcap" "$FIELD" --expect "$tmp/images.mcap" "$IMG" || fail "displacement fields differ"
+if [ -f "$model" ]; then
+  "$compare" "$tmp/run1.mcap" "$tmp/run2.mcap" "$EVENTS" || fail "contact events differ"
+else
+  echo "note: no $model, contact events not compared"
+fi
+echo PASS

@@ -1,6 +1,6 @@
 // determinism-compare: compares one topic's messages in two MCAP recordings, matched by header.stamp, and
-// requires the payloads identical byte for byte. Optionally (--expect FILE:TOPIC) every header.stamp of a
-// topic in a third recording (the camera images) must have a message in both runs.
+// requires the payloads identical byte for byte. Optionally (--expect FILE TOPIC) every header.stamp of a
+// topic in a third recording (the camera images), from the first output on, must have a message in both runs.
 // Prints the first difference (stamp, byte offset, field path and both values) and exits 1; 0 when equal.
 // Reads with tactile::mcap::Reader and decodes with tactile::typesys (no MCAP or CDR code of its own).
 #include <cstdint>
@@ -107,17 +107,31 @@ int run(int argc, char** argv) {
     std::printf("FAIL: %s has no messages on %s\n", f1.c_str(), topic.c_str());
     return 1;
   }
-  if (argc == 7) {  // every source stamp must have an output in both runs (no frame lost on the way)
+  if (argc == 7) {
+    // Every source message from the first output on must have an output in both runs (no frame lost on the
+    // way); the source messages before it are the warm-up (the tracker's reference frames) and must be the
+    // same in both runs (checked by the stamp sets below).
     const Topic src = read_topic(argv[5], argv[6]);
-    for (const auto& [s, p] : src.payloads) {
-      for (const Topic* t : {&a, &b}) {
-        if (!t->payloads.count(s)) {
-          std::printf("FAIL: %s has no %s message for the %s message stamped %s of %s (%zu of %zu arrived)\n",
-                      t == &a ? f1.c_str() : f2.c_str(), topic.c_str(), argv[6], show(s).c_str(), argv[5],
-                      t->payloads.size(), src.payloads.size());
+    for (const Topic* t : {&a, &b}) {
+      const char* file = t == &a ? f1.c_str() : f2.c_str();
+      if (t->payloads.empty()) {
+        std::printf("FAIL: %s has no messages on %s\n", file, topic.c_str());
+        return 1;
+      }
+      const Stamp first = t->payloads.begin()->first;
+      size_t warmup = 0;
+      for (const auto& [s, p] : src.payloads) {
+        if (s < first) {
+          ++warmup;
+        } else if (!t->payloads.count(s)) {
+          std::printf("FAIL: %s has no %s message for the %s message stamped %s of %s (%zu of %zu arrived): a frame "
+                      "was lost on the way\n",
+                      file, topic.c_str(), argv[6], show(s).c_str(), argv[5], t->payloads.size(), src.payloads.size());
           return 1;
         }
       }
+      std::printf("%s: every %s message from the first %s message on has one (%zu warm-up messages before it)\n", file,
+                  argv[6], topic.c_str(), warmup);
     }
   }
   // Stamps in order; the first one that is in one run only, or whose bytes differ, is the failure.

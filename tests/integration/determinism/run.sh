@@ -22,15 +22,13 @@ IMG=/tactile/left/image_raw FIELD=/tactile/left/displacement EVENTS=/tactile/lef
 model="$src/models/lstm.tnn"
 topics=("$FIELD"); [ -f "$model" ] && topics+=("$EVENTS")
 
-# 1. Record the camera once.
-"$bin/tactile-record" -o "$tmp/images.mcap" "$IMG" > "$tmp/record-images.log" 2>&1 & rec=$!; pids+=($rec)
-sleep 1
-"$bin/tactile-camera" --sensor left=sim:making_contact+translational_slip,seed=3 > "$tmp/camera.log" 2>&1 &
+# 1. Record the camera once (from its first frame on: the simulator takes a while to start).
+"$bin/tactile-camera" --sensor left=sim:making_contact+translational_slip,seed=3,size=320x240,encoding=mono8 > "$tmp/camera.log" 2>&1 &
 cam=$!; pids+=($cam)
-sleep 4
+"$bin/tactile" echo "$IMG" --once --no-arr --wait 30 > /dev/null 2>&1 || fail "no camera image"
+"$bin/tactile-record" -o "$tmp/images.mcap" --duration 4 "$IMG" > "$tmp/record-images.log" 2>&1 ||
+  fail "recording the images"
 stop $cam
-sleep 0.5
-stop $rec || fail "recording the images"
 "$bin/tactile-info" "$tmp/images.mcap" | tee "$tmp/images.info" | grep -E "image_raw|Messages" || fail "tactile-info"
 
 # 2. Replay it twice into fresh services.

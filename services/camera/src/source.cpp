@@ -101,7 +101,10 @@ std::vector<EventClass> parse_classes(const std::string& text, const std::string
     const auto c = event_from_name(item);
     if (!c) {
       std::string known;
-      for (auto k : kEventNames) known += " " + std::string(k);
+      for (auto k : kEventNames) {
+        known += ' ';
+        known.append(k);
+      }
       throw InvalidInput(what + ": '" + item + "' is not a contact event class (all," + known + ", or an id 0-6)");
     }
     out.push_back(*c);
@@ -484,7 +487,10 @@ class SimSource : public FrameSource {
   std::string encoding() const override { return cfg_.render.encoding == sim::Encoding::Mono8 ? "mono8" : "bgr8"; }
   std::string describe() const override {
     std::string cls;
-    for (auto c : classes_) cls += (cls.empty() ? "" : "+") + std::string(event_name(c));
+    for (auto c : classes_) {
+      if (!cls.empty()) cls += '+';
+      cls.append(event_name(c));
+    }
     return "sim " + cls + " (" + std::to_string(cfg_.sensor.width) + "x" + std::to_string(cfg_.sensor.height) + " " +
            encoding() + ", " + spec_.preset + ", seed " + std::to_string(cfg_.seed) + ")";
   }

@@ -24,4 +24,7 @@ done
 "$bin/tactile" echo no/such/topic --wait 1 2>&1 | grep -q "no publisher of 'no/such/topic'" || fail "missing topic error"
 "$bin/tactile" echo 2>&1 | grep -q "topic is required" || fail "usage error"
 "$bin/tactile" nosuchverb 2>&1 | grep -q "not a tactile command" || fail "unknown verb"
+"$bin/tactile" hz some/topic --window 1 > /dev/null 2>&1; [ $? = 2 ] || fail "bad option must exit 2"
+"$bin/tactile" topics --help | grep -q "List the topics" || fail "help"
+ROS_DOMAIN_ID=999 "$bin/tactile" topics > /dev/null 2>&1; [ $? = 2 ] || fail "bad ROS_DOMAIN_ID must exit 2"
 echo PASS

@@ -1,5 +1,6 @@
 #pragma once
 // A marker displacement field (the paper's D[n] = (dX[n], dY[n])) as a plain value type.
+#include <cstddef>
 #include <cstdint>
 #include <vector>
 

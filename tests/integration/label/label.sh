@@ -30,7 +30,7 @@ xwd -root -silent > "$tmp/display.xwd" 2>/dev/null
 wait \$label
 EOS
 chmod +x "$tmp/run.sh"
-timeout 90 xvfb-run -a -s "-screen 0 1200x760x24" "$tmp/run.sh" || fail "tactile label failed"
+timeout 90 xvfb-run -a -s "-screen 0 1400x900x24" "$tmp/run.sh" || fail "tactile label failed"
 cat "$tmp/label.log" | tail -3
 grep -q "labels.tds: 3 samples" "$tmp/label.log" || fail "summary line"
 cat "$tmp/actions.csv"

@@ -42,7 +42,9 @@ int main(int argc, char** argv) {
     if (!sensors.empty()) c.sensors = sensors;
     c.diagnostics_period = std::chrono::milliseconds(diag_ms);
     tactile::install_shutdown_handlers();
-    tactile::dds::ParticipantOptions po{.name = "tactile-displacement", .domain = std::nullopt, .profile = profile};
+    tactile::dds::ParticipantOptions po;
+    po.name = "tactile-displacement";
+    po.profile = profile;
     if (domain >= 0) po.domain = domain;
     tactile::dds::Participant participant(po);
     tactile::services::DisplacementService service(participant, c);

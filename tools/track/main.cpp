@@ -2,16 +2,14 @@
 //   tactile track VIDEO [--csv OUT.csv] [--hsv-video OUT.mp4] [--png-dir DIR] [--view] ...
 //   tactile track --make-sim-video OUT.mp4 [--worst] [--size 640x480] [--episodes N]   (a test video)
 #include <CLI/CLI.hpp>
-
 #include <cstdio>
 #include <filesystem>
-#include <string>
-#include <vector>
-
 #include <opencv2/highgui.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
+#include <string>
+#include <vector>
 
 #include "tactile/core/error.hpp"
 #include "tactile/dataset/csv.hpp"
@@ -41,7 +39,8 @@ int make_sim_video(const std::string& out, bool worst, const std::string& size, 
   cfg.render = worst ? sim::RenderOptions::worst() : sim::RenderOptions::typical();
   cfg.render.encoding = sim::Encoding::Bgr8;
   sim::EpisodeGenerator gen(cfg);
-  cv::VideoWriter w(out, cv::VideoWriter::fourcc('m', 'p', '4', 'v'), 30.0, cv::Size(cfg.sensor.width, cfg.sensor.height));
+  cv::VideoWriter w(out, cv::VideoWriter::fourcc('m', 'p', '4', 'v'), 30.0,
+                    cv::Size(cfg.sensor.width, cfg.sensor.height));
   if (!w.isOpened()) throw IoError("cannot open video writer for '" + out + "'");
   int frames = 0;
   for (int e = 0; e < episodes; ++e) {
@@ -82,9 +81,11 @@ int main(int argc, char** argv) {
   app.add_option("--make-sim-video", make_video, "Instead of tracking: write a simulated test video")
       ->group("Test video");
   app.add_flag("--worst", worst, "Simulated video with the simulator's worst conditions")->group("Test video");
-  app.add_option("--size", size, "Simulated video size")->check(CLI::IsMember({"640x480", "320x240"}))
+  app.add_option("--size", size, "Simulated video size")
+      ->check(CLI::IsMember({"640x480", "320x240"}))
       ->group("Test video");
-  app.add_option("--episodes", episodes, "Simulated episodes (one per class in turn)")->check(CLI::Range(1, 10000))
+  app.add_option("--episodes", episodes, "Simulated episodes (one per class in turn)")
+      ->check(CLI::Range(1, 10000))
       ->group("Test video");
   app.add_option("--seed", seed, "Seed of the simulated video")->group("Test video");
   try {
@@ -166,8 +167,8 @@ int main(int argc, char** argv) {
       ++n;
     }
     if (!csv.empty()) dataset::write_authors_csv(csv, fields);
-    std::printf("%d frames, %d with a reference, markers expected %d, tracked mean %.1f min %d, bad frames %d%s%s\n",
-                n, ok_frames, pipeline.tracker().last_stats().expected,
+    std::printf("%d frames, %d with a reference, markers expected %d, tracked mean %.1f min %d, bad frames %d%s%s\n", n,
+                ok_frames, pipeline.tracker().last_stats().expected,
                 expected_sum ? static_cast<double>(tracked_sum) / ok_frames : 0.0, ok_frames ? min_tracked : 0, bad,
                 csv.empty() ? "" : ", fields written to ", csv.c_str());
     if (n == 0) throw IoError("video '" + video + "' holds no frames");

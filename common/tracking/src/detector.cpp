@@ -3,9 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
-#include <string>
-
 #include <opencv2/imgproc.hpp>
+#include <string>
 
 #include "tactile/core/error.hpp"
 
@@ -304,8 +303,8 @@ std::optional<Detection> MarkerDetector::converge(const cv::Mat& g, cv::Point2f 
   return d;
 }
 
-std::optional<Detection> MarkerDetector::refine(const cv::Mat& g, cv::Point2f predicted, float search_radius,
-                                                float r, bool relaxed) const {
+std::optional<Detection> MarkerDetector::refine(const cv::Mat& g, cv::Point2f predicted, float search_radius, float r,
+                                                bool relaxed) const {
   if (g.type() != CV_8UC1 || g.empty()) return std::nullopt;
   if (!std::isfinite(predicted.x) || !std::isfinite(predicted.y)) return std::nullopt;
   if (options_.min_ncc > 0) {

@@ -121,8 +121,8 @@ FieldInterpolator::FieldInterpolator(std::span<const cv::Point2f> reference, std
 
 void FieldInterpolator::apply_displacements(std::span<const cv::Point2f> displacement, Field& out) const {
   if (displacement.size() != reference_.size()) {
-    throw InvalidInput("FieldInterpolator::apply: " + std::to_string(displacement.size()) +
-                       " marker positions for " + std::to_string(reference_.size()) + " reference markers");
+    throw InvalidInput("FieldInterpolator::apply: " + std::to_string(displacement.size()) + " marker positions for " +
+                       std::to_string(reference_.size()) + " reference markers");
   }
   const int n = static_cast<int>(index_.size());
   Eigen::Matrix<float, Eigen::Dynamic, 2> d(n, 2);

@@ -18,9 +18,7 @@ float median_of(std::vector<float>& v) {
   return v[m];
 }
 
-cv::Point2f median_point(std::vector<float>& xs, std::vector<float>& ys) {
-  return {median_of(xs), median_of(ys)};
-}
+cv::Point2f median_point(std::vector<float>& xs, std::vector<float>& ys) { return {median_of(xs), median_of(ys)}; }
 
 // Median nearest-neighbour distance of a point set (O(n^2), n is a few hundred at most).
 float median_spacing(const std::vector<cv::Point2f>& p) {
@@ -38,11 +36,16 @@ float median_spacing(const std::vector<cv::Point2f>& p) {
 
 std::string_view status_name(TrackingStatus s) {
   switch (s) {
-    case TrackingStatus::NoReference: return "no_reference";
-    case TrackingStatus::Ok: return "ok";
-    case TrackingStatus::Covered: return "covered";
-    case TrackingStatus::Jump: return "jump";
-    case TrackingStatus::BadInput: return "bad_input";
+    case TrackingStatus::NoReference:
+      return "no_reference";
+    case TrackingStatus::Ok:
+      return "ok";
+    case TrackingStatus::Covered:
+      return "covered";
+    case TrackingStatus::Jump:
+      return "jump";
+    case TrackingStatus::BadInput:
+      return "bad_input";
   }
   return "unknown";
 }
@@ -142,7 +145,18 @@ void MarkerTracker::collect_reference(const cv::Mat& grey) {
 }
 
 void MarkerTracker::finish_reference(const cv::Mat&) {
-  const float max_motion = options_.max_reference_motion;
+  // Markers are steady, the scene is not. If the gel itself moves during the reference (a contact already
+  // going on), most markers move: the threshold then follows their typical motion.
+  std::vector<float> devs;
+  for (const auto& h : candidates_) {
+    cv::Point2f m(0, 0);
+    for (const auto& p : h) m += p;
+    m *= 1.f / static_cast<float>(h.size());
+    float dev = 0;
+    for (const auto& p : h) dev = std::max(dev, dist(p, m));
+    devs.push_back(dev);
+  }
+  const float max_motion = std::max(options_.max_reference_motion, 3.f * median_of(devs));
   const int max_misses = static_cast<int>(options_.max_reference_misses * static_cast<float>(collected_));
   std::vector<cv::Point2f> mean;
   std::vector<float> contrast;
@@ -421,7 +435,8 @@ int MarkerTracker::check_consistency() {
         a[k] = su[k] / s1;  // degenerate neighbourhood: the mean
       } else {
         a[k] = (su[k] * (sxx * syy - sxy * sxy) - sx * (sxu[k] * syy - sxy * syu[k]) +
-                sy * (sxu[k] * sxy - sxx * syu[k])) / det;
+                sy * (sxu[k] * sxy - sxx * syu[k])) /
+               det;
       }
     }
     fit[i] = reference_[i] + cv::Point2f(static_cast<float>(a[0]), static_cast<float>(a[1]));

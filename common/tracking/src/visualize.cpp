@@ -3,9 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
-#include <string>
-
 #include <opencv2/imgproc.hpp>
+#include <string>
 
 #include "tactile/core/error.hpp"
 

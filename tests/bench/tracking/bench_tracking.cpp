@@ -11,14 +11,13 @@
 // loops and printed beside the speeds, with the speed ratio.
 #include <benchmark/benchmark.h>
 
-#include <ctime>
 #include <cstdio>
+#include <ctime>
 #include <map>
-#include <string>
-#include <vector>
-
 #include <opencv2/features2d.hpp>
 #include <opencv2/imgproc.hpp>
+#include <string>
+#include <vector>
 
 #include "../../unit/tracking/sim_eval.hpp"
 #include "tactile/sim/episode.hpp"
@@ -51,8 +50,9 @@ const Clip& clip(int width) {
   sim::EpisodeGenerator gen(cfg);
   Clip c;
   c.lead_in = gen.options().lead_in_frames;
-  const EventClass classes[] = {EventClass::TranslationalSlip, EventClass::RotationalSlip, EventClass::Rolling,
-                                EventClass::Stable, EventClass::MakingContact, EventClass::Noncontact};
+  const EventClass classes[] = {EventClass::TranslationalSlip, EventClass::RotationalSlip,
+                                EventClass::Rolling,           EventClass::Stable,
+                                EventClass::MakingContact,     EventClass::Noncontact};
   uint64_t seed = 700;
   for (EventClass k : classes) c.episodes.push_back(gen.generate(k, ++seed));
   return clips.emplace(width, std::move(c)).first->second;
@@ -269,8 +269,8 @@ int main(int argc, char** argv) {
     g_summary["ours/" + std::to_string(w)].score = score_ours(clip(w));
     g_summary["baseline/" + std::to_string(w)].score = score_baseline(clip(w));
   }
-  std::printf("\nframes/s from the thread's CPU time (one core)\n%-9s %-9s %10s %10s %12s %12s %10s %8s\n", "size", "method", "frames/s", "med err px",
-              "field RMSE", "tracked %", "swaps", "speedup");
+  std::printf("\nframes/s from the thread's CPU time (one core)\n%-9s %-9s %10s %10s %12s %12s %10s %8s\n", "size",
+              "method", "frames/s", "med err px", "field RMSE", "tracked %", "swaps", "speedup");
   for (int w : {320, 640}) {
     const auto& o = g_summary["ours/" + std::to_string(w)];
     const auto& b = g_summary["baseline/" + std::to_string(w)];

@@ -52,12 +52,12 @@ TEST(DisplacementService, ImagesInFieldsOutCommandsAndDiagnostics) {
   std::vector<tactile_msgs::msg::DisplacementField> fields;
   std::atomic<int> hsv{0};
   std::vector<tactile_msgs::msg::Diagnostics> diags;
-  td::Subscriber<tactile_msgs::msg::DisplacementField> field_sub(
-      p, td::sensor_topic("a", "displacement"), td::qos(td::QosPreset::Sensor),
-      [&](const auto& f, const td::ReceiveInfo&) {
-        std::lock_guard<std::mutex> lock(m);
-        fields.push_back(f);
-      });
+  td::Subscriber<tactile_msgs::msg::DisplacementField> field_sub(p, td::sensor_topic("a", "displacement"),
+                                                                 td::qos(td::QosPreset::Sensor),
+                                                                 [&](const auto& f, const td::ReceiveInfo&) {
+                                                                   std::lock_guard<std::mutex> lock(m);
+                                                                   fields.push_back(f);
+                                                                 });
   td::Subscriber<sensor_msgs::msg::Image> hsv_sub(p, td::sensor_topic("a", "displacement/hsv"),
                                                   td::qos(td::QosPreset::Sensor),
                                                   [&](const auto&, const td::ReceiveInfo&) { ++hsv; });
@@ -66,7 +66,8 @@ TEST(DisplacementService, ImagesInFieldsOutCommandsAndDiagnostics) {
                                                             std::lock_guard<std::mutex> lock(m);
                                                             diags.push_back(d);
                                                           });
-  td::Publisher<sensor_msgs::msg::Image> image_pub(p, td::sensor_topic("a", "image_raw"), td::qos(td::QosPreset::Sensor));
+  td::Publisher<sensor_msgs::msg::Image> image_pub(p, td::sensor_topic("a", "image_raw"),
+                                                   td::qos(td::QosPreset::Sensor));
   td::Publisher<tactile_msgs::msg::Command> cmd_pub(p, "command", td::qos(td::QosPreset::Reliable));
   ASSERT_TRUE(wait_until([&] { return image_pub.matched() > 0 && field_sub.matched() > 0 && cmd_pub.matched() > 0; }));
 

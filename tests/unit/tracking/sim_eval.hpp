@@ -5,9 +5,8 @@
 #include <algorithm>
 #include <cmath>
 #include <functional>
-#include <vector>
-
 #include <opencv2/core.hpp>
+#include <vector>
 
 #include "tactile/sim/episode.hpp"
 #include "tactile/sim/simulator.hpp"
@@ -22,12 +21,12 @@ struct Score {
   double field_clean_se = 0;          // same vs the noise-free field
   double field_marker_se = 0;         // same vs the field of the true markers (interpolate_field on truth)
   long field_cells = 0;
-  long visible = 0;                   // visible true markers over the scored frames
-  long visible_tracked = 0;           // of those, tracked by their own track
-  long swaps = 0;                     // tracked markers sitting on another marker (> half the spacing off)
+  long visible = 0;          // visible true markers over the scored frames
+  long visible_tracked = 0;  // of those, tracked by their own track
+  long swaps = 0;            // tracked markers sitting on another marker (> half the spacing off)
   long frames = 0;
-  long spurious_reference = 0;        // reference markers that are not markers
-  long bad_status = 0;                // scored frames with a status other than Ok
+  long spurious_reference = 0;  // reference markers that are not markers
+  long bad_status = 0;          // scored frames with a status other than Ok
 
   void add(const Score& o) {
     position_error.insert(position_error.end(), o.position_error.begin(), o.position_error.end());
@@ -77,8 +76,7 @@ struct Output {
 
 /// Scores one frame. match[i] is the true marker of reference marker i (-1: none), set up on the first
 /// scored frame from the reference.
-inline void score_frame(const sim::FrameTruth& t, const Output& o, float spacing, std::vector<int>& match,
-                        Score& s) {
+inline void score_frame(const sim::FrameTruth& t, const Output& o, float spacing, std::vector<int>& match, Score& s) {
   if (match.size() != o.reference.size()) {
     match.assign(o.reference.size(), -1);
     for (size_t i = 0; i < o.reference.size(); ++i) {

@@ -5,11 +5,10 @@
 // u at the grid points.
 #include <cmath>
 #include <functional>
-#include <random>
-#include <vector>
-
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
+#include <random>
+#include <vector>
 
 #include "tactile/core/field.hpp"
 #include "tactile/tracking/grid.hpp"
@@ -34,8 +33,9 @@ struct Scene {
     std::normal_distribution<float> scatter(0.f, 0.8f * k);
     for (int r = 0; r < 12; ++r) {
       for (int c = 0; c < 15; ++c) {
-        reference.emplace_back((static_cast<float>(s.width) - 1) * 0.5f + (static_cast<float>(c) - 7.f) * px + scatter(rng),
-                               (static_cast<float>(s.height) - 1) * 0.5f + (static_cast<float>(r) - 5.5f) * py + scatter(rng));
+        reference.emplace_back(
+            (static_cast<float>(s.width) - 1) * 0.5f + (static_cast<float>(c) - 7.f) * px + scatter(rng),
+            (static_cast<float>(s.height) - 1) * 0.5f + (static_cast<float>(r) - 5.5f) * py + scatter(rng));
       }
     }
     margin = static_cast<int>(64 * k) + 8;
@@ -59,8 +59,8 @@ struct Scene {
       for (int i = 0; i < 15; ++i) {
         const cv::Point a(cvrng.uniform(0, ts.width), cvrng.uniform(0, ts.height));
         const cv::Point b(a.x + cvrng.uniform(-80, 80), a.y + cvrng.uniform(-80, 80));
-        cv::line(base, a, b, cv::Scalar(cvrng.uniform(5, 50)), std::max(1, static_cast<int>(cvrng.uniform(1, 4) * k * 2)),
-                 cv::LINE_AA);
+        cv::line(base, a, b, cv::Scalar(cvrng.uniform(5, 50)),
+                 std::max(1, static_cast<int>(cvrng.uniform(1, 4) * k * 2)), cv::LINE_AA);
       }
       for (int i = 0; i < 12; ++i) {
         const cv::Point c(cvrng.uniform(0, ts.width), cvrng.uniform(0, ts.height));
@@ -79,15 +79,18 @@ struct Scene {
   /// Renders the markers at ref + motion(ref); hidden[i] != 0 leaves marker i out.
   cv::Mat render(const Motion& motion, cv::Point2i bg_offset = {0, 0}, float brightness = 1.f, float blur = 0.6f,
                  float noise = 2.f, uint64_t seed = 1, const std::vector<uint8_t>& hidden = {}) const {
-    const int ox = std::clamp(margin + bg_offset.x, 0, 2 * margin), oy = std::clamp(margin + bg_offset.y, 0, 2 * margin);
+    const int ox = std::clamp(margin + bg_offset.x, 0, 2 * margin),
+              oy = std::clamp(margin + bg_offset.y, 0, 2 * margin);
     cv::Mat img = texture(cv::Rect(ox, oy, size.width, size.height)).clone();
     const float edge = 0.5f;
     const int reach = static_cast<int>(std::ceil(radius + 4));
     for (size_t i = 0; i < reference.size(); ++i) {
       if (i < hidden.size() && hidden[i]) continue;
       const cv::Point2f p = reference[i] + motion(reference[i]);
-      const int x0 = std::max(0, static_cast<int>(p.x) - reach), x1 = std::min(size.width - 1, static_cast<int>(p.x) + reach);
-      const int y0 = std::max(0, static_cast<int>(p.y) - reach), y1 = std::min(size.height - 1, static_cast<int>(p.y) + reach);
+      const int x0 = std::max(0, static_cast<int>(p.x) - reach),
+                x1 = std::min(size.width - 1, static_cast<int>(p.x) + reach);
+      const int y0 = std::max(0, static_cast<int>(p.y) - reach),
+                y1 = std::min(size.height - 1, static_cast<int>(p.y) + reach);
       for (int y = y0; y <= y1; ++y) {
         float* row = img.ptr<float>(y);
         for (int x = x0; x <= x1; ++x) {

@@ -15,11 +15,12 @@ using namespace tactile::tracking;
 
 namespace {
 void print(const char* what, const eval::Score& s) {
-  std::printf("%s: frames %ld, median error %.3f px (p90 %.3f, p99 %.3f), field RMSE %.3f px vs true markers' field "
-              "(%.3f vs the simulator's field, %.3f vs its noise-free field), "
-              "tracked %.2f %% of visible, swaps %ld, spurious reference markers %ld, non-ok frames %ld\n",
-              what, s.frames, s.median_error(), s.percentile_error(0.9), s.percentile_error(0.99), s.field_marker_rmse(), s.field_rmse(),
-              s.field_clean_rmse(), 100.0 * s.tracked_fraction(), s.swaps, s.spurious_reference, s.bad_status);
+  std::printf(
+      "%s: frames %ld, median error %.3f px (p90 %.3f, p99 %.3f), field RMSE %.3f px vs true markers' field "
+      "(%.3f vs the simulator's field, %.3f vs its noise-free field), "
+      "tracked %.2f %% of visible, swaps %ld, spurious reference markers %ld, non-ok frames %ld\n",
+      what, s.frames, s.median_error(), s.percentile_error(0.9), s.percentile_error(0.99), s.field_marker_rmse(),
+      s.field_rmse(), s.field_clean_rmse(), 100.0 * s.tracked_fraction(), s.swaps, s.spurious_reference, s.bad_status);
 }
 }  // namespace
 

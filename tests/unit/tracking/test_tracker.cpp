@@ -66,7 +66,8 @@ TEST(Detector, FindsMarkersWithSubpixelCentres) {
         o.polish = true;
         std::vector<float> perr;
         for (const auto& r : s.reference) {
-          auto x = MarkerDetector(o).refine(img, r + cv::Point2f(0.6f, -0.4f), 3.f, MarkerDetector(o).radius_for(size.width));
+          auto x = MarkerDetector(o).refine(img, r + cv::Point2f(0.6f, -0.4f), 3.f,
+                                            MarkerDetector(o).radius_for(size.width));
           if (x) perr.push_back(std::hypot(x->position.x - r.x, x->position.y - r.y));
         }
         EXPECT_GE(perr.size(), 178u);
@@ -228,8 +229,8 @@ TEST(Tracker, BadInputGivesStatusAndChangesNothing) {
   take_reference(p, s);
   const auto good = p.process(s.render(synth::none()));
   ASSERT_EQ(good.stats.status, TrackingStatus::Ok);
-  for (const cv::Mat& bad : {cv::Mat(), cv::Mat(240, 320, CV_32FC1, cv::Scalar(1)), cv::Mat(480, 640, CV_8UC1),
-                             cv::Mat(4, 4, CV_8UC1)}) {
+  for (const cv::Mat& bad :
+       {cv::Mat(), cv::Mat(240, 320, CV_32FC1, cv::Scalar(1)), cv::Mat(480, 640, CV_8UC1), cv::Mat(4, 4, CV_8UC1)}) {
     r = p.process(bad);
     EXPECT_EQ(r.stats.status, TrackingStatus::BadInput);
     EXPECT_FALSE(r.stats.message.empty());

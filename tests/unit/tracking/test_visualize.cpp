@@ -66,7 +66,7 @@ TEST(Overlay, ArrowsAndMarkersDrawOnGreyAndBgr) {
   std::vector<cv::Point2f> pts = {{50, 50}, {100, 100}};
   std::vector<uint8_t> ok = {1, 0};
   draw_markers(img, pts, ok, pts);
-  EXPECT_GT(img.at<cv::Vec3b>(50, 53)[1], 0);   // green: tracked
+  EXPECT_GT(img.at<cv::Vec3b>(50, 53)[1], 0);    // green: tracked
   EXPECT_GT(img.at<cv::Vec3b>(100, 103)[2], 0);  // red: filled
   cv::Mat empty;
   EXPECT_THROW(draw_markers(empty, pts), InvalidInput);

@@ -14,10 +14,9 @@
 // touching the marker and lighting gradients), and take the
 // darkness-weighted centroid of the pixels darker than half the peak darkness; two iterations.
 // The half-peak threshold keeps the weights symmetric under blur and brightness changes.
+#include <opencv2/core.hpp>
 #include <optional>
 #include <vector>
-
-#include <opencv2/core.hpp>
 
 namespace tactile::tracking {
 
@@ -76,8 +75,8 @@ class MarkerDetector {
   /// `predicted` is read.
   /// relaxed: looser shape tests (elongation x1.6, dark annulus up to 0.6, contrast x0.7), for markers
   /// whose identity is already known (tracking), e.g. a marker touched by a dark edge of the scene.
-  std::optional<Detection> refine(const cv::Mat& grey, cv::Point2f predicted, float search_radius,
-                                  float radius, bool relaxed = false) const;
+  std::optional<Detection> refine(const cv::Mat& grey, cv::Point2f predicted, float search_radius, float radius,
+                                  bool relaxed = false) const;
 
   const DetectorOptions& options() const { return options_; }
 

@@ -14,10 +14,9 @@
 // Fewer than 3 valid markers (or collinear ones): inverse-distance weighting; none: a zero field.
 #include <cstdint>
 #include <memory>
+#include <opencv2/core/types.hpp>
 #include <span>
 #include <vector>
-
-#include <opencv2/core/types.hpp>
 
 #include "tactile/core/field.hpp"
 #include "tactile/tracking/grid.hpp"

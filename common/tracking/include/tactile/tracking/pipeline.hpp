@@ -1,9 +1,8 @@
 #pragma once
 // The per-frame displacement pipeline: camera frame -> markers (detect + track) -> 30x30 field.
 // Used by the displacement service, tactile-track, tactile-view and the dataset tool.
-#include <optional>
-
 #include <opencv2/core.hpp>
+#include <optional>
 
 #include "tactile/core/field.hpp"
 #include "tactile/tracking/detector.hpp"

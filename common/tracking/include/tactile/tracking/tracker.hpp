@@ -24,12 +24,11 @@
 // detections and predictions (status Jump when that recovers them); if fewer than covered_fraction are
 // found the sensor is taken as covered: positions are held and searched again next frame.
 #include <cstdint>
+#include <opencv2/core.hpp>
 #include <span>
 #include <string>
 #include <string_view>
 #include <vector>
-
-#include <opencv2/core.hpp>
 
 #include "tactile/tracking/detector.hpp"
 

@@ -1,9 +1,8 @@
 #pragma once
 // Pictures of fields and markers: the paper's HSV colouring (hue = direction, saturation = 1,
 // value = magnitude) and arrow / marker overlays on camera images.
-#include <span>
-
 #include <opencv2/core.hpp>
+#include <span>
 
 #include "tactile/core/field.hpp"
 
@@ -27,8 +26,8 @@ cv::Mat field_to_hsv(const Field& field, const HsvOptions& options = {});
 void hsv_of(float dx, float dy, float max_magnitude, float& hue_deg, float& value);
 
 struct ArrowOptions {
-  float scale = 3.f;        // arrow length = scale * displacement
-  int step = 2;             // draw every step-th cell in each direction
+  float scale = 3.f;  // arrow length = scale * displacement
+  int step = 2;       // draw every step-th cell in each direction
   cv::Scalar color{0, 255, 0};
   int thickness = 1;
 };

@@ -125,7 +125,7 @@ int run(int argc, char** argv) {
           ++warmup;
         } else if (!t->payloads.count(s)) {
           std::printf("FAIL: %s has no %s message for the %s message stamped %s of %s (%zu of %zu arrived): a frame "
-                      "was lost on the way\n",
+                      "was lost on the way, or the service made none for it\n",
                       file, topic.c_str(), argv[6], show(s).c_str(), argv[5], t->payloads.size(), src.payloads.size());
           return 1;
         }
@@ -134,41 +134,46 @@ int run(int argc, char** argv) {
                   argv[6], topic.c_str(), warmup);
     }
   }
-  // Stamps in order; the first one that is in one run only, or whose bytes differ, is the failure.
+  // Stamps in order: the first stamp whose bytes differ is reported, then the first stamp in one run only.
   auto ia = a.payloads.begin();
   auto ib = b.payloads.begin();
   size_t same = 0;
+  std::string missing;
+  bool differ = false;
   while (ia != a.payloads.end() || ib != b.payloads.end()) {
-    if (ib == b.payloads.end() || (ia != a.payloads.end() && ia->first < ib->first)) {
-      std::printf("FAIL: %s has a %s message stamped %s that %s has not (%zu vs %zu messages)\n", f1.c_str(),
-                  topic.c_str(), show(ia->first).c_str(), f2.c_str(), a.payloads.size(), b.payloads.size());
-      return 1;
-    }
-    if (ia == a.payloads.end() || ib->first < ia->first) {
-      std::printf("FAIL: %s has a %s message stamped %s that %s has not (%zu vs %zu messages)\n", f2.c_str(),
-                  topic.c_str(), show(ib->first).c_str(), f1.c_str(), b.payloads.size(), a.payloads.size());
-      return 1;
+    const bool only_a = ib == b.payloads.end() || (ia != a.payloads.end() && ia->first < ib->first);
+    const bool only_b = !only_a && (ia == a.payloads.end() || ib->first < ia->first);
+    if (only_a || only_b) {
+      if (missing.empty()) {
+        missing = "FAIL: " + (only_a ? f1 : f2) + " has a " + topic + " message stamped " +
+                  show(only_a ? ia->first : ib->first) + " that " + (only_a ? f2 : f1) + " has not (" +
+                  std::to_string(a.payloads.size()) + " vs " + std::to_string(b.payloads.size()) + " messages)";
+      }
+      if (only_a) ++ia; else ++ib;
+      continue;
     }
     const std::string& pa = ia->second;
     const std::string& pb = ib->second;
-    if (pa != pb) {
+    if (pa != pb && !differ) {
+      differ = true;
       size_t off = 0;
       while (off < pa.size() && off < pb.size() && pa[off] == pb[off]) ++off;
       const ts::Value va = ts::decode_cdr(*a.type, bytes(pa));
       const ts::Value vb = ts::decode_cdr(*b.type, bytes(pb));
       const std::string path = first_difference(va, vb, "");
       std::printf(
-          "FAIL: %s message stamped %s (#%zu in stamp order) differs: %zu vs %zu bytes, first difference at "
+          "FAIL: %s message stamped %s (common stamp #%zu) differs: %zu vs %zu bytes, first difference at "
           "byte %zu; field %s: %s in %s, %s in %s\n",
-          topic.c_str(), show(ia->first).c_str(), same, pa.size(), pb.size(), off,
+          topic.c_str(), show(ia->first).c_str(), same + 1, pa.size(), pb.size(), off,
           path.empty() ? "(none: same values, different bytes)" : path.c_str(), value_at(va, path).c_str(),
           f1.c_str(), value_at(vb, path).c_str(), f2.c_str());
-      return 1;
     }
-    ++same;
+    if (!differ) ++same;
     ++ia;
     ++ib;
   }
+  if (!missing.empty()) std::printf("%s\n", missing.c_str());
+  if (differ || !missing.empty()) return 1;
   std::printf("ok: %zu %s messages (%s), byte-identical in both runs\n", same, topic.c_str(),
               a.type->ros_name().c_str());
   return 0;

@@ -42,8 +42,8 @@ run_once() {  # run_once N
   "$bin/tactile-record" -o "$tmp/run$n.mcap" "${topics[@]}" > "$tmp/record$n.log" 2>&1 & local r=$!; pids+=($r)
   sleep 3  # services up, recorder matched to their writers
   if [ "$n" = 2 ] && [ -n "${DETERMINISM_PERTURB:-}" ]; then
-    ( sleep 3; "$bin/tactile" pub tactile/left/command tactile_msgs/msg/Command \
-        "{target: displacement, sensor: left, verb: rereference}" --once > /dev/null 2>&1 ) &
+    ( sleep 3; "$bin/tactile" pub command tactile_msgs/msg/Command \
+        "{target: displacement, sensor: left, verb: rereference}" --once > "$tmp/perturb.log" 2>&1 ) &
   fi
   "$bin/tactile-replay" "$tmp/images.mcap" --rate 0.5 --qos reliable --wait-for-subscribers 20 --delay 1 -q \
     > "$tmp/replay$n.log" 2>&1 || fail "replay $n"

@@ -1,13 +1,15 @@
 #!/usr/bin/env bash
-# run.sh BIN_DIR COMPARE SOURCE_DIR: ~3 s of simulated camera images recorded once (tactile-record), then twice:
+# run.sh BIN_DIR COMPARE SOURCE_DIR: ~4 s of simulated camera images recorded once (tactile-record), then twice:
 # a fresh tactile-displacement (and tactile-classifier when models/lstm.tnn exists) fed by tactile-replay of that
-# recording, its fields (and events) recorded into runN.mcap; the two runs must be byte-identical per header.stamp
-# and every recorded image must have produced a field in each run.
+# recording, its fields (and events) recorded into runN.mcap. determinism-compare then requires: every image from
+# the first field on has a field in each run (the images before it are the tracker's reference frames), the same
+# stamps in both runs, and byte-identical payloads per header.stamp.
 # Delivery: the services subscribe with the "sensor" preset (best effort, keep last 5) and have no QoS option, so
-# the replay cannot be made reliable end to end; it plays at --rate 0.5 (15 frames/s) with --qos reliable on the
-# writer side and --wait-for-subscribers, and a lost frame is reported as such (not as a determinism failure).
+# the replay cannot be made reliable end to end. What makes every frame arrive here: 320x240 mono8 images (77 kB,
+# few UDP fragments; 640x480 bgr8 lost most frames under load), --rate 0.5 (15 frames/s), --qos reliable on the
+# writer side, --wait-for-subscribers. A lost frame is reported as a missing field, naming its stamp.
 # DETERMINISM_PERTURB=1 sends a re-reference command to the displacement service in the middle of run 2: the test
-# must then fail naming the first differing field (how the test was checked to be able to fail).
+# then fails naming the first differing field (how the test was checked to be able to fail).
 set -u
 bin="$1" compare="$2" src="$3"
 tmp="${TACTILE_TEST_TMP:-/tmp/determinism-$$}"

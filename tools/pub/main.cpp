@@ -112,6 +112,9 @@ int main(int argc, char** argv) {
     while (matched() == 0 && std::chrono::steady_clock::now() < until && !tactile::shutdown_requested()) {
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }
+    // Matching is seen first by the writer; give the reader's side a moment to match too, or a single
+    // message (--once) can be dropped by a reader that does not know the writer yet.
+    if (matched() > 0) std::this_thread::sleep_for(std::chrono::milliseconds(300));
     const auto period = std::chrono::nanoseconds(static_cast<int64_t>(1e9 / rate));
     auto next = std::chrono::steady_clock::now();
     int sent = 0;

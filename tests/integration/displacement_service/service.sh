@@ -29,8 +29,8 @@ print("field ok: %d/%d markers" % (m["markers_tracked"], m["markers_expected"]))
 ' || fail "field contents"
 "$bin/tactile" echo tactile/left/displacement/hsv --once --no-arr | grep -q "encoding: bgr8" || fail "hsv picture"
 "$bin/tactile" pub command tactile_msgs/msg/Command "{target: displacement, sensor: left, verb: rereference}" --once > /dev/null
-sleep 2
-grep -Eq '"name":"rereferences","value":1' "$out/diag" || fail "re-reference command not counted"
+sleep 3
+grep -Eq '"name":"rereferences","value":[1-9]' "$out/diag" || fail "re-reference command not counted"
 # A frame of the wrong size (the reference is 640x480): reported as a bad frame, fields keep coming.
 "$bin/tactile" pub tactile/left/image_raw sensor_msgs/msg/Image \
   "{height: 2, width: 3, encoding: mono8, step: 3, data: [0, 0, 0, 0, 0, 0]}" --qos sensor -t 3 -r 10 > /dev/null

@@ -48,7 +48,7 @@ int main(int argc, char** argv) {
     app.add_option("-c,--config", config_file,
                    "YAML file: defaults (rate, size, encoding, loop, seed, as_fast_as_consumed) and sensors: {NAME: "
                    "SOURCE or {source: SOURCE, key: value...}}; --sensor adds to it");
-    app.add_option("-r,--rate", rate, "frames per second for every sensor (default: the source's own; sim 30)")
+    app.add_option("-r,--rate", rate, "frames per second of every sensor that sets no fps= (default: the source's own; sim 30)")
         ->check(CLI::Range(0.01, 1000.0));
     app.add_option("--size", size, "default image size of simulated sensors (640x480, the default, or 320x240) and the size asked of V4L2 devices; files keep theirs unless a sensor says size=WxH");
     app.add_option("--encoding", encoding, "bgr8, mono8 or native (default: the source's; sim bgr8)")
@@ -79,8 +79,12 @@ int main(int argc, char** argv) {
 
     camera::ServiceOptions so;
     so.as_fast_as_consumed = fast || cfg.as_fast_as_consumed.value_or(false);
-    so.rate_hz = rate.value_or(0.0);
-    if (!rate && cfg.given.count("rate")) so.rate_hz = cfg.defaults.fps;
+    // A rate from the command line or the file applies to every sensor that does not set fps= itself.
+    if (rate || cfg.given.count("rate") || cfg.given.count("fps")) {
+      for (auto& s : cfg.sensors) {
+        if (!s.source.fps) s.source.fps = cfg.defaults.fps;
+      }
+    }
     so.stale_after = std::chrono::milliseconds(static_cast<int64_t>(stale_s * 1000));
 
     install_shutdown_handlers();

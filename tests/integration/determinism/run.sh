@@ -58,7 +58,11 @@ run_once 1
 run_once 2
 
 # 3. Compare.
-"$compare" "$tmp/run1.mcap" "$tmp/run2.mcap" "$FIELD" --expect "$tmp/images.mcap" "$IMG" || fail "displacement fields differ"
+# First the payloads (the first differing field), then that no frame went missing on the way.
+"$compare" "$tmp/run1.mcap" "$tmp/run2.mcap" "$FIELD" || fail "displacement fields differ"
+"$compare" "$tmp/run1.mcap" "$tmp/run2.mcap" "$FIELD" --expect "$tmp/images.mcap" "$IMG" > "$tmp/expect.out" ||
+  { cat "$tmp/expect.out"; fail "images without a field"; }
+grep -v "^ok:" "$tmp/expect.out"
 if [ -f "$model" ]; then
   "$compare" "$tmp/run1.mcap" "$tmp/run2.mcap" "$EVENTS" || fail "contact events differ"
 else

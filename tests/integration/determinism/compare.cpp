@@ -163,10 +163,12 @@ int run(int argc, char** argv) {
       const std::string path = first_difference(va, vb, "");
       std::printf(
           "FAIL: %s message stamped %s (common stamp #%zu) differs: %zu vs %zu bytes, first difference at "
-          "byte %zu; field %s: %s in %s, %s in %s\n",
+          "byte %zu (0x%02x vs 0x%02x); field %s: %s in %s, %s in %s\n",
           topic.c_str(), show(ia->first).c_str(), same + 1, pa.size(), pb.size(), off,
-          path.empty() ? "(none: same values, different bytes)" : path.c_str(), value_at(va, path).c_str(),
-          f1.c_str(), value_at(vb, path).c_str(), f2.c_str());
+          off < pa.size() ? static_cast<unsigned char>(pa[off]) : 0u, off < pb.size() ? static_cast<unsigned char>(pb[off]) : 0u,
+          path.empty() ? "(none: the same decoded values, so an alignment padding byte differs)" : path.c_str(),
+          path.empty() ? "-" : value_at(va, path).c_str(), f1.c_str(), path.empty() ? "-" : value_at(vb, path).c_str(),
+          f2.c_str());
     }
     if (!differ) ++same;
     ++ia;

@@ -23,7 +23,7 @@ using Factory = std::function<fdds::TopicDataType*()>;
 
 template <class T>
 std::pair<std::string, Factory> entry() {
-  return {MessageTraits<T>::ros_name, [] { return new typename MessageTraits<T>::PubSubType(); }};
+  return {MessageTraits<T>::ros_name, [] { return new ZeroPadded<typename MessageTraits<T>::PubSubType>(); }};
 }
 
 const std::map<std::string, Factory>& factories() {

@@ -16,7 +16,23 @@
 #include "tactile_msgs/msg/GripperStatePubSubTypes.h"
 #include "tactile_msgs/msg/PredictedFieldsPubSubTypes.h"
 
+#include <algorithm>
+#include <cstring>
+
 namespace tactile::dds {
+
+/// A generated TopicDataType whose serialization leaves no stale bytes: Fast CDR skips alignment padding
+/// without writing it, and writers reuse payload buffers, so padding would carry leftovers of earlier samples.
+/// Zeroing the bytes first makes equal samples byte-identical on the wire (recordings, determinism).
+template <class Base>
+class ZeroPadded : public Base {
+ public:
+  bool serialize(void* data, eprosima::fastrtps::rtps::SerializedPayload_t* payload) override {
+    const uint32_t n = std::min<uint32_t>(payload->max_size, this->getSerializedSizeProvider(data)());
+    std::memset(payload->data, 0, n);
+    return Base::serialize(data, payload);
+  }
+};
 
 /// MessageTraits<T>::PubSubType is fastddsgen's TopicDataType for T; ros_name its ROS 2 name.
 template <class T>

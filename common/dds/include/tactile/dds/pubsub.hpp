@@ -38,7 +38,7 @@ struct ReceiveInfo {
 
 template <class T>
 eprosima::fastdds::dds::TypeSupport type_support() {
-  return eprosima::fastdds::dds::TypeSupport(new typename MessageTraits<T>::PubSubType());
+  return eprosima::fastdds::dds::TypeSupport(new ZeroPadded<typename MessageTraits<T>::PubSubType>());
 }
 
 template <class T>

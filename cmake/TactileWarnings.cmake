@@ -1,7 +1,8 @@
 # tactile_target_warnings(<target>): the project's warning set, applied per target (never to generated code).
 function(tactile_target_warnings target)
   target_compile_options(${target} PRIVATE
-    $<$<COMPILE_LANGUAGE:CXX>:-Wall -Wextra -Wpedantic -Wshadow=local -Wnon-virtual-dtor>
+    # Designated initializers leave defaulted members out on purpose; GCC 12 would warn for each.
+    $<$<COMPILE_LANGUAGE:CXX>:-Wall -Wextra -Wpedantic -Wshadow=local -Wnon-virtual-dtor -Wno-missing-field-initializers>
     $<$<COMPILE_LANGUAGE:C>:-Wall -Wextra>)
   if(TACTILE_WERROR)
     target_compile_options(${target} PRIVATE -Werror)

@@ -62,7 +62,9 @@ TEST(SourceRunner, DeliversEveryFrameInOrderWithIncreasingStampsThenFinishes) {
   for (int i = 0; i < 20; ++i) {
     EXPECT_EQ(values[i], i + 1);
     EXPECT_EQ(indices[i], static_cast<uint64_t>(i));
-    if (i > 0) EXPECT_GT(stamps[i], stamps[i - 1]);
+    if (i > 0) {
+      EXPECT_GT(stamps[i], stamps[i - 1]);
+    }
   }
   const auto st = r.stats();
   EXPECT_EQ(st.frames, 20u);

@@ -31,8 +31,15 @@ contact=$(echo "$c" | counter contact_opening_um); target=$(echo "$c" | counter 
 d=$((contact - target))
 [ "$d" -ge 950 ] && [ "$d" -le 1050 ] || fail "squeeze target $target um is not 1 mm inside the contact opening $contact um"
 wait_for orchestrator/state '"message":"holding' 10 || fail "never reached HOLDING"
-l=$(state gripper/state | field object_lift_m)
-check 'x > 0.09' "$l" || fail "object lift $l m after the lift"
+# The arm (60 mm/s, 400 mm/s^2) needs ~1.8 s for the 100 mm lift, longer than the 1.5 s lift time given above:
+# HOLDING may begin while the arm still rises, so wait for the lift rather than sample it once.
+lifted=0
+for i in $(seq 1 25); do
+  l=$(state gripper/state | field object_lift_m)
+  if check 'x > 0.09' "$l"; then lifted=1; break; fi
+  sleep 0.2
+done
+[ $lifted = 1 ] || fail "object lift $l m after the lift"
 t0=$(state orchestrator/state | counter tightenings)
 [ "$t0" = "0" ] || fail "tightened before any slip: $t0"
 f0=$(state orchestrator/state | counter force_limit_mn)

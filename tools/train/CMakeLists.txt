@@ -1,9 +1,5 @@
 # tactile-train: trains the paper's classifiers and predictors with libtorch (CPU) and exports them to the
 # tactile::nn model format. Only this tool, tactile-eval's torch-free parts and the parity tests see torch.
-# Stopgap generator of ground-truth datasets from tactile::sim (until `tactile dataset` lands); no torch.
-if(TARGET tactile::sim)
-  tactile_executable(tactile-gt-dataset SOURCES gt_dataset.cpp DEPS tactile::sim tactile::dataset CLI11::CLI11)
-endif()
 if(NOT TACTILE_WITH_TORCH)
   return()
 endif()

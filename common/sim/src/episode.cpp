@@ -119,8 +119,13 @@ Script make_script(EventClass label, const ObjectProps& object_in, const Episode
   desc += fmt(", F %.1f N", force);
 
   // Class-specific parameters.
-  const double onset = uni(rng, 0.05, 0.6);
-  const double ramp_len = uni(rng, 0.08, 0.4);
+  // Labelling: a window's label names what is happening at its end, inside the part the classifier reads
+  // (the last N_in model frames; N_in 12 at stride 2 starts 0.23 s into the window). Making contact touches
+  // in the last 0.65 s (before, a touch at 0.05 s with a short ramp was over before the classifier's first
+  // frame: a "making contact" window that looked stable); breaking contact releases from 0.3 s on and is off
+  // the gel by 0.85 s (so the window ends in the receding, decayed state).
+  const double onset = label == EventClass::MakingContact ? uni(rng, 0.35, 0.85) : uni(rng, 0.3, 0.6);
+  const double ramp_len = uni(rng, 0.08, 0.25);
   double slip_speed = uni(rng, 5, 30);              // mm/s
   const double omega = uni(rng, 0.6, 3.0);          // rad/s
   const int rot_sign = uni(rng, 0, 1) < 0.5 ? -1 : 1;
@@ -128,7 +133,7 @@ Script make_script(EventClass label, const ObjectProps& object_in, const Episode
   const double ss_period = uni(rng, 0.12, 0.3);
   const double load_onset = uni(rng, 0.0, 0.35);
   const double load_len = uni(rng, 0.1, 0.35);
-  const double event_len = uni(rng, 0.5, 2.0);       // duration of the event itself
+  double event_len = uni(rng, 0.5, 2.0);             // duration of the event itself
   const double hover = uni(rng, 0, 1) < 0.6 ? uni(rng, 3, 35) : -1;
   const double hover_v = uni(rng, -15, 15);
   const double recede_v = uni(rng, 25, 60);
@@ -143,6 +148,12 @@ Script make_script(EventClass label, const ObjectProps& object_in, const Episode
   const double roll_speed = round ? uni(rng, 4, 18) : uni(rng, 6, 14);
   const bool roll_break = !round && uni(rng, 0, 1) < 0.5;
 
+  // Slips and rolls go on to the end of the window (a slip that stopped 0.4 s before the end left a window
+  // labelled slip whose newest frames are stable contact).
+  if (label == EventClass::TranslationalSlip || label == EventClass::RotationalSlip)
+    event_len = std::max(event_len, 1.05 - (load_onset + load_len));
+  else if (label == EventClass::Rolling)
+    event_len = std::max(event_len, 1.05 - 0.5 * load_onset);
   // Keep travelling contacts on the gel: at most 12 mm of travel in the window, the path centred.
   slip_speed = std::min(slip_speed, 12.0 / std::max(0.2, 1.0 - load_onset - load_len));
   if (label == EventClass::TranslationalSlip) {

@@ -38,12 +38,12 @@ int main(int argc, char** argv) {
         "ERROR while the source fails (it is reopened); counters frames, dropped_frames, late_frames,\n"
         "source_failures (and contact_states for sim-live). See docs/sensors.md."};
     std::vector<std::string> sensor_args;
-    std::string config_file, size, encoding, log_level;
+    std::string config_file, size, encoding;
+    cli::ServiceOptions common;
     std::optional<double> rate;
     std::optional<uint64_t> seed;
     bool loop = false, fast = false;
     double stale_s = 1.0;
-    int domain = -1;
     app.add_option("-s,--sensor", sensor_args, "NAME=SOURCE, repeatable: a sensor and where its frames come from");
     app.add_option("-c,--config", config_file,
                    "YAML file: defaults (rate, size, encoding, loop, seed, as_fast_as_consumed) and sensors: {NAME: "
@@ -62,10 +62,9 @@ int main(int argc, char** argv) {
     app.add_option("--stale-after", stale_s, "seconds without a frame before a sensor is reported STALE")
         ->check(CLI::Range(0.05, 3600.0))
         ->capture_default_str();
-    app.add_option("--log-level", log_level, "trace, debug, info, warn, error, off (default info or TACTILE_LOG_LEVEL)");
-    cli::add_domain_option(app, domain);
-    CLI11_PARSE(app, argc, argv);
-    log::init("camera", log_level);
+    cli::add_service_options(app, common);
+    tactile::cli::parse(app, argc, argv);
+    log::init("camera", common.log_level);
 
     camera::CameraConfig cfg;
     if (!config_file.empty()) cfg = camera::load_config(config_file);
@@ -91,7 +90,8 @@ int main(int argc, char** argv) {
     auto sources = camera::open_sensors(cfg.sensors, cfg.defaults);
     tactile::dds::ParticipantOptions po;
     po.name = "camera";
-    if (domain >= 0) po.domain = domain;
+    po.domain = common.domain_id();
+    po.profile = common.profile;
     tactile::dds::Participant participant(po);
     camera::CameraService service(participant, std::move(sources), so);
     service.start();

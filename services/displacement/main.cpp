@@ -14,8 +14,7 @@ int main(int argc, char** argv) {
                  "'rereference' on the command topic takes a new reference. See docs/tracking.md."};
     tactile::services::DisplacementConfig c;
     std::vector<std::string> sensors;
-    std::string log_level, profile;
-    int domain = -1;
+    tactile::cli::ServiceOptions so;
     int diag_ms = static_cast<int>(c.diagnostics_period.count());
     app.add_option("-s,--sensor", sensors, "sensor name(s) to serve; repeat or comma-separate (default left)")
         ->delimiter(',');
@@ -33,19 +32,17 @@ int main(int argc, char** argv) {
     app.add_option("--input", c.input_leaf, "input topic leaf: tactile/<sensor>/<leaf>")->capture_default_str();
     app.add_option("--output", c.output_leaf, "output topic leaf")->capture_default_str();
     app.add_option("--hsv-output", c.hsv_leaf, "HSV picture topic leaf")->capture_default_str();
-    app.add_option("--profile", profile, "Fast DDS participant profile name (FASTRTPS_DEFAULT_PROFILES_FILE)");
-    app.add_option("--log-level", log_level, "trace, debug, info, warn, error, off (default: TACTILE_LOG_LEVEL or info)");
-    tactile::cli::add_domain_option(app, domain);
-    CLI11_PARSE(app, argc, argv);
+    tactile::cli::add_service_options(app, so);
+    tactile::cli::parse(app, argc, argv);
 
-    tactile::log::init("displacement", log_level);
+    tactile::log::init("displacement", so.log_level);
     if (!sensors.empty()) c.sensors = sensors;
     c.diagnostics_period = std::chrono::milliseconds(diag_ms);
     tactile::install_shutdown_handlers();
     tactile::dds::ParticipantOptions po;
     po.name = "tactile-displacement";
-    po.profile = profile;
-    if (domain >= 0) po.domain = domain;
+    po.profile = so.profile;
+    po.domain = so.domain_id();
     tactile::dds::Participant participant(po);
     tactile::services::DisplacementService service(participant, c);
     std::string names;

@@ -15,8 +15,8 @@ int main(int argc, char** argv) {
                  "also each finger's tactile/<sensor>/contact_state for the camera simulator."};
     services::GripperServiceConfig cfg;
     grasp::WorldParams world;
-    std::string driver = "sim", object = "bottle", level;
-    int domain = -1;
+    std::string driver = "sim", object = "bottle";
+    cli::ServiceOptions so;
     services::RobotiqOptions robotiq;
     int slave = robotiq.slave_id;
     app.add_option("--driver", driver, "Gripper driver: sim, or robotiq (a 2F-85 over Modbus RTU on --port)")
@@ -43,16 +43,16 @@ int main(int argc, char** argv) {
         ->delimiter(',');
     app.add_option("--weight-kg", cfg.weight_kg, "Scenario: mass of each weight, kg")->check(CLI::PositiveNumber);
     app.add_option("--weight-offset", cfg.weight_offset_mm, "Scenario: weight offset from the grasp axis, mm");
-    app.add_option("--log-level", level, "trace, debug, info, warn, error, off");
-    cli::add_domain_option(app, domain);
-    app.parse(argc, argv);
-    log::init("gripper", level);
+    cli::add_service_options(app, so);
+    tactile::cli::parse(app, argc, argv);
+    log::init("gripper", so.log_level);
     auto obj = grasp::find_grasp_object(object);
     if (!obj) throw InvalidInput("--object: unknown object '" + object + "'");
     install_shutdown_handlers();
     tactile::dds::ParticipantOptions po;
     po.name = "gripper";
-    if (domain >= 0) po.domain = domain;
+    po.domain = so.domain_id();
+    po.profile = so.profile;
     tactile::dds::Participant participant(po);
     std::unique_ptr<services::GripperDriver> drv;
     if (driver == "robotiq") {

@@ -26,7 +26,7 @@ int main(int argc, char** argv) {
     app.add_option("--qos", qos_name, "reader QoS preset sensor|reliable|state (default: compatible with the publishers)")
         ->check(CLI::IsMember({"sensor", "reliable", "state"}));
     app.add_option("-w,--wait", wait_s, "seconds to wait for a publisher to appear (default 10)")->check(CLI::NonNegativeNumber);
-    TACTILE_CLI_PARSE(app, argc, argv);
+    tactile::cli::parse(app, argc, argv);
     if (once) count = 1;
 
     const auto& registry = tactile::typesys::TypeRegistry::builtin();

@@ -187,7 +187,7 @@ int main(int argc, char** argv) {
     app.add_option("--squeeze", o.params.controller.squeeze_mm, "Closed loop: squeeze after contact, mm");
     app.add_option("--close-speed", o.params.controller.close_speed_mmps, "Closed loop: closing speed, mm/s");
     add_process_options(app, o.proc);
-    app.parse(argc, argv);
+    tactile::cli::parse(app, argc, argv);
     log::init("tactile-grasp");
     install_shutdown_handlers();
     o.run_contact = what != "weights";

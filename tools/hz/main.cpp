@@ -23,7 +23,7 @@ int main(int argc, char** argv) {
     app.add_option("-d,--duration", duration, "exit after this many seconds")->check(CLI::NonNegativeNumber);
     app.add_flag("--source-time", source, "use the publishers' source timestamps instead of arrival times");
     app.add_option("-w,--wait", wait_s, "seconds to wait for a publisher to appear (default 10)")->check(CLI::NonNegativeNumber);
-    TACTILE_CLI_PARSE(app, argc, argv);
+    tactile::cli::parse(app, argc, argv);
 
     tactile::install_shutdown_handlers();
     tactile::rawdds::Participant p(domain >= 0 ? std::optional<int>(domain) : std::nullopt);

@@ -106,7 +106,7 @@ int main(int argc, char** argv) {
     bool fast = false;
     app.add_option("files", files, "MCAP files")->required()->check(CLI::ExistingFile);
     app.add_flag("--summary-only", fast, "read only the summary (no per-topic sizes; fast on huge files)");
-    TACTILE_CLI_PARSE(app, argc, argv);
+    tactile::cli::parse(app, argc, argv);
     for (size_t i = 0; i < files.size(); ++i) {
       if (i) std::printf("\n");
       info(files[i], !fast);

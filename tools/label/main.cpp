@@ -161,7 +161,7 @@ int main(int argc, char** argv) {
     app.add_flag("--headless", headless, "no window (scripted runs without a display)");
     app.add_option("--log-level", log_level, "trace, debug, info, warn, error, off");
     cli::add_domain_option(app, domain);
-    CLI11_PARSE(app, argc, argv);
+    tactile::cli::parse(app, argc, argv);
     log::init("label", log_level);
     install_shutdown_handlers();
 

@@ -21,7 +21,7 @@ int main(int argc, char** argv) {
     app.add_option("-d,--duration", duration, "stop everything after this many seconds")->check(CLI::NonNegativeNumber);
     app.add_option("--grace", grace, "seconds between SIGINT and SIGKILL when stopping (default 5)")->check(CLI::NonNegativeNumber);
     app.add_flag("--dry-run", dry, "print the commands instead of running them");
-    TACTILE_CLI_PARSE(app, argc, argv);
+    tactile::cli::parse(app, argc, argv);
     std::map<std::string, std::string> overrides;
     for (const auto& s : sets) {
       const auto eq = s.find('=');

@@ -20,7 +20,7 @@ int main(int argc, char** argv) {
     auto* doc = app.add_subcommand("doctor", "check a file completely; exit 1 and list the problems if any");
     std::vector<std::string> files;
     doc->add_option("files", files, "MCAP files")->required()->check(CLI::ExistingFile);
-    TACTILE_CLI_PARSE(app, argc, argv);
+    tactile::cli::parse(app, argc, argv);
 
     if (*rec) {
       if (out.empty()) {

@@ -74,7 +74,7 @@ int main(int argc, char** argv) {
         ->check(CLI::IsMember({"cyclone", "fastdds"}));
     app.add_option("-w,--wait-matching", wait_s, "seconds to wait for a subscriber before the first message (default 2)")
         ->check(CLI::NonNegativeNumber);
-    TACTILE_CLI_PARSE(app, argc, argv);
+    tactile::cli::parse(app, argc, argv);
     if (once) times = 1;
 
     const auto& st = tactile::typesys::TypeRegistry::builtin().at(type);

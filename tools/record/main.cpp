@@ -106,7 +106,7 @@ int main(int argc, char** argv) {
         ->check(CLI::Range(0, 99));
     app.add_option("--log-level", level, "trace, debug, info (default), warn, error, off");
     tactile::cli::add_domain_option(app, domain);
-    TACTILE_CLI_PARSE(app, argc, argv);
+    tactile::cli::parse(app, argc, argv);
 
     tactile::log::init("tactile-record", level);
     o.writer.compression = tactile::mcap::compression_from_name(compression);

@@ -89,7 +89,7 @@ int main(int argc, char** argv) {
         ->check(CLI::Range(0, 99));
     app.add_option("--log-level", level, "trace, debug, info (default), warn, error, off");
     cli::add_domain_option(app, domain);
-    TACTILE_CLI_PARSE(app, argc, argv);
+    tactile::cli::parse(app, argc, argv);
     log::init("tactile-replay", level);
     install_shutdown_handlers();
 

@@ -119,11 +119,7 @@ int main(int argc, char** argv) {
 
     auto* list = app.add_subcommand("objects", "list the training and held-out object sets");
 
-    try {
-      app.parse(argc, argv);
-    } catch (const CLI::ParseError& e) {
-      return app.exit(e) == 0 ? 0 : 2;  // help: 0; bad usage: 2 (CLI11 printed the message)
-    }
+    tactile::cli::parse(app, argc, argv);
 
     if (*sheet) {
       auto gen = sheet_common.generator();

@@ -29,7 +29,7 @@ int main(int argc, char** argv) {
     app.add_flag("-v,--verbose", verbose, "show type, counts and publisher QoS (like ros2 topic list -v)");
     app.add_flag("-a,--all", all, "also show non-ROS topics (without the rt/ prefix)");
     app.add_flag("--wire", plain, "print wire names (rt/..., pkg::msg::dds_::T_) instead of ROS 2 names");
-    TACTILE_CLI_PARSE(app, argc, argv);
+    tactile::cli::parse(app, argc, argv);
 
     tactile::rawdds::Participant p(domain >= 0 ? std::optional<int>(domain) : std::nullopt);
     tactile::rawdds::Discovery d(p);

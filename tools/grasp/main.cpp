@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "plot.hpp"
+#include "learned_source.hpp"
 #include "processes.hpp"
 #include "tactile/cli/main.hpp"
 #include "tactile/core/error.hpp"
@@ -37,6 +38,8 @@ struct Options {
   bool run_weights = true;
   ExperimentParams params;
   ProcessOptions proc;
+  LearnedSourceOptions learned;
+  std::string camera = "640x480";
 };
 
 std::vector<GraspObject> pick_objects(const std::vector<std::string>& names) {
@@ -64,9 +67,20 @@ int run(const Options& o) {
   TruthSourceParams tp;
   tp.latency_s = o.latency_s;
   GroundTruthEventSource truth(tp);
+  std::unique_ptr<LearnedEventSource> learned;
   std::unique_ptr<ExperimentBackend> backend;
-  if (o.in_process) backend = std::make_unique<InProcessBackend>(truth);
-  else {
+  if (o.in_process && o.proc.perception == "models") {
+    LearnedSourceOptions lo = o.learned;
+    if (!o.proc.classifier_model.empty()) lo.classifier_model = o.proc.classifier_model;
+    if (!o.proc.predictor_model.empty()) lo.predictor_model = o.proc.predictor_model;
+    lo.width = o.camera == "320x240" ? 320 : 640;
+    lo.height = o.camera == "320x240" ? 240 : 480;
+    lo.camera_rate_hz = o.params.camera_rate_hz;
+    learned = std::make_unique<LearnedEventSource>(lo);
+    backend = std::make_unique<InProcessBackend>(*learned, "tactile-grasp --in-process --perception models --camera " + o.camera + " --camera-preset " + lo.preset);
+  } else if (o.in_process) {
+    backend = std::make_unique<InProcessBackend>(truth, "tactile-grasp --in-process");
+  } else {
     ProcessOptions po = o.proc;
     po.truth_latency_s = o.latency_s;
     backend = std::make_unique<ProcessBackend>(po, o.params, o.out);
@@ -187,6 +201,13 @@ int main(int argc, char** argv) {
     app.add_option("--squeeze", o.params.controller.squeeze_mm, "Closed loop: squeeze after contact, mm");
     app.add_option("--close-speed", o.params.controller.close_speed_mmps, "Closed loop: closing speed, mm/s");
     add_process_options(app, o.proc);
+    app.add_option("--camera", o.camera, "--in-process --perception models: simulated camera size")
+        ->check(CLI::IsMember({"640x480", "320x240"}))->capture_default_str();
+    app.add_option("--camera-preset", o.learned.preset, "--in-process --perception models: render preset")
+        ->check(CLI::IsMember({"clean", "typical", "worst"}))->capture_default_str();
+    app.add_option("--perception-latency", o.learned.latency_s,
+                   "--in-process --perception models: time from a frame to its decision at the orchestrator, s")
+        ->check(CLI::NonNegativeNumber)->capture_default_str();
     tactile::cli::parse(app, argc, argv);
     log::init("tactile-grasp");
     install_shutdown_handlers();

@@ -31,11 +31,13 @@ using namespace tactile::grasp;
 void add_process_options(CLI::App& app, ProcessOptions& o) {
   app.add_option("--bin-dir", o.bin_dir, "Folder of the tactile-* programs (default: beside tactile-grasp)");
   app.add_option("--perception", o.perception,
-                 "Without --in-process: truth (tactile-gripper --truth-events, a STAND-IN) or models (tactile-camera "
-                 "sim-live + tactile-displacement + tactile-classifier + tactile-predictor)")
+                 "truth: the simulation's ground truth as events (a STAND-IN; without --in-process published by "
+                 "tactile-gripper --truth-events); models: the learned path (simulated FingerVision images -> tracking "
+                 "-> classifier + predictor; with --in-process the same libraries in this process, in lock-step, "
+                 "else the tactile-camera sim-live, tactile-displacement, tactile-classifier, tactile-predictor processes)")
       ->check(CLI::IsMember({"truth", "models"}));
-  app.add_option("--classifier-model", o.classifier_model, "--perception models: classifier model file (.tnn)");
-  app.add_option("--predictor-model", o.predictor_model, "--perception models: predictor model file (.tnn)");
+  app.add_option("--classifier-model", o.classifier_model, "--perception models: classifier model file (.tnn; default models/lstm.tnn)");
+  app.add_option("--predictor-model", o.predictor_model, "--perception models: predictor model file (.tnn; default models/pixelmotionnet.tnn)");
   app.add_option("--log-dir", o.log_dir, "Without --in-process: folder for the processes' logs (default OUT/logs)");
 }
 

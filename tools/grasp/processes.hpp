@@ -28,13 +28,13 @@ class ExperimentBackend {
                                            const grasp::ExperimentParams& params, uint64_t seed) = 0;
 };
 
-/// The libraries in this process with an EventSource (the ground-truth stand-in).
+/// The libraries in this process with an EventSource (the ground-truth stand-in, or the learned perception).
 class InProcessBackend : public ExperimentBackend {
  public:
-  explicit InProcessBackend(grasp::EventSource& source) : source_(source) {}
+  InProcessBackend(grasp::EventSource& source, std::string command) : source_(source), command_(std::move(command)) {}
   std::string source_name() const override { return source_.name(); }
   bool stand_in() const override { return source_.is_stand_in(); }
-  std::string describe() const override { return "tactile-grasp --in-process"; }
+  std::string describe() const override { return command_; }
   std::vector<grasp::ContactExperimentRow> contact_experiment(const std::vector<grasp::GraspObject>& objects, int trials,
                                                               double sigma_mm, const grasp::ExperimentParams& params,
                                                               uint64_t seed,
@@ -52,6 +52,7 @@ class InProcessBackend : public ExperimentBackend {
 
  private:
   grasp::EventSource& source_;
+  std::string command_;
 };
 
 struct ProcessOptions {

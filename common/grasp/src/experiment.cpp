@@ -13,6 +13,7 @@ class Runner {
  public:
   Runner(const GraspObject& object, ControllerConfig cfg, const ExperimentParams& p, EventSource& src, uint64_t seed)
       : p_(p), world_(p.world, object), ctl_(std::move(cfg)), src_(src) {
+    src_.configure_trial(ctl_.config());
     src_.reset(seed);
     res_.object = object.name;
     res_.mode = ctl_.config().mode;

@@ -21,6 +21,9 @@ class EventSource {
   virtual std::string name() const = 0;
   /// True for stand-ins that read simulation truth instead of recognising events from tactile images.
   virtual bool is_stand_in() const = 0;
+  /// The controller of the next trial, before reset(): a source may skip work the controller will not read
+  /// (events in open loop without slip reaction, forecasts without the predicted reaction).
+  virtual void configure_trial(const ControllerConfig& config) { (void)config; }
   /// A new trial.
   virtual void reset(uint64_t seed) = 0;
   /// Feeds the contact state of one sensor at time t (s, the simulation clock, called at the simulation

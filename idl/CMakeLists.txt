@@ -14,7 +14,8 @@ set(TACTILE_IDL_FILES
   tactile_msgs/msg/GripperState.idl
   tactile_msgs/msg/ContactState.idl
   tactile_msgs/msg/Diagnostics.idl
-  tactile_msgs/msg/Command.idl)
+  tactile_msgs/msg/Command.idl
+  tactile_msgs/msg/OrchestratorState.idl)
 set(TACTILE_IDL_FILES ${TACTILE_IDL_FILES} PARENT_SCOPE)
 
 # tactile::msgs_fastdds - C++ types and PubSubTypes (fastddsgen -typeros2), for the services.

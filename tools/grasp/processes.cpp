@@ -68,7 +68,7 @@ struct ProcessBackend::Impl {
   std::unique_ptr<td::Participant> participant;
   std::unique_ptr<td::Publisher<tactile_msgs::msg::Command>> command_pub;
   std::unique_ptr<td::Subscriber<tactile_msgs::msg::GripperState>> gripper_sub;
-  std::unique_ptr<td::Subscriber<tactile_msgs::msg::Diagnostics>> orch_sub;
+  std::unique_ptr<td::Subscriber<tactile_msgs::msg::OrchestratorState>> orch_sub;
   std::vector<std::unique_ptr<td::Subscriber<tactile_msgs::msg::ContactEvent>>> event_subs;
   std::vector<std::unique_ptr<td::Subscriber<tactile_msgs::msg::ContactState>>> contact_subs;
   std::mutex mutex;
@@ -77,7 +77,7 @@ struct ProcessBackend::Impl {
   GripperReading gripper;
   Phase phase = Phase::Idle;
   std::string orch_message;
-  std::map<std::string, uint64_t> counters;
+  tactile_msgs::msg::OrchestratorState orch;  ///< the latest orchestrator/state
   EventClass truth = EventClass::Noncontact;
   std::string source_model;
   /// Object mass plus the weights put on it (known to the tool, which adds them).
@@ -165,7 +165,7 @@ struct ProcessBackend::Impl {
     s.opening_mm = gripper.opening_mm;
     s.target_mm = gripper.target_opening_mm;
     s.force_n = gripper.force_n;
-    s.force_limit_n = static_cast<double>(counters["force_limit_mn"]) * 1e-3;
+    s.force_limit_n = orch.force_limit_n();
     s.lift_mm = gripper.object_lift_mm;
     s.load_kg = load_kg;
     s.phase = phase;
@@ -232,16 +232,15 @@ ProcessBackend::ProcessBackend(ProcessOptions options, const grasp::ExperimentPa
           m.gripper.message = s.message();
           m.sample_locked();
         });
-    m.orch_sub = std::make_unique<td::Subscriber<tactile_msgs::msg::Diagnostics>>(
+    m.orch_sub = std::make_unique<td::Subscriber<tactile_msgs::msg::OrchestratorState>>(
         *m.participant, "orchestrator/state", td::qos(td::QosPreset::State),
-        [&m](const tactile_msgs::msg::Diagnostics& d, const td::ReceiveInfo&) {
+        [&m](const tactile_msgs::msg::OrchestratorState& d, const td::ReceiveInfo&) {
           std::lock_guard<std::mutex> lock(m.mutex);
           m.have_orch = true;
-          m.orch_message = d.message();
-          const uint64_t before = m.counters["tightenings"];
-          for (const auto& k : d.counters()) m.counters[k.name()] = k.value();
-          if (m.logging && m.log && m.counters["tightenings"] > before) m.log->tighten_times_s.push_back(m.now());
-          m.phase = static_cast<Phase>(m.counters["phase"]);
+          m.orch_message = d.phase_name() + ": " + d.reason();
+          if (m.logging && m.log && d.tightenings() > m.orch.tightenings()) m.log->tighten_times_s.push_back(m.now());
+          m.orch = d;
+          m.phase = static_cast<Phase>(d.phase());
         });
     for (const auto& s : m.o.sensors) {
       m.event_subs.push_back(std::make_unique<td::Subscriber<tactile_msgs::msg::ContactEvent>>(
@@ -297,7 +296,7 @@ void prepare(ProcessBackend::Impl& m, const GraspObject& object, GraspMode mode,
   m.send("orchestrator", "reaction", reaction_name(reaction));
   if (!m.wait(10.0, [&] {
         return m.phase == Phase::Idle && m.gripper.opening_mm > 84.0 && m.gripper.object_lift_mm == 0.0 &&
-               m.counters["mode"] == static_cast<uint64_t>(mode) && m.counters["reaction"] == static_cast<uint64_t>(reaction);
+               m.orch.mode() == static_cast<uint8_t>(mode) && m.orch.reaction() == static_cast<uint8_t>(reaction);
       })) {
     throw Error("the processes did not reset for a trial on '" + object.name + "' (orchestrator: " + m.orch_message + ")");
   }
@@ -318,9 +317,9 @@ void end_log(ProcessBackend::Impl& m, TrialResult& r) {
   std::lock_guard<std::mutex> lock(m.mutex);
   m.logging = false;
   m.log = nullptr;
-  r.tightenings = static_cast<int>(m.counters["tightenings"]);
-  r.slip_events = static_cast<int>(m.counters["slip_events"]);
-  r.slip_forecasts = static_cast<int>(m.counters["slip_forecasts"]);
+  r.tightenings = static_cast<int>(m.orch.tightenings());
+  r.slip_events = static_cast<int>(m.orch.slip_events());
+  r.slip_forecasts = static_cast<int>(m.orch.slip_forecasts());
   r.final_force_n = m.gripper.force_n;
   r.final_lift_mm = m.gripper.object_lift_mm;
   r.dropped = m.gripper.message == "object dropped";
@@ -347,9 +346,9 @@ TrialResult ProcessBackend::contact_trial(const GraspObject& object, GraspMode m
   const double opening = mode == GraspMode::OpenLoop ? std::max(0.0, measured)
                                                      : std::clamp(measured + params.pre_grasp_margin_mm, 1.0, 85.0);
   begin_log(m, r, params.keep_log);
-  const uint64_t grasps = m.counters["grasps"];
+  const uint32_t grasps = m.orch.grasps();
   m.send("orchestrator", "grasp", fmt(opening));
-  m.wait(5.0, [&] { return m.counters["grasps"] > grasps; });
+  m.wait(5.0, [&] { return m.orch.grasps() > grasps; });
   m.wait(60.0, [&] { return m.phase == Phase::Done || m.phase == Phase::Failed; });
   end_log(m, r);
   r.success = r.final_phase == Phase::Done && !r.dropped &&

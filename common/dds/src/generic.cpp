@@ -35,6 +35,7 @@ const std::map<std::string, Factory>& factories() {
       entry<tactile_msgs::msg::ContactForecast>(),     entry<tactile_msgs::msg::GripperCommand>(),
       entry<tactile_msgs::msg::GripperState>(),        entry<tactile_msgs::msg::ContactState>(),
       entry<tactile_msgs::msg::Diagnostics>(),         entry<tactile_msgs::msg::Command>(),
+      entry<tactile_msgs::msg::OrchestratorState>(),
   };
   return table;
 }

@@ -188,4 +188,15 @@ Invalid validate(const tactile_msgs::msg::Command& m) {
   return std::nullopt;
 }
 
+Invalid validate(const tactile_msgs::msg::OrchestratorState& m) {
+  if (auto e = validate(m.header())) return e;
+  if (m.phase() > 8) return "phase " + n(m.phase()) + " is not 0..8";
+  if (m.mode() > 1) return "mode " + n(m.mode()) + " is not CLOSED_LOOP(0) or OPEN_LOOP(1)";
+  if (m.reaction() > 2) return "reaction " + n(m.reaction()) + " is not NONE(0), DETECTED(1) or PREDICTED(2)";
+  if (auto e = finite(m.target_opening_m(), "target_opening_m")) return e;
+  if (auto e = finite(m.force_limit_n(), "force_limit_n")) return e;
+  if (auto e = finite(m.contact_opening_m(), "contact_opening_m")) return e;
+  return std::nullopt;
+}
+
 }  // namespace tactile::dds

@@ -29,8 +29,6 @@ double parse_number(const std::string& s, const std::string& what) {
   }
 }
 
-uint64_t micro(double mm) { return std::isfinite(mm) && mm > 0 ? static_cast<uint64_t>(std::llround(mm * 1000.0)) : 0; }
-
 }  // namespace
 
 void OrchestratorConfig::validate() const {
@@ -95,9 +93,13 @@ OrchestratorService::OrchestratorService(dds::Participant& participant, Orchestr
   std::vector<td::StreamStats*> ins = {&gripper_sub_->stats(), &control_sub_->stats()};
   for (auto& s : event_subs_) ins.push_back(&s->stats());
   for (auto& s : forecast_subs_) ins.push_back(&s->stats());
-  diag_ = std::make_unique<td::DiagnosticsReporter>(
+  auto diag = std::make_unique<td::DiagnosticsReporter>(
       participant, "orchestrator", "", ins,
       std::vector<td::StreamStats*>{&gripper_pub_.stats(), &arm_pub_.stats(), &state_pub_.stats()});
+  {
+    std::lock_guard<std::mutex> lock(mutex_);  // callbacks may already run publish_state()
+    diag_ = std::move(diag);
+  }
   thread_ = std::thread([this] { loop(); });
 }
 
@@ -161,29 +163,24 @@ void OrchestratorService::apply(const grasp::ControllerOutput& out) {
 void OrchestratorService::publish_state() {
   // mutex_ held
   const auto& st = controller_.status();
-  tactile_msgs::msg::Diagnostics m;
+  tactile_msgs::msg::OrchestratorState m;
   m.header().stamp(td::to_msg(now_stamp()));
   m.header().frame_id("orchestrator");
-  m.process("orchestrator");
-  m.level(st.phase == grasp::Phase::Failed ? 2 : 0);
-  m.message(last_state_);
-  auto counter = [&](const char* name, uint64_t v) {
-    tactile_msgs::msg::Counter c;
-    c.name(name);
-    c.value(v);
-    m.counters().push_back(c);
-  };
-  counter("phase", static_cast<uint64_t>(st.phase));
-  counter("mode", static_cast<uint64_t>(st.mode));
-  counter("reaction", static_cast<uint64_t>(st.reaction));
-  counter("grasps", grasps_);
-  counter("tightenings", static_cast<uint64_t>(st.tightenings));
-  counter("slip_events", static_cast<uint64_t>(st.slip_events));
-  counter("slip_forecasts", static_cast<uint64_t>(st.slip_forecasts));
-  counter("target_opening_um", micro(st.target_opening_mm));
-  counter("force_limit_mn", micro(st.force_limit_n));
-  counter("contact_opening_um", micro(st.contact_opening_mm));
+  m.phase(static_cast<uint8_t>(st.phase));
+  m.phase_name(grasp::phase_name(st.phase));
+  m.reason(st.reason);
+  m.mode(static_cast<uint8_t>(st.mode));
+  m.reaction(static_cast<uint8_t>(st.reaction));
+  m.grasps(static_cast<uint32_t>(grasps_));
+  m.tightenings(static_cast<uint32_t>(st.tightenings));
+  m.slip_events(static_cast<uint32_t>(st.slip_events));
+  m.slip_forecasts(static_cast<uint32_t>(st.slip_forecasts));
+  auto metres = [](double mm) { return std::isfinite(mm) ? static_cast<float>(mm * 1e-3) : 0.f; };
+  m.target_opening_m(metres(st.target_opening_mm));
+  m.force_limit_n(std::isfinite(st.force_limit_n) ? static_cast<float>(st.force_limit_n) : 0.f);
+  m.contact_opening_m(metres(st.contact_opening_mm));
   state_pub_.publish(m);
+  if (diag_) diag_->set_status(st.phase == grasp::Phase::Failed ? td::Level::Error : td::Level::Ok, last_state_);
 }
 
 void OrchestratorService::on_control(const tactile_msgs::msg::Command& m) {

@@ -50,7 +50,7 @@ TEST(TypesysCyclone, BytesAreIdenticalToCycloneForRandomValues) {
       }
     }
   }
-  EXPECT_EQ(compared, 14u * 200u * 2u);
+  EXPECT_EQ(compared, 15u * 200u * 2u);
 }
 
 TEST(TypesysCyclone, Xcdr2BytesAreIdenticalToCyclone) {

@@ -23,6 +23,7 @@
 #include "tactile_msgs/msg/DiagnosticsPubSubTypes.h"
 #include "tactile_msgs/msg/DisplacementFieldPubSubTypes.h"
 #include "tactile_msgs/msg/GripperCommandPubSubTypes.h"
+#include "tactile_msgs/msg/OrchestratorStatePubSubTypes.h"
 #include "tactile_msgs/msg/GripperStatePubSubTypes.h"
 #include "tactile_msgs/msg/PredictedFieldsPubSubTypes.h"
 
@@ -39,6 +40,8 @@ const std::map<std::string, FastCodec>& codecs() {
       {"sensor_msgs/msg/CompressedImage",
        codec<sensor_msgs::msg::CompressedImage, sensor_msgs::msg::CompressedImagePubSubType>()},
       {"tactile_msgs/msg/Command", codec<tactile_msgs::msg::Command, tactile_msgs::msg::CommandPubSubType>()},
+      {"tactile_msgs/msg/OrchestratorState",
+       codec<tactile_msgs::msg::OrchestratorState, tactile_msgs::msg::OrchestratorStatePubSubType>()},
       {"tactile_msgs/msg/ContactEvent",
        codec<tactile_msgs::msg::ContactEvent, tactile_msgs::msg::ContactEventPubSubType>()},
       {"tactile_msgs/msg/ContactForecast",
@@ -87,7 +90,7 @@ TEST(TypesysFastdds, BytesAreIdenticalToFastCdrForRandomValues) {
       }
     }
   }
-  EXPECT_EQ(compared, 14u * 200u * 2u);
+  EXPECT_EQ(compared, 15u * 200u * 2u);
 }
 
 TEST(TypesysFastdds, FieldsSetInFastDdsDecodeToTheSameNames) {

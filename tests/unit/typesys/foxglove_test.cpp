@@ -86,5 +86,5 @@ TEST(TypesysFoxglove, SchemasParseAndSamplesDecodeToTheSameValues) {
   std::ifstream in(out);
   const std::string output((std::istreambuf_iterator<char>(in)), {});
   EXPECT_EQ(rc, 0) << output;
-  EXPECT_NE(output.find("14 types, 1120 samples: all equal"), std::string::npos) << output;
+  EXPECT_NE(output.find("15 types, 1200 samples: all equal"), std::string::npos) << output;
 }

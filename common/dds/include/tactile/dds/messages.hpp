@@ -14,6 +14,7 @@
 #include "tactile_msgs/msg/DisplacementFieldPubSubTypes.h"
 #include "tactile_msgs/msg/GripperCommandPubSubTypes.h"
 #include "tactile_msgs/msg/GripperStatePubSubTypes.h"
+#include "tactile_msgs/msg/OrchestratorStatePubSubTypes.h"
 #include "tactile_msgs/msg/PredictedFieldsPubSubTypes.h"
 
 #include <algorithm>
@@ -59,6 +60,7 @@ TACTILE_DDS_MESSAGE(tactile_msgs::msg, GripperState, "tactile_msgs/msg/GripperSt
 TACTILE_DDS_MESSAGE(tactile_msgs::msg, ContactState, "tactile_msgs/msg/ContactState")
 TACTILE_DDS_MESSAGE(tactile_msgs::msg, Diagnostics, "tactile_msgs/msg/Diagnostics")
 TACTILE_DDS_MESSAGE(tactile_msgs::msg, Command, "tactile_msgs/msg/Command")
+TACTILE_DDS_MESSAGE(tactile_msgs::msg, OrchestratorState, "tactile_msgs/msg/OrchestratorState")
 
 #undef TACTILE_DDS_MESSAGE
 

@@ -26,6 +26,7 @@ Invalid validate(const tactile_msgs::msg::GripperState& m);
 Invalid validate(const tactile_msgs::msg::ContactState& m);
 Invalid validate(const tactile_msgs::msg::Diagnostics& m);
 Invalid validate(const tactile_msgs::msg::Command& m);
+Invalid validate(const tactile_msgs::msg::OrchestratorState& m);
 
 /// Bytes per pixel of a sensor_msgs/Image encoding this project reads (mono8, bgr8, rgb8, bgra8, rgba8,
 /// mono16); 0 for any other.

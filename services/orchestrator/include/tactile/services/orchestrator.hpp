@@ -7,11 +7,11 @@
 //                 grasp [opening_mm] | release | reset | mode closed_loop|open_loop | reaction none|detected|predicted
 //   publishes   gripper/command            (tactile_msgs/GripperCommand, reliable)
 //               command                    target "arm", verb "lift", argument "<height_mm>"
-//               orchestrator/state         (tactile_msgs/Diagnostics, state QoS): process "orchestrator",
-//                                          message "<phase>: <reason>", level OK / ERROR (failed), counters
-//                                          phase, tightenings, slip_events, slip_forecasts, grasps,
-//                                          target_opening_um, force_limit_mn, contact_opening_um
-//               diagnostics
+//               orchestrator/state         (tactile_msgs/OrchestratorState, state QoS): phase and its name, the
+//                                          reason of the last transition, mode, reaction, grasps, tightenings,
+//                                          slip events/forecasts acted on, target opening, force limit, contact
+//                                          opening; on every transition and at about 2 Hz
+//               diagnostics                (health: rates of every input and output, ERROR while FAILED)
 // Every input is timed by its arrival (monotonic clock), so clocks of other machines do not matter.
 #include <atomic>
 #include <memory>
@@ -67,7 +67,7 @@ class OrchestratorService {
 
   dds::Publisher<tactile_msgs::msg::GripperCommand> gripper_pub_;
   dds::Publisher<tactile_msgs::msg::Command> arm_pub_;
-  dds::Publisher<tactile_msgs::msg::Diagnostics> state_pub_;
+  dds::Publisher<tactile_msgs::msg::OrchestratorState> state_pub_;
   std::vector<std::unique_ptr<dds::Subscriber<tactile_msgs::msg::ContactEvent>>> event_subs_;
   std::vector<std::unique_ptr<dds::Subscriber<tactile_msgs::msg::ContactForecast>>> forecast_subs_;
   std::unique_ptr<dds::Subscriber<tactile_msgs::msg::GripperState>> gripper_sub_;

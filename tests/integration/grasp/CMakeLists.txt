@@ -7,3 +7,6 @@ tactile_add_test(grasp_orchestrator_service DDS LABELS integration TIMEOUT 90
 # PixelMotionNet -> the orchestrator's state machine -> the gripper model.
 tactile_add_test(grasp_learned_in_process LABELS integration TIMEOUT 300
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/learned_in_process.sh ${CMAKE_BINARY_DIR}/bin ${CMAKE_SOURCE_DIR}/models)
+# The experiments on the real processes (tactile-gripper --truth-events + tactile-orchestrator over DDS).
+tactile_add_test(grasp_processes_truth DDS LABELS integration TIMEOUT 240
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/processes_truth.sh ${CMAKE_BINARY_DIR}/bin)

@@ -3,6 +3,8 @@
 #include <zlib.h>
 
 #include <climits>
+#include <concepts>
+#include <type_traits>
 
 #include "bytes.hpp"
 #include "tactile/mcap/crc32.hpp"
@@ -101,39 +103,113 @@ std::map<uint16_t, uint64_t> Cursor::map16_64(const char* field) {
   return m;
 }
 
-void encode(ByteWriter& w, const Header& h) {
-  size_t at = w.begin_record(Opcode::Header);
-  w.str(h.profile);
-  w.str(h.library);
+
+
+
+
+namespace {
+
+template <class T, class U>
+concept Record = std::same_as<std::remove_const_t<T>, U>;
+
+// The fields of the fixed-layout records in wire order (https://mcap.dev/spec): one list serves the encoder
+// and the decoder, so the two cannot disagree. FIELD(x) hands the member and its name to the visitor.
+#define FIELD(x) f(r.x, #x)
+template <Record<Header> R, class F>
+void fields(R& r, F&& f) { FIELD(profile); FIELD(library); }
+template <Record<Footer> R, class F>
+void fields(R& r, F&& f) { FIELD(summary_start); FIELD(summary_offset_start); FIELD(summary_crc); }
+template <Record<Schema> R, class F>
+void fields(R& r, F&& f) { FIELD(id); FIELD(name); FIELD(encoding); FIELD(data); }
+template <Record<Channel> R, class F>
+void fields(R& r, F&& f) { FIELD(id); FIELD(schema_id); FIELD(topic); FIELD(message_encoding); FIELD(metadata); }
+template <Record<ChunkIndex> R, class F>
+void fields(R& r, F&& f) {
+  FIELD(message_start_time); FIELD(message_end_time); FIELD(chunk_start_offset); FIELD(chunk_length);
+  FIELD(message_index_offsets); FIELD(message_index_length); FIELD(compression); FIELD(compressed_size);
+  FIELD(uncompressed_size);
+}
+template <Record<Statistics> R, class F>
+void fields(R& r, F&& f) {
+  FIELD(message_count); FIELD(schema_count); FIELD(channel_count); FIELD(attachment_count); FIELD(metadata_count);
+  FIELD(chunk_count); FIELD(message_start_time); FIELD(message_end_time); FIELD(channel_message_counts);
+}
+template <Record<Metadata> R, class F>
+void fields(R& r, F&& f) { FIELD(name); FIELD(metadata); }
+template <Record<MetadataIndex> R, class F>
+void fields(R& r, F&& f) { FIELD(offset); FIELD(length); FIELD(name); }
+template <Record<SummaryOffset> R, class F>
+void fields(R& r, F&& f) { FIELD(group_opcode); FIELD(group_start); FIELD(group_length); }
+#undef FIELD
+
+template <class>
+constexpr bool kUnsupported = false;
+
+struct Put {
+  ByteWriter& w;
+  template <class T>
+  void operator()(const T& v, const char*) {
+    if constexpr (std::is_same_v<T, uint8_t>) w.u8(v);
+    else if constexpr (std::is_same_v<T, uint16_t>) w.u16(v);
+    else if constexpr (std::is_same_v<T, uint32_t>) w.u32(v);
+    else if constexpr (std::is_same_v<T, uint64_t>) w.u64(v);
+    else if constexpr (std::is_same_v<T, std::string>) w.str(v);
+    else if constexpr (std::is_same_v<T, KeyValues>) w.kv(v);
+    else if constexpr (std::is_same_v<T, std::map<uint16_t, uint64_t>>) w.map16_64(v);
+    else static_assert(kUnsupported<T>, "no MCAP encoding for this field type");
+  }
+};
+
+struct Get {
+  Cursor& c;
+  template <class T>
+  void operator()(T& v, const char* name) {
+    if constexpr (std::is_same_v<T, uint8_t>) v = c.u8();
+    else if constexpr (std::is_same_v<T, uint16_t>) v = c.u16();
+    else if constexpr (std::is_same_v<T, uint32_t>) v = c.u32();
+    else if constexpr (std::is_same_v<T, uint64_t>) v = c.u64();
+    else if constexpr (std::is_same_v<T, std::string>) v = c.str(name);
+    else if constexpr (std::is_same_v<T, KeyValues>) v = c.kv(name);
+    else if constexpr (std::is_same_v<T, std::map<uint16_t, uint64_t>>) v = c.map16_64(name);
+    else static_assert(kUnsupported<T>, "no MCAP decoding for this field type");
+  }
+};
+
+template <class R>
+void put(ByteWriter& w, Opcode op, const R& r) {
+  const size_t at = w.begin_record(op);
+  fields(r, Put{w});
   w.end_record(at);
 }
 
-void encode(ByteWriter& w, const Footer& f) {
-  size_t at = w.begin_record(Opcode::Footer);
-  w.u64(f.summary_start);
-  w.u64(f.summary_offset_start);
-  w.u32(f.summary_crc);
-  w.end_record(at);
+template <class R>
+R get(Cursor& c) {
+  R r;
+  fields(r, Get{c});
+  return r;
 }
 
-void encode(ByteWriter& w, const Schema& s) {
-  size_t at = w.begin_record(Opcode::Schema);
-  w.u16(s.id);
-  w.str(s.name);
-  w.str(s.encoding);
-  w.str(s.data);
-  w.end_record(at);
-}
+}  // namespace
 
-void encode(ByteWriter& w, const Channel& c) {
-  size_t at = w.begin_record(Opcode::Channel);
-  w.u16(c.id);
-  w.u16(c.schema_id);
-  w.str(c.topic);
-  w.str(c.message_encoding);
-  w.kv(c.metadata);
-  w.end_record(at);
-}
+void encode(ByteWriter& w, const Header& r) { put(w, Opcode::Header, r); }
+void encode(ByteWriter& w, const Footer& r) { put(w, Opcode::Footer, r); }
+void encode(ByteWriter& w, const Schema& r) { put(w, Opcode::Schema, r); }
+void encode(ByteWriter& w, const Channel& r) { put(w, Opcode::Channel, r); }
+void encode(ByteWriter& w, const ChunkIndex& r) { put(w, Opcode::ChunkIndex, r); }
+void encode(ByteWriter& w, const Statistics& r) { put(w, Opcode::Statistics, r); }
+void encode(ByteWriter& w, const Metadata& r) { put(w, Opcode::Metadata, r); }
+void encode(ByteWriter& w, const MetadataIndex& r) { put(w, Opcode::MetadataIndex, r); }
+void encode(ByteWriter& w, const SummaryOffset& r) { put(w, Opcode::SummaryOffset, r); }
+
+Header decode_header(Cursor& c) { return get<Header>(c); }
+Footer decode_footer(Cursor& c) { return get<Footer>(c); }
+Schema decode_schema(Cursor& c) { return get<Schema>(c); }
+Channel decode_channel(Cursor& c) { return get<Channel>(c); }
+ChunkIndex decode_chunk_index(Cursor& c) { return get<ChunkIndex>(c); }
+Statistics decode_statistics(Cursor& c) { return get<Statistics>(c); }
+Metadata decode_metadata(Cursor& c) { return get<Metadata>(c); }
+MetadataIndex decode_metadata_index(Cursor& c) { return get<MetadataIndex>(c); }
+SummaryOffset decode_summary_offset(Cursor& c) { return get<SummaryOffset>(c); }
 
 void encode_message(ByteWriter& w, uint16_t channel_id, uint32_t sequence, uint64_t log_time, uint64_t publish_time,
                     const void* data, size_t size) {
@@ -157,56 +233,10 @@ void encode(ByteWriter& w, const MessageIndex& m) {
   w.end_record(at);
 }
 
-void encode(ByteWriter& w, const ChunkIndex& c) {
-  size_t at = w.begin_record(Opcode::ChunkIndex);
-  w.u64(c.message_start_time);
-  w.u64(c.message_end_time);
-  w.u64(c.chunk_start_offset);
-  w.u64(c.chunk_length);
-  w.map16_64(c.message_index_offsets);
-  w.u64(c.message_index_length);
-  w.str(c.compression);
-  w.u64(c.compressed_size);
-  w.u64(c.uncompressed_size);
-  w.end_record(at);
-}
 
-void encode(ByteWriter& w, const Statistics& s) {
-  size_t at = w.begin_record(Opcode::Statistics);
-  w.u64(s.message_count);
-  w.u16(s.schema_count);
-  w.u32(s.channel_count);
-  w.u32(s.attachment_count);
-  w.u32(s.metadata_count);
-  w.u32(s.chunk_count);
-  w.u64(s.message_start_time);
-  w.u64(s.message_end_time);
-  w.map16_64(s.channel_message_counts);
-  w.end_record(at);
-}
 
-void encode(ByteWriter& w, const Metadata& m) {
-  size_t at = w.begin_record(Opcode::Metadata);
-  w.str(m.name);
-  w.kv(m.metadata);
-  w.end_record(at);
-}
 
-void encode(ByteWriter& w, const MetadataIndex& m) {
-  size_t at = w.begin_record(Opcode::MetadataIndex);
-  w.u64(m.offset);
-  w.u64(m.length);
-  w.str(m.name);
-  w.end_record(at);
-}
 
-void encode(ByteWriter& w, const SummaryOffset& s) {
-  size_t at = w.begin_record(Opcode::SummaryOffset);
-  w.u8(s.group_opcode);
-  w.u64(s.group_start);
-  w.u64(s.group_length);
-  w.end_record(at);
-}
 
 void encode_data_end(ByteWriter& w, uint32_t data_crc) {
   size_t at = w.begin_record(Opcode::DataEnd);
@@ -214,39 +244,9 @@ void encode_data_end(ByteWriter& w, uint32_t data_crc) {
   w.end_record(at);
 }
 
-Header decode_header(Cursor& c) {
-  Header h;
-  h.profile = c.str("profile");
-  h.library = c.str("library");
-  return h;
-}
 
-Footer decode_footer(Cursor& c) {
-  Footer f;
-  f.summary_start = c.u64();
-  f.summary_offset_start = c.u64();
-  f.summary_crc = c.u32();
-  return f;
-}
 
-Schema decode_schema(Cursor& c) {
-  Schema s;
-  s.id = c.u16();
-  s.name = c.str("name");
-  s.encoding = c.str("encoding");
-  s.data = std::string(c.bytes32("data"));
-  return s;
-}
 
-Channel decode_channel(Cursor& c) {
-  Channel ch;
-  ch.id = c.u16();
-  ch.schema_id = c.u16();
-  ch.topic = c.str("topic");
-  ch.message_encoding = c.str("message_encoding");
-  ch.metadata = c.kv("metadata");
-  return ch;
-}
 
 MessageView decode_message(Cursor& c) {
   MessageView m;
@@ -285,56 +285,10 @@ MessageIndex decode_message_index(Cursor& c) {
   return m;
 }
 
-ChunkIndex decode_chunk_index(Cursor& c) {
-  ChunkIndex k;
-  k.message_start_time = c.u64();
-  k.message_end_time = c.u64();
-  k.chunk_start_offset = c.u64();
-  k.chunk_length = c.u64();
-  k.message_index_offsets = c.map16_64("message_index_offsets");
-  k.message_index_length = c.u64();
-  k.compression = c.str("compression");
-  k.compressed_size = c.u64();
-  k.uncompressed_size = c.u64();
-  return k;
-}
 
-Statistics decode_statistics(Cursor& c) {
-  Statistics s;
-  s.message_count = c.u64();
-  s.schema_count = c.u16();
-  s.channel_count = c.u32();
-  s.attachment_count = c.u32();
-  s.metadata_count = c.u32();
-  s.chunk_count = c.u32();
-  s.message_start_time = c.u64();
-  s.message_end_time = c.u64();
-  s.channel_message_counts = c.map16_64("channel_message_counts");
-  return s;
-}
 
-Metadata decode_metadata(Cursor& c) {
-  Metadata m;
-  m.name = c.str("name");
-  m.metadata = c.kv("metadata");
-  return m;
-}
 
-MetadataIndex decode_metadata_index(Cursor& c) {
-  MetadataIndex m;
-  m.offset = c.u64();
-  m.length = c.u64();
-  m.name = c.str("name");
-  return m;
-}
 
-SummaryOffset decode_summary_offset(Cursor& c) {
-  SummaryOffset s;
-  s.group_opcode = c.u8();
-  s.group_start = c.u64();
-  s.group_length = c.u64();
-  return s;
-}
 
 uint32_t decode_data_end(Cursor& c) { return c.u32(); }
 

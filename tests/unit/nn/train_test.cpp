@@ -141,6 +141,21 @@ TEST(Train, DeterministicAndResumable) {
   EXPECT_THROW(train::train(data, c3), InvalidInput);
 }
 
+TEST(Train, MirrorAugmentationIsDeterministic) {
+  const auto data = synthetic(12, 6);
+  auto cfg = small("lstm");
+  cfg.max_epochs = 2;
+  cfg.mirror = true;
+  const auto a = train::train(data, cfg);
+  const auto b = train::train(data, cfg);
+  EXPECT_EQ(a.model.tensors.at("fc2.weight").data, b.model.tensors.at("fc2.weight").data);
+  EXPECT_EQ(a.model.spec.info.at("mirror"), "1");
+  cfg.mirror = false;
+  const auto c = train::train(data, cfg);
+  EXPECT_NE(a.model.tensors.at("fc2.weight").data, c.model.tensors.at("fc2.weight").data);
+  EXPECT_TRUE(std::isfinite(a.history.back().train_loss));
+}
+
 TEST(Train, RefusesDatasetWithoutValidation) {
   auto data = synthetic(4, 4);
   for (auto& s : data.samples) s.split = dataset::Split::Train;

@@ -48,6 +48,25 @@ struct Loss {
   double loss = 0, acc = 0;
 };
 
+// Mirrors the normalised windows of a batch ({n, t, 2, rows, cols}) by per-window flags drawn from rng:
+// bit 0 left-right (columns reversed, dX negated), bit 1 top-bottom (rows reversed, dY negated). In raw
+// units a mirrored component is -d; normalised, (-d - m) / s = -x - 2 m / s.
+torch::Tensor mirrored(const torch::Tensor& x, std::mt19937_64& rng, const float mean[2], const float sd[2]) {
+  std::vector<torch::Tensor> out;
+  for (int64_t i = 0; i < x.size(0); ++i) {
+    const auto bits = rng() & 3u;
+    torch::Tensor w = x[i];
+    for (int axis = 0; axis < 2; ++axis) {
+      if (!(bits & (1u << axis))) continue;
+      w = w.flip({axis == 0 ? 3 : 2});
+      auto c = w.select(1, axis).neg() - 2.0 * mean[axis] / sd[axis];
+      w = axis == 0 ? torch::stack({c, w.select(1, 1)}, 1) : torch::stack({w.select(1, 0), c}, 1);
+    }
+    out.push_back(w);
+  }
+  return torch::stack(out, 0);
+}
+
 }  // namespace
 
 bool predictor_class(EventClass c) {
@@ -240,6 +259,7 @@ TrainResult train(const dataset::Dataset& data, const TrainConfig& cfg_in) {
     torch::manual_seed(cfg.seed * 1000003u + static_cast<uint64_t>(epoch));  // dropout masks
     const auto order = shuffled(xtrain.size(0), cfg.seed * 7919u + static_cast<uint64_t>(epoch));
     const auto order_t = torch::tensor(order);
+    std::mt19937_64 mirror_rng(cfg.seed * 104729u + static_cast<uint64_t>(epoch));
     net->train();
     Loss L;
     int64_t seen = 0;
@@ -250,7 +270,8 @@ TrainResult train(const dataset::Dataset& data, const TrainConfig& cfg_in) {
                   static_cast<uint64_t>(nb));
     for (int64_t b = 0; b < nb; ++b) {
       const auto idx = order_t.slice(0, b * cfg.batch, std::min<int64_t>(xtrain.size(0), (b + 1) * cfg.batch));
-      const auto x = xtrain.index_select(0, idx);
+      const auto x = cfg.mirror ? mirrored(xtrain.index_select(0, idx), mirror_rng, spec.input.mean, spec.input.std)
+                                : xtrain.index_select(0, idx);
       const auto y = ytrain.index_select(0, idx);
       opt.zero_grad();
       auto loss = batch_loss(x, y, false, L);
@@ -333,6 +354,7 @@ TrainResult train(const dataset::Dataset& data, const TrainConfig& cfg_in) {
   info["optimizer"] = cfg.optimizer;
   info["batch"] = std::to_string(cfg.batch);
   info["threads"] = std::to_string(cfg.threads);
+  info["mirror"] = cfg.mirror ? "1" : "0";
   info["history"] = history_csv(result.history);
   // Summed over the epochs of every run that contributed (a resumed run keeps the earlier epochs' times).
   double epoch_seconds = 0, cpu_seconds = 0;

@@ -32,6 +32,10 @@ struct TrainConfig {
   int patience = 6;        ///< early stopping: epochs without a better validation loss
   double time_budget_s = 0;  ///< stop after the epoch that passes this many seconds (0: none)
   int max_train = 0;       ///< use at most this many training windows (0: all); a seeded choice
+  /// Augmentation: each training window is mirrored left-right and/or top-bottom with probability 1/2 each
+  /// (columns reversed and dX negated; rows reversed and dY negated). Every class maps onto itself under a
+  /// mirror (a slip stays a slip, a rotation turns the other way), so this is 4x the data for free.
+  bool mirror = false;
   uint64_t seed = 1;
   int threads = 1;         ///< torch intra-op threads (docs/training.md has the measurements)
   std::map<std::string, int64_t> hyper;  ///< overrides of the default sizes

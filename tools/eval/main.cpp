@@ -137,8 +137,14 @@ cv::Mat curves_png(const Curve& c, const std::string& title, bool with_acc) {
     const double v = lo + (hi - lo) * k / 4;
     cv::putText(img, num("%.3g", v), {5, px(e0, v).y + 4}, cv::FONT_HERSHEY_SIMPLEX, 0.4, {0, 0, 0}, 1, cv::LINE_AA);
   }
-  cv::putText(img, "epoch " + num("%.0f", e0) + " .. " + num("%.0f", c.epoch.back()), {L, H - 15},
-              cv::FONT_HERSHEY_SIMPLEX, 0.45, {0, 0, 0}, 1, cv::LINE_AA);
+  // Epoch ticks: every epoch while they fit, else every k-th.
+  const int every = std::max(1, static_cast<int>(std::ceil((e1 - e0 + 1) / 15.0)));
+  for (double e = e0; e <= c.epoch.back() + 1e-9; e += every) {
+    const cv::Point p = px(e, lo);
+    cv::line(img, p, {p.x, p.y + 5}, {0, 0, 0});
+    cv::putText(img, num("%.0f", e), {p.x - 5, p.y + 20}, cv::FONT_HERSHEY_SIMPLEX, 0.4, {0, 0, 0}, 1, cv::LINE_AA);
+  }
+  cv::putText(img, "epoch", {W / 2 - 20, H - 8}, cv::FONT_HERSHEY_SIMPLEX, 0.45, {0, 0, 0}, 1, cv::LINE_AA);
   auto line = [&](const std::vector<double>& v, cv::Scalar col, const std::string& name, int slot) {
     for (size_t i = 1; i < v.size(); ++i) cv::line(img, px(c.epoch[i - 1], v[i - 1]), px(c.epoch[i], v[i]), col, 2, cv::LINE_AA);
     if (v.size() == 1) cv::circle(img, px(c.epoch[0], v[0]), 3, col, cv::FILLED);
@@ -344,17 +350,21 @@ int main(int argc, char** argv) {
             vmax = std::max(vmax, std::hypot(r[static_cast<size_t>(n_in + k)].dx[c], r[static_cast<size_t>(n_in + k)].dy[c]));
         const int scale = 4, cw = 30 * scale + 6, left = 190;
         const int nrows = static_cast<int>(rows.size()) + 1;
-        cv::Mat img(40 + nrows * cw, left + H * cw, CV_8UC3, cv::Scalar(255, 255, 255));
+        const int top = 60;  // title, then a header per column (future frame and its time ahead)
+        cv::Mat img(top + nrows * cw, left + H * cw, CV_8UC3, cv::Scalar(255, 255, 255));
+        for (int k = 0; k < H; ++k)
+          cv::putText(img, num("+%.0f", k + 1) + num(" (%.0f ms)", (k + 1) * 66.67),
+                      {left + k * cw + 10, top - 8}, cv::FONT_HERSHEY_SIMPLEX, 0.42, {0, 0, 0}, 1, cv::LINE_AA);
         cv::putText(img, std::string(event_name(windows[static_cast<size_t>(i)]->label)) + " / " +
                              windows[static_cast<size_t>(i)]->object + ", |d| max " + num("%.2f", vmax) + " px",
                     {5, 25}, cv::FONT_HERSHEY_SIMPLEX, 0.5, {0, 0, 0}, 1, cv::LINE_AA);
         for (int row = 0; row < nrows; ++row) {
           const std::string label = row == 0 ? "true" : rows[static_cast<size_t>(row - 1)].name;
-          cv::putText(img, label, {5, 40 + row * cw + cw / 2}, cv::FONT_HERSHEY_SIMPLEX, 0.45, {0, 0, 0}, 1, cv::LINE_AA);
+          cv::putText(img, label, {5, top + row * cw + cw / 2}, cv::FONT_HERSHEY_SIMPLEX, 0.45, {0, 0, 0}, 1, cv::LINE_AA);
           for (int k = 0; k < H; ++k) {
             const Field& f = row == 0 ? r[static_cast<size_t>(n_in + k)]
                                       : outputs[static_cast<size_t>(row - 1)][static_cast<size_t>(i)][static_cast<size_t>(k)];
-            hsv_field(f, vmax, scale).copyTo(img(cv::Rect(left + k * cw, 40 + row * cw, 30 * scale, 30 * scale)));
+            hsv_field(f, vmax, scale).copyTo(img(cv::Rect(left + k * cw, top + row * cw, 30 * scale, 30 * scale)));
           }
         }
         const std::string file = "strip_" + tag + "_" + std::to_string(i) + ".png";

@@ -88,15 +88,5 @@ std::string ros_type_name(std::string_view dds_type) {
   return std::string(pkg) + "/" + std::string(sub) + "/" + std::string(name);
 }
 
-int domain_from_environment() {
-  const char* env = std::getenv("ROS_DOMAIN_ID");
-  if (env == nullptr || *env == '\0') return 0;
-  char* end = nullptr;
-  const long v = std::strtol(env, &end, 10);
-  if (*end != '\0' || v < 0 || v > 232) {
-    throw InvalidInput(std::string("ROS_DOMAIN_ID='") + env + "' is not a domain id (an integer 0..232)");
-  }
-  return static_cast<int>(v);
-}
 
 }  // namespace tactile::dds

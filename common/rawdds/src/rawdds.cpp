@@ -4,6 +4,7 @@
 #include <cstdlib>
 
 #include "raw_sertype.hpp"
+#include "tactile/core/parse.hpp"
 
 namespace tactile::rawdds {
 
@@ -45,20 +46,8 @@ Qos read_qos(const dds_qos_t* qos) {
   return q;
 }
 
-namespace {
-int env_domain() {
-  const char* env = std::getenv("ROS_DOMAIN_ID");
-  if (env == nullptr || *env == '\0') return 0;
-  char* end = nullptr;
-  const long v = std::strtol(env, &end, 10);
-  if (*end != '\0' || v < 0 || v > 232) {
-    throw InvalidInput(std::string("ROS_DOMAIN_ID='") + env + "' is not a domain id (an integer 0..232)");
-  }
-  return static_cast<int>(v);
-}
-}  // namespace
 
-Participant::Participant(std::optional<int> domain) : domain_(domain ? *domain : env_domain()) {
+Participant::Participant(std::optional<int> domain) : domain_(domain ? *domain : tactile::domain_from_environment()) {
   handle_ = dds_create_participant(static_cast<dds_domainid_t>(domain_), nullptr, nullptr);
   if (handle_ < 0) {
     throw DdsError(std::string("cannot create a Cyclone DDS participant on domain ") + std::to_string(domain_) +

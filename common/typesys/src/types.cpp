@@ -1,96 +1,38 @@
 #include "tactile/typesys/types.hpp"
 
 #include <algorithm>
+#include <array>
 #include <functional>
 
 namespace tactile::typesys {
 
-std::size_t primitive_size(Primitive p) {
-  switch (p) {
-    case Primitive::kBool:
-    case Primitive::kOctet:
-    case Primitive::kChar:
-    case Primitive::kInt8:
-    case Primitive::kUInt8:
-      return 1;
-    case Primitive::kInt16:
-    case Primitive::kUInt16:
-      return 2;
-    case Primitive::kInt32:
-    case Primitive::kUInt32:
-    case Primitive::kFloat32:
-      return 4;
-    case Primitive::kInt64:
-    case Primitive::kUInt64:
-    case Primitive::kFloat64:
-      return 8;
-  }
-  return 1;
+namespace {
+
+struct PrimitiveInfo {
+  std::size_t size;
+  std::string_view idl;  ///< OMG IDL 4 spelling
+  std::string_view msg;  ///< ROS 2 .msg spelling
+};
+
+// Indexed by Primitive (declaration order).
+constexpr std::array<PrimitiveInfo, 13> kPrimitives = {{
+    {1, "boolean", "bool"},  {1, "octet", "byte"},     {1, "char", "char"},     {1, "int8", "int8"},
+    {1, "uint8", "uint8"},   {2, "int16", "int16"},    {2, "uint16", "uint16"}, {4, "int32", "int32"},
+    {4, "uint32", "uint32"}, {8, "int64", "int64"},    {8, "uint64", "uint64"}, {4, "float", "float32"},
+    {8, "double", "float64"},
+}};
+static_assert(static_cast<std::size_t>(Primitive::kFloat64) + 1 == kPrimitives.size());
+
+const PrimitiveInfo* info(Primitive p) {
+  const auto i = static_cast<std::size_t>(p);
+  return i < kPrimitives.size() ? &kPrimitives[i] : nullptr;
 }
 
-std::string_view idl_spelling(Primitive p) {
-  switch (p) {
-    case Primitive::kBool:
-      return "boolean";
-    case Primitive::kOctet:
-      return "octet";
-    case Primitive::kChar:
-      return "char";
-    case Primitive::kInt8:
-      return "int8";
-    case Primitive::kUInt8:
-      return "uint8";
-    case Primitive::kInt16:
-      return "int16";
-    case Primitive::kUInt16:
-      return "uint16";
-    case Primitive::kInt32:
-      return "int32";
-    case Primitive::kUInt32:
-      return "uint32";
-    case Primitive::kInt64:
-      return "int64";
-    case Primitive::kUInt64:
-      return "uint64";
-    case Primitive::kFloat32:
-      return "float";
-    case Primitive::kFloat64:
-      return "double";
-  }
-  return "?";
-}
+}  // namespace
 
-std::string_view msg_spelling(Primitive p) {
-  switch (p) {
-    case Primitive::kBool:
-      return "bool";
-    case Primitive::kOctet:
-      return "byte";
-    case Primitive::kChar:
-      return "char";
-    case Primitive::kInt8:
-      return "int8";
-    case Primitive::kUInt8:
-      return "uint8";
-    case Primitive::kInt16:
-      return "int16";
-    case Primitive::kUInt16:
-      return "uint16";
-    case Primitive::kInt32:
-      return "int32";
-    case Primitive::kUInt32:
-      return "uint32";
-    case Primitive::kInt64:
-      return "int64";
-    case Primitive::kUInt64:
-      return "uint64";
-    case Primitive::kFloat32:
-      return "float32";
-    case Primitive::kFloat64:
-      return "float64";
-  }
-  return "?";
-}
+std::size_t primitive_size(Primitive p) { return info(p) ? info(p)->size : 1; }
+std::string_view idl_spelling(Primitive p) { return info(p) ? info(p)->idl : "?"; }
+std::string_view msg_spelling(Primitive p) { return info(p) ? info(p)->msg : "?"; }
 
 bool is_signed_integer(Primitive p) {
   return p == Primitive::kInt8 || p == Primitive::kInt16 || p == Primitive::kInt32 || p == Primitive::kInt64;

@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "tactile/core/error.hpp"
+#include "tactile/core/parse.hpp"
 #include "tactile/dds/convert.hpp"
 
 namespace tactile::services {
@@ -67,24 +68,6 @@ tactile_msgs::msg::ContactForecast forecast_msg(const grasp::ForecastInput& f, S
   }
   m.model_name(kStandInModel);
   return m;
-}
-
-double parse_number(const std::string& s, const std::string& what) {
-  try {
-    size_t used = 0;
-    const double v = std::stod(s, &used);
-    if (used != s.size() || !std::isfinite(v)) throw std::invalid_argument(s);
-    return v;
-  } catch (const std::exception&) {
-    throw InvalidInput(what + ": '" + s + "' is not a number");
-  }
-}
-
-std::vector<std::string> words(const std::string& s) {
-  std::istringstream in(s);
-  std::vector<std::string> v;
-  for (std::string w; in >> w;) v.push_back(w);
-  return v;
 }
 
 }  // namespace

@@ -2,35 +2,13 @@
 
 #include <chrono>
 #include <cmath>
-#include <sstream>
 
 #include "tactile/core/error.hpp"
+#include "tactile/core/parse.hpp"
 #include "tactile/dds/convert.hpp"
 
 namespace tactile::services {
 namespace td = tactile::dds;
-namespace {
-
-std::vector<std::string> words(const std::string& s) {
-  std::istringstream in(s);
-  std::vector<std::string> v;
-  for (std::string w; in >> w;) v.push_back(w);
-  return v;
-}
-
-double parse_number(const std::string& s, const std::string& what) {
-  try {
-    size_t used = 0;
-    const double v = std::stod(s, &used);
-    if (used != s.size() || !std::isfinite(v)) throw std::invalid_argument(s);
-    return v;
-  } catch (const std::exception&) {
-    throw InvalidInput(what + ": '" + s + "' is not a number");
-  }
-}
-
-}  // namespace
-
 void OrchestratorConfig::validate() const {
   if (sensors.empty()) throw InvalidInput("orchestrator config: no sensors");
   for (const auto& s : sensors) td::check_sensor_name(s);

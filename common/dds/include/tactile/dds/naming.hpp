@@ -4,6 +4,8 @@
 #include <string>
 #include <string_view>
 
+#include "tactile/core/parse.hpp"
+
 namespace tactile::dds {
 
 /// "tactile/left/image_raw" or "/tactile/left/image_raw" -> "rt/tactile/left/image_raw".
@@ -27,6 +29,6 @@ std::string dds_type_name(std::string_view ros_type);
 std::string ros_type_name(std::string_view dds_type);
 
 /// Domain id from ROS_DOMAIN_ID (default 0). Throws InvalidInput if it is not an integer in 0..232.
-int domain_from_environment();
+using tactile::domain_from_environment;
 
 }  // namespace tactile::dds

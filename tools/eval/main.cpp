@@ -68,9 +68,11 @@ void write_png(const fs::path& p, const cv::Mat& m) {
 }
 
 cv::Mat confusion_png(const std::vector<std::vector<int>>& cm, const std::string& title) {
-  const int n = static_cast<int>(cm.size()), cell = 70, left = 170, top = 60;
+  const int n = static_cast<int>(cm.size()), cell = 70, left = 170, top = 70;
   cv::Mat img(top + n * cell + 160, left + n * cell + 20, CV_8UC3, cv::Scalar(255, 255, 255));
-  cv::putText(img, title, {10, 30}, cv::FONT_HERSHEY_SIMPLEX, 0.6, {0, 0, 0}, 1, cv::LINE_AA);
+  cv::putText(img, title, {10, 28}, cv::FONT_HERSHEY_SIMPLEX, 0.6, {0, 0, 0}, 1, cv::LINE_AA);
+  cv::putText(img, "rows: true class, columns: predicted class", {10, 52}, cv::FONT_HERSHEY_SIMPLEX, 0.45,
+              {60, 60, 60}, 1, cv::LINE_AA);
   for (int t = 0; t < n; ++t) {
     int support = 0;
     for (int p = 0; p < n; ++p) support += cm[static_cast<size_t>(t)][static_cast<size_t>(p)];
@@ -239,7 +241,7 @@ int main(int argc, char** argv) {
            << " |\n";
         const std::string tag = sp.split == dataset::Split::Validation ? "validation" : "held_out";
         write_png(fs::path(out_dir) / ("confusion_" + name + "_" + tag + ".png"),
-                  confusion_png(cm, name + ", " + sp.name + ", acc " + num("%.2f", 100 * sc.accuracy) + " % (rows true, columns predicted)"));
+                  confusion_png(cm, name + ", " + sp.name + ", acc " + num("%.2f", 100 * sc.accuracy) + " %"));
       }
       md << "\n";
       for (auto& [name, clf] : clfs) {

@@ -1,6 +1,6 @@
 // Checks the JSON lines `tactile echo --json` printed for the inference topics. Exits 1 with a message on the
 // first violation, prints a one-line summary otherwise.
-//   node check.js events FILE SENSOR COUNT [MODEL_PREFIX]   ContactEvent lines
+//   node check.js events FILE SENSOR COUNT [MODEL_PREFIX [SPAN]]  ContactEvent lines (SPAN: periods, default 22)
 //   node check.js predicted FILE SENSOR HORIZONS ROWS COLS  PredictedFields lines
 //   node check.js forecast FILE SENSOR HORIZONS             ContactForecast lines
 //   node check.js diag FILE PROCESS SENSOR NAME=VALUE...    some Diagnostics line of PROCESS/SENSOR has these counters
@@ -23,7 +23,8 @@ function checkProbs(p, where) {
 const argmax = (p) => p.reduce((b, v, i) => (v > p[b] ? i : b), 0);
 
 if (mode === 'events') {
-  const [sensor, count, prefix = 'lstm@'] = args;
+  const [sensor, count, prefix = 'lstm@', spanPeriods = '22'] = args;  // span: (N_in - 1) * stride
+  const sp = BigInt(spanPeriods);
   if (msgs.length !== Number(count)) fail(`${msgs.length} events, expected ${count}`);
   let prev = null;
   msgs.forEach((m, i) => {
@@ -36,7 +37,7 @@ if (mode === 'events') {
     const s = ns(m.window_start), e = ns(m.window_end);
     if (ns(m.header.stamp) !== e) fail(`${w}: header stamp is not window_end`);
     const span = e - s;
-    if (span < 22n * period - 1000000n || span > 22n * period + 1000000n) fail(`${w}: window spans ${span} ns, not 22 periods`);
+    if (span < sp * period - 1000000n || span > sp * period + 1000000n) fail(`${w}: window spans ${span} ns, not ${sp} periods`);
     if (m.header.frame_id !== 'fv_optical') fail(`${w}: frame_id ${m.header.frame_id}`);
     if (prev !== null && e <= prev) fail(`${w}: window_end not increasing`);
     prev = e;

@@ -142,10 +142,16 @@ shipped_models)
   [ -f "$root/models/lstm.tnn" ] || { echo "SKIP: no shipped $root/models/lstm.tnn yet"; exit 77; }
   cd "$root"
   "$bin/tactile-classifier" -s left --diagnostics-period 200 > "$tmp/classifier.log" 2>&1 & clf=$!; pids+=($clf)
-  echo_json tactile/left/events $EV 19 "$tmp/events.jsonl"; e=$!
+  # The shipped model's N_in decides how many of the 60 fields fill a window: (N_in - 1) * 2 + 1 fields, then
+  # an event every 2nd field (N_in 12: 19 events over 22 periods).
+  for _ in $(seq 100); do grep -q "N_in [0-9]" "$tmp/classifier.log" && break; sleep 0.1; done
+  nin=$(grep -o "N_in [0-9]*" "$tmp/classifier.log" | head -1 | cut -d' ' -f2)
+  [ -n "$nin" ] || fail "classifier log has no N_in: $(cat "$tmp/classifier.log")"
+  span=$(( (nin - 1) * 2 )); nev=$(( (60 - span - 1) / 2 + 1 ))
+  echo_json tactile/left/events $EV $nev "$tmp/events.jsonl"; e=$!
   "$tbin/inference-field-pub" -s left -n 60 --settle 1 --linger 0.5 > "$tmp/pub.log" 2>&1 || fail "publisher"
   wait $e || fail "echo (got $(wc -l < "$tmp/events.jsonl") events)"
-  check events "$tmp/events.jsonl" left 19 lstm@
+  check events "$tmp/events.jsonl" left $nev lstm@ $span
   kill $clf; wait $clf 2>/dev/null
   if [ -f "$root/models/pixelmotionnet.tnn" ]; then
     "$bin/tactile-predictor" -s left > "$tmp/predictor.log" 2>&1 & pr=$!; pids+=($pr)

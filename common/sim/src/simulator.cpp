@@ -16,6 +16,10 @@ namespace tactile::sim {
 namespace {
 
 using Rng = std::mt19937_64;
+// A marker pixel "has contrast" when the ink darkens it by at least this (grey levels, final image);
+// a marker is visible when at least kMinSeenFraction of its footprint (ink-weighted) has contrast.
+constexpr double kMinInkContrast = 18.0;
+constexpr float kMinSeenFraction = 0.5f;
 double uni(Rng& r, double a, double b) { return std::uniform_real_distribution<double>(a, b)(r); }
 
 void check_range(double v, double lo, double hi, const char* what) {
@@ -23,6 +27,46 @@ void check_range(double v, double lo, double hi, const char* what) {
     throw InvalidInput(std::string(what) + " = " + std::to_string(v) + " outside " + std::to_string(lo) + ".." +
                        std::to_string(hi));
   }
+}
+
+[[gnu::noinline]] void start_annotation(FrameTruth& t) {
+  t.marker_contrast.assign(t.marker_px.size(), 0.f);
+  t.marker_seen_fraction.assign(t.marker_px.size(), 0.f);
+  t.marker_surround_dark.assign(t.marker_px.size(), 0.f);
+}
+
+// Truth annotation of marker m (the image is only read): how much its ink darkens the scene behind it in
+// the final image before noise, c(x) = (scene(x) - ink) * gain with gain = ink opacity x vignetting x
+// brightness, over the dot's footprint (mask >= 10 %), read from the frame before the dot is blended in.
+// Out of line so that the renderer's own code is compiled exactly as before (the images stay bit-exact).
+[[gnu::noinline]] void annotate_contrast(const cv::Mat& frame, const cv::Mat& mask, int x0, int y0, double gain,
+                                         FrameTruth& t, size_t m) {
+  // c(x) >= kMinInkContrast  <=>  the scene's B+G+R >= 56 (the ink's) + 3 kMinInkContrast / gain.
+  const int thr_sum = static_cast<int>(std::ceil(56.0 + 3.0 * kMinInkContrast / std::max(gain, 1e-6)));
+  double foot_w = 0, foot_c = 0, foot_seen = 0;
+  int surround = 0, surround_dark = 0;
+  for (int yy = std::max(0, -y0); yy < mask.rows && y0 + yy < frame.rows; ++yy) {
+    const auto* d = frame.ptr<uint8_t>(y0 + yy);
+    const auto* mk = mask.ptr<uint8_t>(yy);
+    for (int xx = std::max(0, -x0); xx < mask.cols && x0 + xx < frame.cols; ++xx) {
+      const uint8_t* px = d + 3 * (x0 + xx);
+      const int sum = px[0] + px[1] + px[2];
+      if (mk[xx] < 26) {  // the surround inside the sprite's patch
+        ++surround;
+        surround_dark += sum < thr_sum;
+      } else {
+        foot_w += mk[xx];
+        foot_c += mk[xx] * static_cast<double>(sum - 56);
+        if (sum >= thr_sum) foot_seen += mk[xx];
+      }
+    }
+  }
+  t.marker_contrast[m] = foot_w > 0 ? static_cast<float>(foot_c / foot_w / 3.0 * gain) : 0.f;
+  t.marker_seen_fraction[m] = foot_w > 0 ? static_cast<float>(foot_seen / foot_w) : 0.f;
+  t.marker_surround_dark[m] = surround > 0 ? static_cast<float>(surround_dark) / static_cast<float>(surround) : 0.f;
+  // Visible: most of the dot has contrast against what is behind it. A dot over a scene as dark as its ink
+  // (a hole, a black line, a shadow) shows nothing of itself there: no camera can see it.
+  if (t.marker_seen_fraction[m] < kMinSeenFraction) t.marker_visible[m] = 0;
 }
 
 }  // namespace
@@ -523,6 +567,7 @@ struct Simulator::Impl {
     }
     // Markers: dark dots at sub-pixel positions.
     auto& t = out.truth;
+    start_annotation(t);
     const double bright_now = brightness(time);
     const int ph = dots.phases, half = dots.half;
     for (size_t m = 0; m < t.marker_px.size(); ++m) {
@@ -543,13 +588,6 @@ struct Simulator::Impl {
             shadow_sprite.at<uint8_t>(sy, sx) > 190)
           t.marker_visible[m] = 0;
       }
-      // A dot on a dark part of the scene has no contrast left: it cannot be found.
-      {
-        const int px = std::clamp(static_cast<int>(q.x), 0, frame.cols - 1), py = std::clamp(static_cast<int>(q.y), 0, frame.rows - 1);
-        const auto& bgr = frame.at<cv::Vec3b>(py, px);
-        const double scene = (bgr[0] + bgr[1] + bgr[2]) / 3.0 * vignette.at<cv::Vec3b>(py, px)[0] / 255.0 * bright_now;
-        if ((scene - 19.0 * bright_now) * alpha < 18.0) t.marker_visible[m] = 0;
-      }
       const double fxp = q.x - std::floor(q.x), fyp = q.y - std::floor(q.y);
       int fx = static_cast<int>(std::lround(fxp * ph)), fy = static_cast<int>(std::lround(fyp * ph));
       int ix = static_cast<int>(std::floor(q.x)), iy = static_cast<int>(std::floor(q.y));
@@ -558,6 +596,7 @@ struct Simulator::Impl {
       const cv::Mat& mask = dots.mask(size_class[m], fx, fy);
       const int a8 = static_cast<int>(alpha * 256);
       const int x0 = ix - half, y0 = iy - half;
+      annotate_contrast(frame, mask, x0, y0, alpha * vignette.at<cv::Vec3b>(std::clamp(static_cast<int>(q.y), 0, frame.rows - 1), std::clamp(static_cast<int>(q.x), 0, frame.cols - 1))[0] / 255.0 * bright_now, t, m);
       for (int yy = std::max(0, -y0); yy < mask.rows && y0 + yy < frame.rows; ++yy) {
         auto* d = frame.ptr<uint8_t>(y0 + yy);
         const auto* mk = mask.ptr<uint8_t>(yy);

@@ -113,6 +113,73 @@ TEST(SimRender, MissingAndGlaredMarkersAreFlaggedInvisible) {
   EXPECT_LT(invisible, 3 * 180 * 0.6);
 }
 
+// The visibility annotation is computed from the scene behind each dot: a dot with at least half its
+// footprint over a scene brighter than its ink shows in the image, one over a scene as dark as its ink
+// does not (no camera could see it), and the annotation agrees with what the image shows.
+TEST(SimRender, VisibilityFollowsTheContrastOfTheSceneBehindEachMarker) {
+  SimConfig c;
+  c.sensor = SensorModel::fv320();
+  c.render.encoding = Encoding::Mono8;
+  c.render.glare_probability = 0;
+  c.render.shadow_probability = 0;
+  c.render.missing_marker_rate = 0;
+  Simulator sim(c);
+  const double r = c.sensor.marker_radius_px;
+  int shown = 0, shown_dark_centre = 0, hidden = 0, hidden_dark_centre = 0, hidden_total = 0;
+  for (uint64_t seed = 1; seed <= 12; ++seed) {
+    sim.reset(seed);
+    const Frame f = sim.step(ContactState{});
+    const auto& t = f.truth;
+    ASSERT_EQ(t.marker_contrast.size(), t.marker_px.size());
+    ASSERT_EQ(t.marker_seen_fraction.size(), t.marker_px.size());
+    ASSERT_EQ(t.marker_surround_dark.size(), t.marker_px.size());
+    for (size_t m = 0; m < t.marker_px.size(); ++m) {
+      EXPECT_GE(t.marker_seen_fraction[m], 0.f);
+      EXPECT_LE(t.marker_seen_fraction[m], 1.f);
+      EXPECT_GE(t.marker_surround_dark[m], 0.f);
+      EXPECT_LE(t.marker_surround_dark[m], 1.f);
+      EXPECT_EQ(t.marker_visible[m] != 0, t.marker_seen_fraction[m] >= 0.5f) << "marker " << m;
+      const cv::Point2f p = t.marker_px[m];
+      double ring = 0;
+      for (int k = 0; k < 12; ++k) {
+        const double a = k * CV_PI / 6, rr = 2.4 * r;
+        ring +=
+            grey_at(f.image, {static_cast<float>(p.x + rr * std::cos(a)), static_cast<float>(p.y + rr * std::sin(a))});
+      }
+      ring /= 12;
+      const double centre = grey_at(f.image, p);
+      if (t.marker_seen_fraction[m] >= 0.99f && t.marker_surround_dark[m] == 0.f && t.marker_contrast[m] > 40) {
+        ++shown;  // a fully seen dot on a bright surround is a dark spot in the image, as dark as annotated
+        shown_dark_centre += centre < ring - 0.5 * t.marker_contrast[m];
+      }
+      if (!t.marker_visible[m]) {
+        ++hidden_total;
+        if (t.marker_seen_fraction[m] < 0.2f) {
+          ++hidden;  // over a scene as dark as the ink: the image is dark there with or without the dot
+          hidden_dark_centre += centre < 50;
+        }
+      }
+    }
+  }
+  EXPECT_GT(shown, 12 * 100);
+  EXPECT_GT(shown_dark_centre, 0.95 * shown);
+  EXPECT_GT(hidden_total, 0) << "a cluttered scene has dark parts behind some markers";
+  EXPECT_GE(hidden_dark_centre, 0.9 * hidden);
+  // A flat grey scene hides nothing; without images there is no annotation.
+  SimConfig clean = c;
+  clean.render = RenderOptions::clean();
+  clean.render.encoding = Encoding::Mono8;
+  const Frame f = Simulator(clean).step(ContactState{});
+  for (size_t m = 0; m < f.truth.marker_px.size(); ++m) {
+    EXPECT_TRUE(f.truth.marker_visible[m]);
+    EXPECT_FLOAT_EQ(f.truth.marker_seen_fraction[m], 1.f);
+    EXPECT_GT(f.truth.marker_contrast[m], 50.f);
+  }
+  SimConfig gt = c;
+  gt.render_images = false;
+  EXPECT_TRUE(Simulator(gt).step(ContactState{}).truth.marker_contrast.empty());
+}
+
 TEST(SimRender, LensDistortionKeepsGroundTruthConsistent) {
   SimConfig c;
   c.render = RenderOptions::clean();

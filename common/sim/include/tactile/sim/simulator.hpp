@@ -85,10 +85,22 @@ struct FrameTruth {
   double time_s = 0.0;
   ContactState state;
   /// Marker rest positions and current positions as drawn (physics + jitter), px; visible = drawn with
-  /// enough contrast to be found (not missing, not under glare or shadow, inside the image).
+  /// enough contrast to be seen (not missing, not under glare or shadow, inside the image, and at least
+  /// half of the dot over a scene brighter than its ink: see marker_seen_fraction).
   std::vector<cv::Point2f> marker_ref_px;
   std::vector<cv::Point2f> marker_px;
   std::vector<uint8_t> marker_visible;
+  /// Per marker, computed from the rendered scene behind the dot (the image is not affected; empty when
+  /// images are not rendered): marker_contrast = how much the ink darkens the scene behind it, grey levels of the
+  /// final image before noise, averaged over the dot's footprint (weighted by its ink);
+  /// marker_seen_fraction = the ink-weighted fraction of the footprint where that darkening is at least
+  /// 18 grey levels (the rest is over a scene as dark as the ink: nothing of the dot shows there);
+  /// marker_surround_dark = fraction of the pixels just around the dot (to about radius + 3 blur sigma)
+  /// whose scene is that dark too (clutter touching the dot). A marker is visible only if
+  /// marker_seen_fraction >= 0.5 (and not missing, glared, shadowed or outside the image).
+  std::vector<float> marker_contrast;
+  std::vector<float> marker_seen_fraction;
+  std::vector<float> marker_surround_dark;
   /// 30x30 field (see the definition above) including the sensor noise a perfect tracker would see
   /// (the marker jitter, interpolated), and the noise-free physics field.
   Field field;

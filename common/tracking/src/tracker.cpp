@@ -1,5 +1,6 @@
 #include "tactile/tracking/tracker.hpp"
 
+#include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
 #include <numeric>
@@ -31,6 +32,92 @@ float median_spacing(const std::vector<cv::Point2f>& p) {
     if (best < 1e30f) nn.push_back(best);
   }
   return median_of(nn);
+}
+// Least-squares affine fit u(p) = a + B (p - centre) of vectors u_j given at points p_j; returns a (the fit
+// at centre). Fewer than 3 points or a degenerate (collinear) set: the mean. false if no point.
+bool affine_at(cv::Point2f centre, std::span<const cv::Point2f> pts, std::span<const cv::Point2f> vals,
+               cv::Point2f& out) {
+  const size_t n = pts.size();
+  if (n == 0) return false;
+  double s1 = 0, sx = 0, sy = 0, sxx = 0, sxy = 0, syy = 0;
+  double su[2] = {0, 0}, sxu[2] = {0, 0}, syu[2] = {0, 0};
+  for (size_t k = 0; k < n; ++k) {
+    const double x = pts[k].x - centre.x, y = pts[k].y - centre.y;
+    const double u[2] = {vals[k].x, vals[k].y};
+    s1 += 1;
+    sx += x;
+    sy += y;
+    sxx += x * x;
+    sxy += x * y;
+    syy += y * y;
+    for (int c = 0; c < 2; ++c) {
+      su[c] += u[c];
+      sxu[c] += x * u[c];
+      syu[c] += y * u[c];
+    }
+  }
+  const double det = s1 * (sxx * syy - sxy * sxy) - sx * (sx * syy - sxy * sy) + sy * (sx * sxy - sxx * sy);
+  // Relative conditioning: det scales with n^3 d^4.
+  const double scale = (sxx + syy) / s1;
+  double a[2];
+  for (int c = 0; c < 2; ++c) {
+    if (n < 3 || std::abs(det) < 1e-3 * s1 * s1 * s1 * scale * scale) {
+      a[c] = su[c] / s1;
+    } else {
+      a[c] =
+          (su[c] * (sxx * syy - sxy * sxy) - sx * (sxu[c] * syy - sxy * syu[c]) + sy * (sxu[c] * sxy - sxx * syu[c])) /
+          det;
+    }
+  }
+  out = {static_cast<float>(a[0]), static_cast<float>(a[1])};
+  return true;
+}
+// Like affine_at, with a quadratic model when there are at least 9 points (the gel's deformation around a
+// contact, a twist core and its decay, is smooth but not affine over two marker spacings). scale: the
+// coordinates' typical size (the spacing), for conditioning.
+bool local_fit_at(cv::Point2f centre, std::span<const cv::Point2f> pts, std::span<const cv::Point2f> vals, float scale,
+                  cv::Point2f& out) {
+  if (pts.size() < 9) return affine_at(centre, pts, vals, out);
+  // Only where the points surround the centre: a quadratic extrapolates wildly (markers at the border).
+  float x0 = 1e30f, x1 = -1e30f, y0 = 1e30f, y1 = -1e30f;
+  for (const auto& p : pts) {
+    x0 = std::min(x0, p.x);
+    x1 = std::max(x1, p.x);
+    y0 = std::min(y0, p.y);
+    y1 = std::max(y1, p.y);
+  }
+  const float m = 0.5f * scale;
+  if (centre.x < x0 + m || centre.x > x1 - m || centre.y < y0 + m || centre.y > y1 - m)
+    return affine_at(centre, pts, vals, out);
+  Eigen::Matrix<double, 6, 6> ata = Eigen::Matrix<double, 6, 6>::Zero();
+  Eigen::Matrix<double, 6, 2> atb = Eigen::Matrix<double, 6, 2>::Zero();
+  const double inv = 1.0 / std::max(1e-3f, scale);
+  for (size_t k = 0; k < pts.size(); ++k) {
+    const double x = (pts[k].x - centre.x) * inv, y = (pts[k].y - centre.y) * inv;
+    Eigen::Matrix<double, 6, 1> a;
+    a << 1, x, y, x * x, x * y, y * y;
+    ata.noalias() += a * a.transpose();
+    atb.row(0) += a(0) * Eigen::RowVector2d(vals[k].x, vals[k].y);
+    for (int r = 1; r < 6; ++r) atb.row(r) += a(r) * Eigen::RowVector2d(vals[k].x, vals[k].y);
+  }
+  const Eigen::LDLT<Eigen::Matrix<double, 6, 6>> ldlt(ata);
+  if (ldlt.info() != Eigen::Success || ldlt.rcond() < 1e-6) return affine_at(centre, pts, vals, out);
+  const Eigen::Matrix<double, 6, 2> c = ldlt.solve(atb);
+  out = {static_cast<float>(c(0, 0)), static_cast<float>(c(0, 1))};
+  return true;
+}
+// The found (ok) markers among nb: their reference positions and the vectors a[j] - b[j].
+void gather(const std::vector<int>& nb, std::span<const uint8_t> ok, std::span<const cv::Point2f> ref,
+            std::span<const cv::Point2f> a, std::span<const cv::Point2f> b, std::vector<cv::Point2f>& pts,
+            std::vector<cv::Point2f>& vals) {
+  pts.clear();
+  vals.clear();
+  for (int j : nb) {
+    const auto uj = static_cast<size_t>(j);
+    if (!ok[uj]) continue;
+    pts.push_back(ref[uj]);
+    vals.push_back(a[uj] - b[uj]);
+  }
 }
 }  // namespace
 
@@ -125,10 +212,17 @@ void MarkerTracker::collect_reference(const cv::Mat& grey) {
     for (const auto& c : candidates_) first.push_back(c.front());
     spacing_ = median_spacing(first);
     if (spacing_ <= 0) spacing_ = 8.f * radius_;
+    if (options_.complete_lattice && first.size() >= 8) {
+      for (const auto& d : complete_lattice(grey, first)) {
+        candidates_.push_back({d.position});
+        candidate_contrast_.push_back(d.contrast);
+        candidate_misses_.push_back(0);
+      }
+    }
   } else {
     const float search = std::max(1.f, 0.25f * spacing_);
     for (size_t i = 0; i < candidates_.size(); ++i) {
-      auto d = detector_.refine(grey, candidates_[i].back(), search, radius_);
+      auto d = detector_.refine(grey, candidates_[i].back(), search, radius_, options_.complete_lattice);
       if (d) {
         candidates_[i].push_back(d->position);
       } else {
@@ -223,6 +317,63 @@ void MarkerTracker::finish_reference(const cv::Mat&) {
   install_reference(std::move(ref), nullptr);
 }
 
+std::vector<Detection> MarkerTracker::complete_lattice(const cv::Mat& grey, const std::vector<cv::Point2f>& ref) const {
+  // Holes of the marker lattice: markers next to dark clutter, or partly over it, fail the full-frame
+  // detector's shape tests. The lattice says where they are: one basis step from a candidate with no
+  // candidate there. Each hole is searched (as a tracked marker would be) in the first reference frame;
+  // what is found there becomes a candidate and passes the same steadiness and lattice tests as the others.
+  std::vector<Detection> out;
+  const float spacing = median_spacing(ref);
+  if (spacing <= 0) return out;
+  std::vector<float> ax, ay, bx, by;
+  for (size_t i = 0; i < ref.size(); ++i) {
+    for (size_t j = 0; j < ref.size(); ++j) {
+      if (i == j) continue;
+      const cv::Point2f d = ref[j] - ref[i];
+      const float l = std::hypot(d.x, d.y);
+      if (l < 0.7f * spacing || l > 1.5f * spacing) continue;
+      if (std::abs(d.x) > 2.f * std::abs(d.y) && d.x > 0) {
+        ax.push_back(d.x);
+        ay.push_back(d.y);
+      } else if (std::abs(d.y) > 2.f * std::abs(d.x) && d.y > 0) {
+        bx.push_back(d.x);
+        by.push_back(d.y);
+      }
+    }
+  }
+  if (ax.size() < 4 || bx.size() < 4) return out;
+  const cv::Point2f b1 = median_point(ax, ay), b2 = median_point(bx, by);
+  const float margin = 2.5f * radius_;
+  const float search = std::max(1.f, options_.search_fraction * spacing);
+  std::vector<cv::Point2f> all = ref;
+  for (int round = 0; round < 2; ++round) {
+    std::vector<cv::Point2f> added;
+    const size_t n = all.size();
+    for (size_t i = 0; i < n; ++i) {
+      for (const cv::Point2f b : {b1, -b1, b2, -b2}) {
+        const cv::Point2f c = all[i] + b;
+        if (c.x < margin || c.y < margin || c.x > static_cast<float>(grey.cols) - 1 - margin ||
+            c.y > static_cast<float>(grey.rows) - 1 - margin)
+          continue;
+        auto near = [&](const std::vector<cv::Point2f>& v, cv::Point2f p, float r) {
+          for (const auto& q : v)
+            if (dist(q, p) < r) return true;
+          return false;
+        };
+        if (near(all, c, 0.35f * spacing) || near(added, c, 0.35f * spacing)) continue;
+        auto d = detector_.refine(grey, c, search, radius_, true);
+        if (!d || dist(d->position, c) > search) continue;
+        if (near(all, d->position, 0.35f * spacing) || near(added, d->position, 0.35f * spacing)) continue;
+        added.push_back(d->position);
+        out.push_back(*d);
+      }
+    }
+    if (added.empty()) break;
+    all.insert(all.end(), added.begin(), added.end());
+  }
+  return out;
+}
+
 void MarkerTracker::install_reference(std::vector<cv::Point2f> ref, const cv::Mat*) {
   reference_ = std::move(ref);
   positions_ = reference_;
@@ -239,6 +390,13 @@ void MarkerTracker::install_reference(std::vector<cv::Point2f> ref, const cv::Ma
     for (size_t j = 0; j < n; ++j) d[j] = {i == j ? 1e30f : dist(reference_[i], reference_[j]), static_cast<int>(j)};
     std::partial_sort(d.begin(), d.begin() + static_cast<std::ptrdiff_t>(k), d.end());
     for (size_t m = 0; m < k; ++m) neighbours_[i].push_back(d[m].second);
+  }
+  const size_t kw = std::min<size_t>(2 * k, n > 0 ? n - 1 : 0);
+  wide_neighbours_.assign(n, {});
+  for (size_t i = 0; i < n; ++i) {
+    for (size_t j = 0; j < n; ++j) d[j] = {i == j ? 1e30f : dist(reference_[i], reference_[j]), static_cast<int>(j)};
+    std::partial_sort(d.begin(), d.begin() + static_cast<std::ptrdiff_t>(kw), d.end());
+    for (size_t m = 0; m < kw; ++m) wide_neighbours_[i].push_back(d[m].second);
   }
   collecting_ = false;
   ++reference_version_;
@@ -289,30 +447,34 @@ int MarkerTracker::track_pass(const cv::Mat& grey, std::span<const cv::Point2f> 
 void MarkerTracker::enforce_consistency(std::span<const cv::Point2f> predicted, std::vector<cv::Point2f>& found,
                                         std::vector<uint8_t>& ok) const {
   const size_t n = reference_.size();
-  // Gating against the neighbours' median step (identity safety under fast slip).
+  // Gating (identity safety under fast slip): the step must agree with the affine fit of the found
+  // neighbours' steps (a translation, rotation, shear or dilation of the neighbourhood is affine; a track
+  // that jumped to another marker or to clutter is not).
   const float gate = options_.gate_fraction * spacing_;
   std::vector<uint8_t> keep = ok;
-  std::vector<float> xs, ys;
+  std::vector<cv::Point2f> pts, vals;
   for (size_t i = 0; i < n; ++i) {
     if (!ok[i]) continue;
-    xs.clear();
-    ys.clear();
-    for (int j : neighbours_[i]) {
-      if (!ok[static_cast<size_t>(j)]) continue;
-      xs.push_back(found[static_cast<size_t>(j)].x - positions_[static_cast<size_t>(j)].x);
-      ys.push_back(found[static_cast<size_t>(j)].y - positions_[static_cast<size_t>(j)].y);
-    }
-    if (xs.size() < 2) continue;  // no consensus to check against
-    const cv::Point2f med = median_point(xs, ys);
-    const cv::Point2f step = found[i] - positions_[i];
-    if (dist(step, med) > gate) keep[i] = 0;
+    gather(options_.quadratic_fits ? wide_neighbours_[i] : neighbours_[i], ok, reference_, found, positions_, pts,
+           vals);
+    if (pts.size() < 2) continue;  // no consensus to check against
+    cv::Point2f fit;
+    local_fit_at(reference_[i], pts, vals, spacing_, fit);
+    if (dist(found[i] - positions_[i], fit) > gate) keep[i] = 0;
   }
   ok = keep;
-  // One-to-one: never two markers on one blob.
+  one_to_one(predicted, found, ok);
+}
+
+void MarkerTracker::one_to_one(std::span<const cv::Point2f> predicted, const std::vector<cv::Point2f>& found,
+                               std::vector<uint8_t>& ok) const {
+  // Never two markers on one blob: of two found closer than half the spacing, the one farther from its
+  // prediction is dropped. Two markers on one blob are reference neighbours.
   const float min_sep = 0.5f * spacing_;
-  for (size_t i = 0; i < n; ++i) {
+  for (size_t i = 0; i < reference_.size(); ++i) {
     if (!ok[i]) continue;
-    for (size_t j = i + 1; j < n; ++j) {
+    for (int jj : neighbours_[i]) {
+      const auto j = static_cast<size_t>(jj);
       if (!ok[j] || dist(found[i], found[j]) >= min_sep) continue;
       if (dist(found[i], predicted[i]) <= dist(found[j], predicted[j])) {
         ok[j] = 0;
@@ -322,6 +484,54 @@ void MarkerTracker::enforce_consistency(std::span<const cv::Point2f> predicted, 
       }
     }
   }
+}
+
+int MarkerTracker::grow(const cv::Mat& grey, std::vector<cv::Point2f>& predicted, std::vector<cv::Point2f>& found,
+                        std::vector<uint8_t>& ok) const {
+  // Missed markers are searched again where their found neighbours' displacements put them (affine fit about
+  // the marker: exact for a locally rotating, sliding or dilating gel), ring by ring from the found ones
+  // inward, so a patch that moved too far for the constant-velocity prediction (the release of a twist, the
+  // onset of slip) is recovered from its border.
+  const size_t n = reference_.size();
+  const float search = std::max(1.f, options_.search_fraction * spacing_);
+  const float min_sep = 0.5f * spacing_;
+  std::vector<cv::Point2f> pts, vals;
+  int added_total = 0;
+  for (int round = 0; round < 4; ++round) {
+    std::vector<cv::Point2f> try_at(n);
+    std::vector<uint8_t> want(n, 0);
+    for (size_t i = 0; i < n; ++i) {
+      if (ok[i]) continue;
+      gather(neighbours_[i], ok, reference_, found, reference_, pts, vals);
+      if (pts.empty()) continue;
+      cv::Point2f disp;
+      affine_at(reference_[i], pts, vals, disp);
+      const cv::Point2f at = reference_[i] + disp;
+      if (dist(at, predicted[i]) < 0.5f) continue;  // searched there already
+      try_at[i] = at;
+      want[i] = 1;
+    }
+    int added = 0;
+    for (size_t i = 0; i < n; ++i) {
+      if (!want[i]) continue;
+      predicted[i] = try_at[i];
+      auto d = detector_.refine(grey, try_at[i], search, radius_);
+      if (!d || dist(d->position, try_at[i]) > search) continue;
+      bool claimed = false;
+      for (int j : neighbours_[i]) {
+        const auto uj = static_cast<size_t>(j);
+        if (ok[uj] && dist(found[uj], d->position) < min_sep) claimed = true;
+      }
+      if (claimed) continue;
+      found[i] = d->position;
+      ok[i] = 2;  // found this round: used as a neighbour from the next round on
+      ++added;
+    }
+    for (auto& v : ok) v = v ? 1 : 0;
+    added_total += added;
+    if (added == 0) break;
+  }
+  return added_total;
 }
 
 bool MarkerTracker::vote_shift(const cv::Mat& grey, std::span<const cv::Point2f> predicted, cv::Point2f& shift) const {
@@ -368,7 +578,7 @@ void MarkerTracker::fill(const std::vector<cv::Point2f>& found, const std::vecto
   }
   const bool any = !xs.empty();
   const cv::Point2f global = any ? median_point(xs, ys) : cv::Point2f(0, 0);
-  std::vector<cv::Point2f> next(n);
+  std::vector<cv::Point2f> next(n), pts, vals;
   for (size_t i = 0; i < n; ++i) {
     if (ok[i]) {
       next[i] = found[i];
@@ -378,17 +588,9 @@ void MarkerTracker::fill(const std::vector<cv::Point2f>& found, const std::vecto
       next[i] = positions_[i];  // nothing to go by: hold
       continue;
     }
-    double w = 0, dx = 0, dy = 0;
-    for (int j : neighbours_[i]) {
-      const auto uj = static_cast<size_t>(j);
-      if (!ok[uj]) continue;
-      const float d = dist(reference_[i], reference_[uj]);
-      const double wj = 1.0 / (static_cast<double>(d) * d + 1e-6);
-      w += wj;
-      dx += wj * (found[uj].x - reference_[uj].x);
-      dy += wj * (found[uj].y - reference_[uj].y);
-    }
-    const cv::Point2f disp = w > 0 ? cv::Point2f(static_cast<float>(dx / w), static_cast<float>(dy / w)) : global;
+    gather(neighbours_[i], ok, reference_, found, reference_, pts, vals);
+    cv::Point2f disp = global;
+    if (!pts.empty()) affine_at(reference_[i], pts, vals, disp);
     next[i] = reference_[i] + disp;
   }
   previous_ = positions_;
@@ -399,51 +601,26 @@ void MarkerTracker::fill(const std::vector<cv::Point2f>& found, const std::vecto
 int MarkerTracker::check_consistency() {
   const size_t n = reference_.size();
   field_positions_ = positions_;
+  lost_ = 0;
   if (options_.outlier_px <= 0) return 0;
   const float floor = options_.outlier_px * static_cast<float>(image_size_.width) / 640.f;
   std::vector<float> resid(n, 0.f);
   std::vector<cv::Point2f> fit(n);
   std::vector<uint8_t> has_fit(n, 0);
+  std::vector<cv::Point2f> pts, vals;
   for (size_t i = 0; i < n; ++i) {
-    // Affine fit u(p) = a + B (p - p_i) of the neighbours' displacements, evaluated at marker i.
-    double s1 = 0, sx = 0, sy = 0, sxx = 0, sxy = 0, syy = 0;
-    double su[2] = {0, 0}, sxu[2] = {0, 0}, syu[2] = {0, 0};
-    int cnt = 0;
-    for (int j : neighbours_[i]) {
-      const auto uj = static_cast<size_t>(j);
-      if (!tracked_[uj]) continue;
-      const double x = reference_[uj].x - reference_[i].x, y = reference_[uj].y - reference_[i].y;
-      const double u[2] = {positions_[uj].x - reference_[uj].x, positions_[uj].y - reference_[uj].y};
-      ++cnt;
-      s1 += 1;
-      sx += x;
-      sy += y;
-      sxx += x * x;
-      sxy += x * y;
-      syy += y * y;
-      for (int k = 0; k < 2; ++k) {
-        su[k] += u[k];
-        sxu[k] += x * u[k];
-        syu[k] += y * u[k];
-      }
-    }
-    if (cnt < 4) continue;
-    const double det = s1 * (sxx * syy - sxy * sxy) - sx * (sx * syy - sxy * sy) + sy * (sx * sxy - sxx * sy);
-    double a[2];
-    for (int k = 0; k < 2; ++k) {
-      if (std::abs(det) < 1e-6) {
-        a[k] = su[k] / s1;  // degenerate neighbourhood: the mean
-      } else {
-        a[k] = (su[k] * (sxx * syy - sxy * sxy) - sx * (sxu[k] * syy - sxy * syu[k]) +
-                sy * (sxu[k] * sxy - sxx * syu[k])) /
-               det;
-      }
-    }
-    fit[i] = reference_[i] + cv::Point2f(static_cast<float>(a[0]), static_cast<float>(a[1]));
+    // Local fit (quadratic over the wider neighbourhood, else affine) of the neighbours' displacements,
+    // evaluated at marker i.
+    gather(options_.quadratic_fits ? wide_neighbours_[i] : neighbours_[i], tracked_, reference_, positions_, reference_,
+           pts, vals);
+    if (pts.size() < 4) continue;
+    cv::Point2f a;
+    local_fit_at(reference_[i], pts, vals, spacing_, a);
+    fit[i] = reference_[i] + a;
     has_fit[i] = 1;
     resid[i] = dist(positions_[i], fit[i]);
   }
-  int outliers = 0;
+  int outliers = 0, lost = 0;
   std::vector<float> local;
   for (size_t i = 0; i < n; ++i) {
     if (!tracked_[i] || !has_fit[i]) continue;
@@ -455,8 +632,17 @@ int MarkerTracker::check_consistency() {
     if (resid[i] > std::max(floor, 3.f * spread)) {
       field_positions_[i] = fit[i];
       ++outliers;
+      // Far off its neighbours' fit: the track has left its marker (clutter of the scene, a neighbour):
+      // it is lost, estimated from the fit, and searched again there next frame.
+      if (resid[i] > options_.lost_fraction * spacing_) {
+        tracked_[i] = 0;
+        positions_[i] = fit[i];
+        previous_[i] = fit[i];
+        ++lost;
+      }
     }
   }
+  lost_ = lost;
   return outliers;
 }
 
@@ -465,33 +651,11 @@ void MarkerTracker::track(const cv::Mat& grey) {
   std::vector<cv::Point2f> predicted(n), found(n);
   for (size_t i = 0; i < n; ++i) predicted[i] = positions_[i] + (positions_[i] - previous_[i]);
   std::vector<uint8_t> ok(n, 0);
-  int count = track_pass(grey, predicted, found, ok);
-  // Second chance for the missed ones, at a prediction corrected by their neighbours' residuals.
-  if (count < static_cast<int>(n) && count > 0) {
-    std::vector<cv::Point2f> second = predicted;
-    std::vector<float> xs, ys;
-    bool any = false;
-    for (size_t i = 0; i < n; ++i) {
-      if (ok[i]) continue;
-      xs.clear();
-      ys.clear();
-      for (int j : neighbours_[i]) {
-        const auto uj = static_cast<size_t>(j);
-        if (!ok[uj]) continue;
-        xs.push_back(found[uj].x - predicted[uj].x);
-        ys.push_back(found[uj].y - predicted[uj].y);
-      }
-      if (xs.empty()) continue;
-      const cv::Point2f corr = median_point(xs, ys);
-      if (std::hypot(corr.x, corr.y) > 1.f) {
-        second[i] = predicted[i] + corr;
-        any = true;
-      }
-    }
-    if (any) count = track_pass(grey, second, found, ok);
-  }
+  track_pass(grey, predicted, found, ok);
   enforce_consistency(predicted, found, ok);
-  count = static_cast<int>(std::count(ok.begin(), ok.end(), 1));
+  if (std::count(ok.begin(), ok.end(), 1) > 0) grow(grey, predicted, found, ok);
+  one_to_one(predicted, found, ok);
+  int count = static_cast<int>(std::count(ok.begin(), ok.end(), 1));
 
   TrackingStatus status = TrackingStatus::Ok;
   std::string message;
@@ -503,6 +667,8 @@ void MarkerTracker::track(const cv::Mat& grey) {
       std::vector<uint8_t> ok2(n, 0);
       track_pass(grey, shifted, found2, ok2);
       enforce_consistency(shifted, found2, ok2);
+      if (std::count(ok2.begin(), ok2.end(), 1) > 0) grow(grey, shifted, found2, ok2);
+      one_to_one(shifted, found2, ok2);
       const int count2 = static_cast<int>(std::count(ok2.begin(), ok2.end(), 1));
       if (count2 > count) {
         found = std::move(found2);
@@ -540,8 +706,8 @@ void MarkerTracker::track(const cv::Mat& grey) {
   stats_.outliers = check_consistency();
   stats_.status = status;
   stats_.message = std::move(message);
-  stats_.tracked = count;
-  stats_.filled = static_cast<int>(n) - count;
+  stats_.tracked = count - lost_;
+  stats_.filled = static_cast<int>(n) - stats_.tracked;
 }
 
 }  // namespace tactile::tracking

@@ -1,7 +1,8 @@
 #pragma once
 // Frame-to-frame marker tracking against a reference.
 //
-// Reference: markers are detected on the whole first frame, then followed through the next
+// Reference: markers are detected on the whole first frame (plus the holes of their lattice, searched
+// where a lattice step from a candidate lands on none), then followed through the next
 // reference_frames - 1 frames; a marker is kept if it was found in most of them and never moved more
 // than max_reference_motion px from its mean (the scene behind the clear gel moves, markers do not),
 // and if it is not closer than half the median marker spacing to a stronger marker, and if it sits on the
@@ -11,15 +12,17 @@
 // Tracking, per frame, reading only small windows around predictions:
 //  1. predict each marker at its last position plus its last step (constant velocity);
 //  2. refine it within search_fraction * spacing of the prediction (see MarkerDetector::refine);
-//  3. markers not found get a second try at a prediction corrected by their tracked neighbours' residuals
-//     (handles the onset of fast slip);
-//  4. gating: the step must agree with the neighbours' median step within gate_fraction * spacing;
+//  3. gating: the step must agree with the fit of the found neighbours' steps (quadratic or affine, see
+//     quadratic_fits) within gate_fraction * spacing;
+//  4. growth: markers not found are searched again where the affine fit of their found neighbours'
+//     displacements puts them, in rounds (the found ones help the next round), never on a blob a found
+//     neighbour holds (a patch that moved too far for step 1, e.g. the release of a twist);
 //  5. one-to-one: two markers ending closer than half the spacing (one blob) -> the one farther from its
 //     prediction is dropped for this frame;
-//  6. markers not found are filled from their reference neighbours' displacements (inverse-distance
-//     weights) and flagged; they are searched again at the filled position next frame (recovery).
-//  7. consistency: markers whose displacement disagrees with their neighbours' affine fit are replaced by
-//     the fit in field_positions() (they stay tracked).
+//  6. markers not found are filled from the affine fit of their found neighbours' displacements and
+//     flagged; they are searched again next frame (recovery).
+//  7. consistency: markers whose displacement disagrees with their neighbours' fit are replaced by the fit
+//     in field_positions() (they stay tracked), and counted lost when far off (lost_fraction).
 // If fewer than half the markers are found the whole frame is searched and a global shift voted between
 // detections and predictions (status Jump when that recovers them); if fewer than covered_fraction are
 // found the sensor is taken as covered: positions are held and searched again next frame.
@@ -55,8 +58,9 @@ struct TrackerOptions {
   int min_markers = 4;
   /// Search radius around the prediction, as a fraction of the median marker spacing.
   float search_fraction = 0.3f;
-  /// Largest disagreement of a marker's step with its neighbours' median step, fraction of the spacing.
-  float gate_fraction = 0.15f;
+  /// Largest disagreement of a marker's step with the fit of its found neighbours' steps, fraction of the
+  /// spacing.
+  float gate_fraction = 0.25f;
   /// Below this fraction of markers found, the sensor counts as covered.
   float covered_fraction = 0.2f;
   /// Below this fraction found, a whole-frame search for a global shift is tried.
@@ -69,6 +73,17 @@ struct TrackerOptions {
   /// its neighbours' by more than max(outlier_px * width / 640, 3 x the neighbours' own departures) is
   /// replaced by that fit in field_positions() (scene clutter touching a marker biases it). 0: off.
   float outlier_px = 0.4f;
+  /// A tracked marker departing from that fit by more than this fraction of the spacing has left its
+  /// marker (onto scene clutter or a neighbour): it is counted lost, estimated from the fit and searched
+  /// again there.
+  float lost_fraction = 0.4f;
+  /// Gating and the consistency check fit a quadratic to the 2 x `neighbours` nearest markers (true) or
+  /// an affine map to the `neighbours` nearest (false).
+  bool quadratic_fits = true;
+  /// Complete the lattice of reference candidates: where a basis step from a candidate lands on no
+  /// candidate, search the first reference frame there (markers beside dark clutter that the full-frame
+  /// detector's shape tests reject); what is found is tested like every candidate.
+  bool complete_lattice = true;
 };
 
 struct TrackingStats {
@@ -118,11 +133,16 @@ class MarkerTracker {
   void collect_reference(const cv::Mat& grey);
   void finish_reference(const cv::Mat& grey);
   void install_reference(std::vector<cv::Point2f> ref, const cv::Mat* grey);
+  std::vector<Detection> complete_lattice(const cv::Mat& grey, const std::vector<cv::Point2f>& candidates) const;
   void track(const cv::Mat& grey);
   int track_pass(const cv::Mat& grey, std::span<const cv::Point2f> predicted, std::vector<cv::Point2f>& found,
                  std::vector<uint8_t>& ok) const;
   void enforce_consistency(std::span<const cv::Point2f> predicted, std::vector<cv::Point2f>& found,
                            std::vector<uint8_t>& ok) const;
+  void one_to_one(std::span<const cv::Point2f> predicted, const std::vector<cv::Point2f>& found,
+                  std::vector<uint8_t>& ok) const;
+  int grow(const cv::Mat& grey, std::vector<cv::Point2f>& predicted, std::vector<cv::Point2f>& found,
+           std::vector<uint8_t>& ok) const;
   bool vote_shift(const cv::Mat& grey, std::span<const cv::Point2f> predicted, cv::Point2f& shift) const;
   void fill(const std::vector<cv::Point2f>& found, const std::vector<uint8_t>& ok);
   int check_consistency();
@@ -143,7 +163,9 @@ class MarkerTracker {
   // Tracking state.
   std::vector<cv::Point2f> reference_, positions_, previous_, field_positions_;
   std::vector<uint8_t> tracked_;
-  std::vector<std::vector<int>> neighbours_;
+  int lost_ = 0;                                   // tracks dropped by the consistency check in the last frame
+  std::vector<std::vector<int>> neighbours_;       // the `neighbours` nearest reference markers
+  std::vector<std::vector<int>> wide_neighbours_;  // twice as many (local quadratic fits)
 };
 
 }  // namespace tactile::tracking

@@ -7,3 +7,7 @@ if(TACTILE_BUILD_BENCHMARKS AND TARGET tactile::sim)
                        DEPS tactile::tracking tactile::sim benchmark::benchmark opencv_features2d)
   endif()
 endif()
+# Where the tracking errors come from (run by hand: bin/diag_tracking [320|640] [episodes per class] [slip]).
+if(TARGET tactile::sim)
+  tactile_executable(diag_tracking SOURCES diag_tracking.cpp DEPS tactile::tracking tactile::sim)
+endif()

@@ -1,8 +1,13 @@
 // Tracking scored on simulated episodes with ground truth (tactile::sim). The acceptance targets
 // are median marker position error <= 0.1 px, field RMSE <= 0.25 px, >= 99 % of visible markers tracked
 // and zero identity swaps over 10,000 frames of slip sequences. NOT YET MET on the simulator's typical
-// rendering (markers merged with dark clutter and behind strongly textured objects): these tests print the
-// figures reached and guard them against regressions with the bounds below (see docs/tracking.md).
+// rendering (markers beside dark clutter and behind strongly textured objects; the release of a twist
+// moves markers by more than half a spacing in a frame): these tests print the figures reached, next to
+// the targets, and guard them against regressions with the bounds below (see docs/tracking.md).
+// Definitions (sim_eval.hpp): "visible" is the simulator's FrameTruth::marker_visible (at least half of
+// the dot over a scene brighter than its ink, not missing, glared, shadowed or outside the image); field
+// RMSE is against interpolate_field of all true markers on the same grid; a swap is a tracked marker more
+// than half a spacing from its true marker.
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -18,7 +23,8 @@ void print(const char* what, const eval::Score& s) {
   std::printf(
       "%s: frames %ld, median error %.3f px (p90 %.3f, p99 %.3f), field RMSE %.3f px vs true markers' field "
       "(%.3f vs the simulator's field, %.3f vs its noise-free field), "
-      "tracked %.2f %% of visible, swaps %ld, spurious reference markers %ld, non-ok frames %ld\n",
+      "tracked %.2f %% of visible, swaps %ld, spurious reference markers %ld, non-ok frames %ld "
+      "(targets: median <= 0.1, field RMSE <= 0.25, tracked >= 99 %%, swaps 0)\n",
       what, s.frames, s.median_error(), s.percentile_error(0.9), s.percentile_error(0.99), s.field_marker_rmse(),
       s.field_rmse(), s.field_clean_rmse(), 100.0 * s.tracked_fraction(), s.swaps, s.spurious_reference, s.bad_status);
 }
@@ -38,11 +44,13 @@ TEST(SimRegression, AllClassesAt640Typical) {
     }
   }
   print("640x480 typical, 7 classes x 3", total);
-  // Seen: median 0.19 px, field RMSE 1.6 px, 89 % tracked, 122 swapped marker-frames in 1050 frames.
-  EXPECT_LE(total.median_error(), 0.25);
-  EXPECT_LE(total.field_marker_rmse(), 2.0);
-  EXPECT_GE(total.tracked_fraction(), 0.86);
-  EXPECT_LE(total.swaps, 250);
+  // Seen 2026-12-12: median 0.189 px, field RMSE 1.40 px, 89.8 % tracked, 24 swapped marker-frames in 1050
+  // frames (the tracker before the lattice completion, neighbour-fit prediction and lost-track check, scored
+  // the same way: 0.189, 1.61, 88.6 %, 121).
+  EXPECT_LE(total.median_error(), 0.21);
+  EXPECT_LE(total.field_marker_rmse(), 1.6);
+  EXPECT_GE(total.tracked_fraction(), 0.88);
+  EXPECT_LE(total.swaps, 45);
 }
 
 TEST(SimRegression, TenThousandSlipFramesAt320) {
@@ -60,10 +68,11 @@ TEST(SimRegression, TenThousandSlipFramesAt320) {
     }
   }
   print("320x240 typical, slip classes", total);
-  // Seen: median 0.12 px, field RMSE 0.56 px, 94 % tracked, 388 swapped marker-frames in 10,050 frames.
+  // Seen 2026-12-12: median 0.124 px, field RMSE 0.49 px, 95.9 % tracked, 46 swapped marker-frames in 10,050
+  // frames (the tracker before, scored the same way: 0.123, 0.55, 94.2 %, 426).
   EXPECT_GE(total.frames, 10'000);
-  EXPECT_LE(total.swaps, 800);
-  EXPECT_GE(total.tracked_fraction(), 0.92);
-  EXPECT_LE(total.median_error(), 0.15);
-  EXPECT_LE(total.field_marker_rmse(), 0.75);
+  EXPECT_LE(total.swaps, 90);
+  EXPECT_GE(total.tracked_fraction(), 0.95);
+  EXPECT_LE(total.median_error(), 0.14);
+  EXPECT_LE(total.field_marker_rmse(), 0.56);
 }

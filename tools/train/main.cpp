@@ -36,6 +36,7 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--time-budget", cfg.time_budget_s, "stop after the epoch that passes this many seconds (0: none)");
   app.add_option("--max-train", cfg.max_train, "use at most this many training windows (0: all)");
+  app.add_flag("--future-loss", cfg.future_loss, "predictors: train on the MSE of the future frames only");
   app.add_flag("--mirror", cfg.mirror, "augment: mirror training windows left-right / top-bottom at random");
   app.add_option("--seed", cfg.seed, "seed of initialisation, shuffling and dropout")->capture_default_str();
   app.add_option("--threads", cfg.threads, "torch threads (1 was fastest here, docs/training.md)")

@@ -115,6 +115,17 @@ TEST(Train, PixelMotionNetLossFalls) {
   EXPECT_EQ(p->predict(std::span(w).first(10), 5).size(), 5u);
 }
 
+TEST(Train, PixelMotionNetFutureLossFalls) {
+  const auto data = synthetic(16, 2);
+  auto cfg = small("pixelmotionnet");
+  cfg.max_epochs = 3;
+  cfg.future_loss = true;
+  const auto r = train::train(data, cfg);
+  EXPECT_LT(r.history.back().train_loss, r.history.front().train_loss);
+  EXPECT_LT(r.history.back().val_loss, r.history.front().val_loss);
+  EXPECT_EQ(r.model.spec.info.at("future_loss"), "1");
+}
+
 TEST(Train, DeterministicAndResumable) {
   const auto data = synthetic(12, 3);
   auto cfg = small("lstm");

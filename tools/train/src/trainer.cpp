@@ -274,7 +274,7 @@ TrainResult train(const dataset::Dataset& data, const TrainConfig& cfg_in) {
                                 : xtrain.index_select(0, idx);
       const auto y = ytrain.index_select(0, idx);
       opt.zero_grad();
-      auto loss = batch_loss(x, y, false, L);
+      auto loss = batch_loss(x, y, cfg.future_loss, L);
       loss.backward();
       opt.step();
       L.loss += loss.item<double>() * static_cast<double>(idx.size(0));
@@ -355,6 +355,7 @@ TrainResult train(const dataset::Dataset& data, const TrainConfig& cfg_in) {
   info["batch"] = std::to_string(cfg.batch);
   info["threads"] = std::to_string(cfg.threads);
   info["mirror"] = cfg.mirror ? "1" : "0";
+  if (!classifier) info["future_loss"] = cfg.future_loss ? "1" : "0";
   info["history"] = history_csv(result.history);
   // Summed over the epochs of every run that contributed (a resumed run keeps the earlier epochs' times).
   double epoch_seconds = 0, cpu_seconds = 0;

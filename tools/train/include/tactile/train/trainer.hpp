@@ -36,6 +36,10 @@ struct TrainConfig {
   /// (columns reversed and dX negated; rows reversed and dY negated). Every class maps onto itself under a
   /// mirror (a slip stays a slip, a rotation turns the other way), so this is 4x the data for free.
   bool mirror = false;
+  /// Predictors: the training loss is the MSE of the `horizons` future frames only (the validation metric),
+  /// not of every frame (the teacher-forced one-step predictions inside the history dominate that loss 9:5 and
+  /// can improve while the fed-back rollout gets worse).
+  bool future_loss = false;
   uint64_t seed = 1;
   int threads = 1;         ///< torch intra-op threads (docs/training.md has the measurements)
   std::map<std::string, int64_t> hyper;  ///< overrides of the default sizes

@@ -105,25 +105,19 @@ TEST(Train, LstmLossFallsAndModelClassifies) {
 
 TEST(Train, PixelMotionNetLossFalls) {
   const auto data = synthetic(16, 2);
-  auto cfg = small("pixelmotionnet");
-  cfg.max_epochs = 3;
-  const auto r = train::train(data, cfg);
-  EXPECT_LT(r.history.back().train_loss, r.history.front().train_loss);
-  EXPECT_LT(r.history.back().val_loss, r.history.front().val_loss);
-  auto p = nn::make_predictor(r.model);
-  const auto w = dataset::resample(data.samples.front().frames, 2);
-  EXPECT_EQ(p->predict(std::span(w).first(10), 5).size(), 5u);
-}
-
-TEST(Train, PixelMotionNetFutureLossFalls) {
-  const auto data = synthetic(16, 2);
-  auto cfg = small("pixelmotionnet");
-  cfg.max_epochs = 3;
-  cfg.future_loss = true;
-  const auto r = train::train(data, cfg);
-  EXPECT_LT(r.history.back().train_loss, r.history.front().train_loss);
-  EXPECT_LT(r.history.back().val_loss, r.history.front().val_loss);
-  EXPECT_EQ(r.model.spec.info.at("future_loss"), "1");
+  for (bool future_loss : {false, true}) {
+    SCOPED_TRACE(future_loss ? "future-frame loss" : "all-frame loss");
+    auto cfg = small("pixelmotionnet");
+    cfg.max_epochs = 3;
+    cfg.future_loss = future_loss;
+    const auto r = train::train(data, cfg);
+    EXPECT_LT(r.history.back().train_loss, r.history.front().train_loss);
+    EXPECT_LT(r.history.back().val_loss, r.history.front().val_loss);
+    EXPECT_EQ(r.model.spec.info.at("future_loss"), future_loss ? "1" : "0");
+    auto p = nn::make_predictor(r.model);
+    const auto w = dataset::resample(data.samples.front().frames, 2);
+    EXPECT_EQ(p->predict(std::span(w).first(10), 5).size(), 5u);
+  }
 }
 
 TEST(Train, DeterministicAndResumable) {

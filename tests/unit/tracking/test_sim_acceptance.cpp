@@ -44,13 +44,13 @@ TEST(SimRegression, AllClassesAt640Typical) {
     }
   }
   print("640x480 typical, 7 classes x 3", total);
-  // Seen 2026-12-12: median 0.189 px, field RMSE 1.40 px, 89.8 % tracked, 24 swapped marker-frames in 1050
+  // Seen 2026-12-12: median 0.189 px, field RMSE 1.27 px, 89.7 % tracked, 7 swapped marker-frames in 1050
   // frames (the tracker before the lattice completion, neighbour-fit prediction and lost-track check, scored
   // the same way: 0.189, 1.61, 88.6 %, 121).
   EXPECT_LE(total.median_error(), 0.21);
-  EXPECT_LE(total.field_marker_rmse(), 1.6);
+  EXPECT_LE(total.field_marker_rmse(), 1.45);
   EXPECT_GE(total.tracked_fraction(), 0.88);
-  EXPECT_LE(total.swaps, 45);
+  EXPECT_LE(total.swaps, 20);
 }
 
 TEST(SimRegression, TenThousandSlipFramesAt320) {
@@ -68,11 +68,11 @@ TEST(SimRegression, TenThousandSlipFramesAt320) {
     }
   }
   print("320x240 typical, slip classes", total);
-  // Seen 2026-12-12: median 0.124 px, field RMSE 0.49 px, 95.9 % tracked, 46 swapped marker-frames in 10,050
+  // Seen 2026-12-12: median 0.124 px, field RMSE 0.50 px, 95.8 % tracked, 32 swapped marker-frames in 10,050
   // frames (the tracker before, scored the same way: 0.123, 0.55, 94.2 %, 426).
   EXPECT_GE(total.frames, 10'000);
-  EXPECT_LE(total.swaps, 90);
+  EXPECT_LE(total.swaps, 64);
   EXPECT_GE(total.tracked_fraction(), 0.95);
   EXPECT_LE(total.median_error(), 0.14);
-  EXPECT_LE(total.field_marker_rmse(), 0.56);
+  EXPECT_LE(total.field_marker_rmse(), 0.57);
 }

@@ -76,7 +76,7 @@ struct TrackerOptions {
   /// A tracked marker departing from that fit by more than this fraction of the spacing has left its
   /// marker (onto scene clutter or a neighbour): it is counted lost, estimated from the fit and searched
   /// again there.
-  float lost_fraction = 0.4f;
+  float lost_fraction = 0.3f;
   /// Gating and the consistency check fit a quadratic to the 2 x `neighbours` nearest markers (true) or
   /// an affine map to the `neighbours` nearest (false).
   bool quadratic_fits = true;

@@ -150,7 +150,7 @@ cv::Mat curves_png(const Curve& c, const std::string& title, bool with_acc) {
   auto line = [&](const std::vector<double>& v, cv::Scalar col, const std::string& name, int slot) {
     for (size_t i = 1; i < v.size(); ++i) cv::line(img, px(c.epoch[i - 1], v[i - 1]), px(c.epoch[i], v[i]), col, 2, cv::LINE_AA);
     if (v.size() == 1) cv::circle(img, px(c.epoch[0], v[0]), 3, col, cv::FILLED);
-    cv::putText(img, name, {W - 260, T + 20 + 18 * slot}, cv::FONT_HERSHEY_SIMPLEX, 0.45, col, 1, cv::LINE_AA);
+    cv::putText(img, name, {W - 340, T + 20 + 18 * slot}, cv::FONT_HERSHEY_SIMPLEX, 0.45, col, 1, cv::LINE_AA);
   };
   line(c.train_loss, {200, 80, 0}, "train loss", 0);
   line(c.val_loss, {0, 0, 220}, with_acc ? "validation loss" : "validation future MSE (normalised)", 1);

@@ -1,3 +1,4 @@
+#include "scratch.hpp"
 #include "tactile/dataset/csv.hpp"
 
 #include <gtest/gtest.h>
@@ -22,13 +23,7 @@ fs::path real_dir() {
   return fs::path(src != nullptr ? src : ".") / ".." / "shared" / "data" / "fv_raspi";
 }
 
-fs::path tmp_dir(const std::string& name) {
-  const char* t = std::getenv("TACTILE_TEST_TMP");
-  fs::path p = fs::path(t != nullptr ? t : fs::temp_directory_path().string() + "/tactile-csv-test") / name;
-  fs::remove_all(p);
-  fs::create_directories(p);
-  return p;
-}
+fs::path tmp_dir(const std::string& name) { return tactile::test::scratch_dir(name, "tactile-csv-test"); }
 
 std::string gunzip(const fs::path& p) {
   gzFile g = gzopen(p.c_str(), "rb");

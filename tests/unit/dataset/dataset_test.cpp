@@ -1,3 +1,4 @@
+#include "scratch.hpp"
 #include "tactile/dataset/dataset.hpp"
 
 #include <gtest/gtest.h>
@@ -16,13 +17,7 @@ using namespace tactile::dataset;
 
 namespace {
 
-fs::path tmp_dir(const std::string& name) {
-  const char* t = std::getenv("TACTILE_TEST_TMP");
-  fs::path p = fs::path(t != nullptr ? t : fs::temp_directory_path().string() + "/tactile-dataset-test") / name;
-  fs::remove_all(p);
-  fs::create_directories(p);
-  return p;
-}
+fs::path tmp_dir(const std::string& name) { return tactile::test::scratch_dir(name, "tactile-dataset-test"); }
 
 Sample random_sample(uint64_t seed, int frames = 30) {
   std::mt19937_64 rng(seed);

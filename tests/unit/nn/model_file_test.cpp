@@ -5,6 +5,7 @@
 #include <fstream>
 #include <random>
 
+#include "scratch.hpp"
 #include "tactile/core/error.hpp"
 #include "tactile/nn/nn.hpp"
 
@@ -14,13 +15,7 @@ using namespace tactile::nn;
 
 namespace {
 
-fs::path tmp_dir(const std::string& name) {
-  const char* t = std::getenv("TACTILE_TEST_TMP");
-  fs::path p = fs::path(t != nullptr ? t : fs::temp_directory_path().string() + "/tactile-nn-test") / name;
-  fs::remove_all(p);
-  fs::create_directories(p);
-  return p;
-}
+fs::path tmp_dir(const std::string& name) { return tactile::test::scratch_dir(name, "tactile-nn-test"); }
 
 Tensor random_tensor(std::vector<int64_t> shape, std::mt19937& rng) {
   Tensor t;

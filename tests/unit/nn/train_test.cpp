@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <random>
 
+#include "scratch.hpp"
 #include "tactile/core/error.hpp"
 #include "tactile/nn/nn.hpp"
 #include "tactile/train/trainer.hpp"
@@ -15,13 +16,7 @@ using namespace tactile;
 
 namespace {
 
-fs::path tmp_dir(const std::string& name) {
-  const char* t = std::getenv("TACTILE_TEST_TMP");
-  fs::path p = fs::path(t != nullptr ? t : fs::temp_directory_path().string() + "/tactile-train-test") / name;
-  fs::remove_all(p);
-  fs::create_directories(p);
-  return p;
-}
+fs::path tmp_dir(const std::string& name) { return tactile::test::scratch_dir(name, "tactile-train-test"); }
 
 // Four classes with simple, physically shaped patterns plus sensor-like noise: a growing uniform shift
 // (translational slip), a growing twist (rotational slip), a constant dilation (stable), noise (noncontact).

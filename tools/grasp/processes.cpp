@@ -289,15 +289,26 @@ namespace {
 
 /// Resets the scenario and the orchestrator, sets mode and reaction, and waits until the gel rests.
 void prepare(ProcessBackend::Impl& m, const GraspObject& object, GraspMode mode, SlipReaction reaction) {
-  m.send("orchestrator", "reset");
-  m.send("arm", "lift", "0");
-  m.send("scenario", "reset", object.name);
-  m.send("orchestrator", "mode", mode_name(mode));
-  m.send("orchestrator", "reaction", reaction_name(reaction));
-  if (!m.wait(10.0, [&] {
-        return m.phase == Phase::Idle && m.gripper.opening_mm > 84.0 && m.gripper.object_lift_mm == 0.0 &&
-               m.orch.mode() == static_cast<uint8_t>(mode) && m.orch.reaction() == static_cast<uint8_t>(reaction);
-      })) {
+  const auto ready = [&] {
+    return m.phase == Phase::Idle && m.gripper.opening_mm > 84.0 && m.gripper.object_lift_mm == 0.0 &&
+           m.orch.mode() == static_cast<uint8_t>(mode) && m.orch.reaction() == static_cast<uint8_t>(reaction);
+  };
+  // The commands are idempotent: on a loaded machine a process may take long or miss one, so send them again.
+  bool done = false;
+  for (int attempt = 0; attempt < 3 && !done; ++attempt) {
+    m.send("orchestrator", "reset");
+    m.send("arm", "lift", "0");
+    m.send("scenario", "reset", object.name);
+    m.send("orchestrator", "mode", mode_name(mode));
+    m.send("orchestrator", "reaction", reaction_name(reaction));
+    done = m.wait(6.0, ready);
+    if (!done) {
+      std::lock_guard<std::mutex> lock(m.mutex);
+      spdlog::warn("the processes did not reset within 6 s (orchestrator: {}); sending the reset again", m.orch_message);
+    }
+  }
+  if (!done) {
+    std::lock_guard<std::mutex> lock(m.mutex);
     throw Error("the processes did not reset for a trial on '" + object.name + "' (orchestrator: " + m.orch_message + ")");
   }
   // The displacement service keeps its reference and the classifier needs a full window at rest.
@@ -346,9 +357,15 @@ TrialResult ProcessBackend::contact_trial(const GraspObject& object, GraspMode m
   const double opening = mode == GraspMode::OpenLoop ? std::max(0.0, measured)
                                                      : std::clamp(measured + params.pre_grasp_margin_mm, 1.0, 85.0);
   begin_log(m, r, params.keep_log);
-  const uint32_t grasps = m.orch.grasps();
-  m.send("orchestrator", "grasp", fmt(opening));
-  m.wait(5.0, [&] { return m.orch.grasps() > grasps; });
+  uint32_t grasps = 0;
+  {
+    std::lock_guard<std::mutex> lock(m.mutex);
+    grasps = m.orch.grasps();
+  }
+  for (int attempt = 0; attempt < 2; ++attempt) {  // a grasp command missed on a loaded machine is sent again
+    m.send("orchestrator", "grasp", fmt(opening));
+    if (m.wait(5.0, [&] { return m.orch.grasps() > grasps; })) break;
+  }
   m.wait(60.0, [&] { return m.phase == Phase::Done || m.phase == Phase::Failed; });
   end_log(m, r);
   r.success = r.final_phase == Phase::Done && !r.dropped &&

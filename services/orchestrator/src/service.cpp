@@ -71,13 +71,9 @@ OrchestratorService::OrchestratorService(dds::Participant& participant, Orchestr
   std::vector<td::StreamStats*> ins = {&gripper_sub_->stats(), &control_sub_->stats()};
   for (auto& s : event_subs_) ins.push_back(&s->stats());
   for (auto& s : forecast_subs_) ins.push_back(&s->stats());
-  auto diag = std::make_unique<td::DiagnosticsReporter>(
+  diag_ = std::make_unique<td::DiagnosticsReporter>(
       participant, "orchestrator", "", ins,
       std::vector<td::StreamStats*>{&gripper_pub_.stats(), &arm_pub_.stats(), &state_pub_.stats()});
-  {
-    std::lock_guard<std::mutex> lock(mutex_);  // callbacks may already run publish_state()
-    diag_ = std::move(diag);
-  }
   thread_ = std::thread([this] { loop(); });
 }
 
@@ -158,7 +154,6 @@ void OrchestratorService::publish_state() {
   m.force_limit_n(std::isfinite(st.force_limit_n) ? static_cast<float>(st.force_limit_n) : 0.f);
   m.contact_opening_m(metres(st.contact_opening_mm));
   state_pub_.publish(m);
-  if (diag_) diag_->set_status(st.phase == grasp::Phase::Failed ? td::Level::Error : td::Level::Ok, last_state_);
 }
 
 void OrchestratorService::on_control(const tactile_msgs::msg::Command& m) {
@@ -196,12 +191,19 @@ void OrchestratorService::loop() {
   while (!stop_) {
     next += std::chrono::duration_cast<std::chrono::steady_clock::duration>(period);
     bool want_start = false;
+    bool failed = false;
+    std::string state;
     {
       std::lock_guard<std::mutex> lock(mutex_);
       apply(controller_.tick(now_s()));
       if (++n % static_cast<int>(std::max(1.0, config_.rate_hz / 2)) == 0) publish_state();  // ~2 Hz heartbeat
       want_start = config_.auto_start && seen_gripper_ && !started_once_;
+      failed = controller_.phase() == grasp::Phase::Failed;
+      state = last_state_;
     }
+    // Outside mutex_: the reporter's own lock is never taken while holding the service's (no lock cycle with
+    // the DDS threads that call back into the service).
+    diag_->set_status(failed ? td::Level::Error : td::Level::Ok, state);
     if (want_start) start();
     std::this_thread::sleep_until(next);
   }

@@ -130,7 +130,9 @@ void OrchestratorService::apply(const grasp::ControllerOutput& out) {
   if (s != last_state_) {
     spdlog::info("{}", s);
     last_state_ = s;
-    publish_state();
+    // Published by the loop thread (within a tick): a reliable keep-last-1 write from a DDS callback thread
+    // can wait for acknowledgements that thread itself would have to process (seen: the orchestrator hung).
+    state_dirty_ = true;
   }
 }
 
@@ -196,7 +198,10 @@ void OrchestratorService::loop() {
     {
       std::lock_guard<std::mutex> lock(mutex_);
       apply(controller_.tick(now_s()));
-      if (++n % static_cast<int>(std::max(1.0, config_.rate_hz / 2)) == 0) publish_state();  // ~2 Hz heartbeat
+      if (++n % static_cast<int>(std::max(1.0, config_.rate_hz / 2)) == 0 || state_dirty_) {  // changes; ~2 Hz heartbeat
+        publish_state();
+        state_dirty_ = false;
+      }
       want_start = config_.auto_start && seen_gripper_ && !started_once_;
       failed = controller_.phase() == grasp::Phase::Failed;
       state = last_state_;

@@ -63,6 +63,7 @@ class OrchestratorService {
   bool started_once_ = false;
   uint64_t grasps_ = 0;
   std::string last_state_;
+  bool state_dirty_ = false;  ///< a transition not yet on orchestrator/state (guarded by mutex_)
   std::atomic<bool> stop_{false};
 
   dds::Publisher<tactile_msgs::msg::GripperCommand> gripper_pub_;

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "tactile/core/error.hpp"
+#include "tactile/core/hash.hpp"
 #include "tactile/core/progress.hpp"
 #include "tactile/core/time.hpp"
 #include "tactile/dataset/dataset.hpp"
@@ -15,13 +16,6 @@
 
 namespace tactile::datagen {
 namespace {
-
-uint64_t splitmix(uint64_t x) {
-  x += 0x9E3779B97F4A7C15ull;
-  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
-  x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
-  return x ^ (x >> 31);
-}
 
 struct Job {
   int set = 0;  // 0 training objects, 1 held-out
@@ -77,7 +71,7 @@ struct Worker {
 }  // namespace
 
 uint64_t sample_seed(uint64_t base, int set, int c, int j) {
-  return splitmix(splitmix(base) ^ (static_cast<uint64_t>(set) << 56) ^ (static_cast<uint64_t>(c) << 40) ^
+  return splitmix64(splitmix64(base) ^ (static_cast<uint64_t>(set) << 56) ^ (static_cast<uint64_t>(c) << 40) ^
                   static_cast<uint64_t>(j));
 }
 

@@ -124,9 +124,7 @@ int main(int argc, char** argv) {
     if (out.empty()) throw InvalidInput("give -o FILE (or a subcommand: info, export-csv, import-csv; see --help)");
     go.source = source == "truth" ? datagen::Source::GroundTruth : datagen::Source::Pipeline;
     go.sensor = size == "320x240" ? sim::SensorModel::fv320() : sim::SensorModel::fv640();
-    go.render = preset == "clean" ? sim::RenderOptions::clean()
-                : preset == "worst" ? sim::RenderOptions::worst()
-                                    : sim::RenderOptions::typical();
+    go.render = sim::RenderOptions::preset(preset);
     go.preset = preset;
     go.progress = !quiet;
     for (int i = 0; i < argc; ++i) go.command_line += (i ? " " : "") + std::string(argv[i]);

@@ -3,24 +3,16 @@
 #include <cmath>
 
 #include "tactile/core/error.hpp"
+#include "tactile/core/hash.hpp"
 #include "tactile/inference/classify.hpp"
 
 namespace tactile::grasp_tool {
 namespace {
 
-uint64_t mix(uint64_t x) {  // splitmix64
-  x += 0x9E3779B97F4A7C15ull;
-  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
-  x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
-  return x ^ (x >> 31);
-}
-
 sim::SimConfig camera_config(const LearnedSourceOptions& o) {
   sim::SimConfig cfg;
-  cfg.sensor = o.width == 320 ? sim::SensorModel::fv320() : sim::SensorModel::fv640();
-  cfg.render = o.preset == "clean" ? sim::RenderOptions::clean()
-               : o.preset == "worst" ? sim::RenderOptions::worst()
-                                     : sim::RenderOptions::typical();
+  cfg.sensor = sim::SensorModel::for_size(o.width, o.height);
+  cfg.render = sim::RenderOptions::preset(o.preset);
   cfg.seed = o.scene_seed;
   return cfg;
 }
@@ -34,9 +26,7 @@ void LearnedSourceOptions::validate() const {
     throw InvalidInput("learned perception: the simulated camera renders 640x480 or 320x240, not " +
                        std::to_string(width) + "x" + std::to_string(height));
   }
-  if (preset != "clean" && preset != "typical" && preset != "worst") {
-    throw InvalidInput("learned perception: render preset '" + preset + "' is not clean, typical or worst");
-  }
+  (void)sim::RenderOptions::preset(preset);  // throws InvalidInput naming a bad preset
   if (!(std::isfinite(camera_rate_hz) && camera_rate_hz > 0)) throw InvalidInput("learned perception: camera rate must be > 0");
   if (every < 1) throw InvalidInput("learned perception: every must be >= 1");
   if (!(std::isfinite(latency_s) && latency_s >= 0)) throw InvalidInput("learned perception: latency must be >= 0");
@@ -96,7 +86,7 @@ LearnedEventSource::Sensor& LearnedEventSource::sensor(const std::string& name) 
   auto it = sensors_.find(name);
   if (it != sensors_.end()) return *it->second;
   auto cfg = camera_config(options_);
-  cfg.seed = mix(options_.scene_seed ^ mix(seed_) ^ std::hash<std::string>{}(name));
+  cfg.seed = splitmix64(options_.scene_seed ^ splitmix64(seed_) ^ std::hash<std::string>{}(name));
   auto s = std::make_unique<Sensor>(cfg, classifier_window_, forecast_window_, options_.every);
   s->camera.reset(cfg.seed);
   return *sensors_.emplace(name, std::move(s)).first->second;

@@ -60,9 +60,7 @@ struct Common {
   sim::EpisodeGenerator generator() const {
     sim::SimConfig cfg;
     cfg.sensor = size == "320x240" ? sim::SensorModel::fv320() : sim::SensorModel::fv640();
-    cfg.render = preset == "clean" ? sim::RenderOptions::clean()
-                 : preset == "worst" ? sim::RenderOptions::worst()
-                                     : sim::RenderOptions::typical();
+    cfg.render = sim::RenderOptions::preset(preset);
     cfg.render.encoding = mono ? sim::Encoding::Mono8 : sim::Encoding::Bgr8;
     cfg.seed = seed;
     sim::EpisodeOptions eo;

@@ -88,6 +88,13 @@ RenderOptions RenderOptions::clean() {
 
 RenderOptions RenderOptions::typical() { return RenderOptions{}; }
 
+RenderOptions RenderOptions::preset(std::string_view name) {
+  if (name == "clean") return clean();
+  if (name == "typical") return typical();
+  if (name == "worst") return worst();
+  throw InvalidInput("render preset '" + std::string(name) + "' is not clean, typical or worst");
+}
+
 RenderOptions RenderOptions::worst() {
   RenderOptions o;
   o.background_speed_px = 3.0;

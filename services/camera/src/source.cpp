@@ -445,9 +445,7 @@ sim::SimConfig sim_config(const SourceSpec& s, const SourceDefaults& d) {
   if (w == 320 && h == 240) cfg.sensor = sim::SensorModel::fv320();
   else if (w == 640 && h == 480) cfg.sensor = sim::SensorModel::fv640();
   else throw InvalidInput(s.origin + ": the simulator renders 640x480 or 320x240, not " + std::to_string(w) + "x" + std::to_string(h));
-  cfg.render = s.preset == "clean" ? sim::RenderOptions::clean()
-               : s.preset == "worst" ? sim::RenderOptions::worst()
-                                     : sim::RenderOptions::typical();
+  cfg.render = sim::RenderOptions::preset(s.preset);
   const auto fmt = s.format.value_or(d.format);
   cfg.render.encoding = fmt == PixelFormat::Mono8 ? sim::Encoding::Mono8 : sim::Encoding::Bgr8;
   cfg.seed = s.seed.value_or(d.seed);

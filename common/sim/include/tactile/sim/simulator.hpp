@@ -9,6 +9,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <string_view>
 #include <vector>
 
 #include "tactile/core/field.hpp"
@@ -50,6 +51,8 @@ struct RenderOptions {
   static RenderOptions clean();
   static RenderOptions typical();
   static RenderOptions worst();
+  /// clean(), typical() or worst() by name; throws InvalidInput naming any other name.
+  static RenderOptions preset(std::string_view name);
   void validate() const;
 };
 

@@ -28,5 +28,6 @@ processes:
     args: [--sensor, "left,right", --model, "${models}/pixelmotionnet.tnn", --classifier, "${models}/lstm.tnn"]
   - name: orchestrator
     command: tactile-orchestrator
+    # --auto-start waits until both classifiers report noncontact (the displacement service has taken its
+    # reference on the untouched gel and the LSTM runs), then grasps.
     args: [--sensors, "left,right", --auto-start]
-    delay: 4   # the displacement service takes its reference on the untouched gel first

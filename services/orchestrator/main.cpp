@@ -20,7 +20,10 @@ int main(int argc, char** argv) {
     app.add_option("--sensors", cfg.sensors, "Sensors whose events/forecasts are used")->delimiter(',');
     app.add_option("--mode", mode, "closed_loop or open_loop");
     app.add_option("--reaction", reaction, "Slip reaction: none, detected or predicted");
-    app.add_flag("--auto-start", cfg.auto_start, "Start a grasp once the gripper is seen");
+    app.add_flag("--auto-start", cfg.auto_start,
+                 "Start a grasp once the gripper is seen and every sensor's classifier reports noncontact");
+    app.add_option("--perception-timeout", cfg.perception_timeout_s,
+                   "Auto-start: an event older than this does not count as live perception, s");
     app.add_option("--opening", opening, "Open loop: target opening, mm");
     app.add_option("--pre-grasp", c.pre_grasp_opening_mm, "Closed loop: opening to start closing from, mm");
     app.add_option("--close-speed", c.close_speed_mmps, "Closing speed, mm/s");

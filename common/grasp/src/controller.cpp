@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <sstream>
 
 #include "tactile/core/error.hpp"
 
@@ -14,7 +15,11 @@ void require(bool ok, const std::string& what) {
 }
 bool pos(double v) { return std::isfinite(v) && v > 0.0; }
 bool nonneg(double v) { return std::isfinite(v) && v >= 0.0; }
-std::string num(double v) { return std::to_string(v); }
+std::string num(double v) {  // shortest form ("85", "31.25"), not std::to_string's "85.000000"
+  std::ostringstream o;
+  o << v;
+  return o.str();
+}
 // A reading this soon after a command may still describe the previous motion.
 constexpr double kCommandLatencyS = 0.1;
 

@@ -15,6 +15,9 @@ void OrchestratorConfig::validate() const {
   controller.validate();
   if (!(std::isfinite(rate_hz) && rate_hz >= 1 && rate_hz <= 1000))
     throw InvalidInput("orchestrator config: rate_hz = " + std::to_string(rate_hz) + " must be in 1..1000");
+  if (!(std::isfinite(perception_timeout_s) && perception_timeout_s > 0))
+    throw InvalidInput("orchestrator config: perception_timeout_s = " + std::to_string(perception_timeout_s) +
+                       " must be > 0");
   if (auto_start && controller.mode == grasp::GraspMode::OpenLoop && !open_loop_opening_mm)
     throw InvalidInput("orchestrator config: auto_start in open loop needs an opening (--opening)");
 }
@@ -26,12 +29,16 @@ OrchestratorService::OrchestratorService(dds::Participant& participant, Orchestr
       gripper_pub_(participant, "gripper/command", td::qos(td::QosPreset::Reliable)),
       arm_pub_(participant, "command", td::qos(td::QosPreset::Reliable)),
       state_pub_(participant, "orchestrator/state", td::qos(td::QosPreset::State)) {
-  for (const auto& s : config_.sensors) {
+  last_event_.resize(config_.sensors.size());
+  for (size_t i = 0; i < config_.sensors.size(); ++i) {
+    const auto& s = config_.sensors[i];
     event_subs_.push_back(std::make_unique<td::Subscriber<tactile_msgs::msg::ContactEvent>>(
         participant, td::sensor_topic(s, "events"), td::qos(td::QosPreset::Reliable),
-        [this](const tactile_msgs::msg::ContactEvent& m, const td::ReceiveInfo&) {
+        [this, i](const tactile_msgs::msg::ContactEvent& m, const td::ReceiveInfo&) {
+          // (the DDS layer has already dropped events with a class id out of range)
           const double p = m.probabilities()[m.class_id()];
           std::lock_guard<std::mutex> lock(mutex_);
+          last_event_[i] = {now_s(), static_cast<EventClass>(m.class_id())};
           apply(controller_.on_event({m.sensor(), static_cast<EventClass>(m.class_id()), p, now_s()}));
         }));
     forecast_subs_.push_back(std::make_unique<td::Subscriber<tactile_msgs::msg::ContactForecast>>(
@@ -101,6 +108,21 @@ void OrchestratorService::start(std::optional<double> opening_mm) {
                grasp::reaction_name(controller_.config().reaction));
 }
 
+std::string OrchestratorService::perception_wait() const {
+  // mutex_ held
+  const auto& c = controller_.config();
+  if (c.mode == grasp::GraspMode::OpenLoop && c.reaction == grasp::SlipReaction::None) return {};
+  std::string missing;
+  for (size_t i = 0; i < config_.sensors.size(); ++i) {
+    const auto& e = last_event_[i];
+    const bool live = e.time_s >= 0 && now_s() - e.time_s <= config_.perception_timeout_s;
+    if (live && e.cls == EventClass::Noncontact) continue;
+    missing += (missing.empty() ? "" : ", ") + config_.sensors[i] +
+               (live ? std::string(" (says ") + std::string(event_name(e.cls)) + ")" : std::string());
+  }
+  return missing.empty() ? std::string() : "waiting for noncontact events on tactile/<sensor>/events of " + missing;
+}
+
 void OrchestratorService::apply(const grasp::ControllerOutput& out) {
   // mutex_ held
   if (out.gripper) {
@@ -144,7 +166,7 @@ void OrchestratorService::publish_state() {
   m.header().frame_id("orchestrator");
   m.phase(static_cast<uint8_t>(st.phase));
   m.phase_name(grasp::phase_name(st.phase));
-  m.reason(st.reason);
+  m.reason(st.phase == grasp::Phase::Idle && !waiting_.empty() ? waiting_ : st.reason);
   m.mode(static_cast<uint8_t>(st.mode));
   m.reaction(static_cast<uint8_t>(st.reaction));
   m.grasps(static_cast<uint32_t>(grasps_));
@@ -198,13 +220,22 @@ void OrchestratorService::loop() {
     {
       std::lock_guard<std::mutex> lock(mutex_);
       apply(controller_.tick(now_s()));
+      want_start = config_.auto_start && seen_gripper_ && !started_once_;
+      // Auto-start only on live perception that sees the untouched gel: closing blind (no reference yet,
+      // classifier not running) would fail on the close timeout or, worse, squeeze on a stale field.
+      const std::string wait = want_start ? perception_wait() : std::string();
+      if (wait != waiting_) {
+        if (!wait.empty()) spdlog::info("auto-start: {}", wait);
+        waiting_ = wait;
+        state_dirty_ = true;
+      }
+      if (!wait.empty()) want_start = false;
       if (++n % static_cast<int>(std::max(1.0, config_.rate_hz / 2)) == 0 || state_dirty_) {  // changes; ~2 Hz heartbeat
         publish_state();
         state_dirty_ = false;
       }
-      want_start = config_.auto_start && seen_gripper_ && !started_once_;
       failed = controller_.phase() == grasp::Phase::Failed;
-      state = last_state_;
+      state = wait.empty() ? last_state_ : "idle: " + wait;
     }
     // Outside mutex_: the reporter's own lock is never taken while holding the service's (no lock cycle with
     // the DDS threads that call back into the service).

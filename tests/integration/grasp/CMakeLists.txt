@@ -3,6 +3,8 @@ tactile_add_test(grasp_gripper_service DDS LABELS integration TIMEOUT 90
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/gripper_service.sh ${CMAKE_BINARY_DIR}/bin)
 tactile_add_test(grasp_orchestrator_service DDS LABELS integration TIMEOUT 90
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/orchestrator_service.sh ${CMAKE_BINARY_DIR}/bin)
+tactile_add_test(grasp_orchestrator_auto_start DDS LABELS integration TIMEOUT 90
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/orchestrator_auto_start.sh ${CMAKE_BINARY_DIR}/bin)
 # The learned path in one process: simulated FingerVision images -> tracking -> the shipped LSTM and
 # PixelMotionNet -> the orchestrator's state machine -> the gripper model.
 tactile_add_test(grasp_learned_in_process LABELS integration TIMEOUT 300

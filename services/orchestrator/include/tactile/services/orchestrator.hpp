@@ -29,8 +29,12 @@ namespace tactile::services {
 struct OrchestratorConfig {
   std::vector<std::string> sensors = {"left", "right"};
   grasp::ControllerConfig controller;
-  /// Start a grasp as soon as the gripper state is seen (open loop: needs open_loop_opening_mm).
+  /// Start a grasp once the gripper state is seen and, unless the grasp needs no perception (open loop without
+  /// slip reaction), every sensor's latest event is noncontact and at most perception_timeout_s old (the
+  /// displacement service has its reference of the untouched gel and the classifier runs). Open loop needs
+  /// open_loop_opening_mm.
   bool auto_start = false;
+  double perception_timeout_s = 1.0;
   std::optional<double> open_loop_opening_mm;
   /// orchestrator/state and tick rate, Hz.
   double rate_hz = 20.0;
@@ -54,6 +58,8 @@ class OrchestratorService {
   void publish_state();
   void on_control(const tactile_msgs::msg::Command& m);
   void loop();
+  /// Empty if perception is ready for an auto-start, else what is awaited (mutex_ held).
+  std::string perception_wait() const;
 
   OrchestratorConfig config_;
   int64_t t0_ns_;
@@ -63,6 +69,12 @@ class OrchestratorService {
   bool started_once_ = false;
   uint64_t grasps_ = 0;
   std::string last_state_;
+  struct LastEvent {
+    double time_s = -1;
+    EventClass cls = EventClass::Noncontact;
+  };
+  std::vector<LastEvent> last_event_;  ///< per configured sensor (guarded by mutex_)
+  std::string waiting_;                ///< what an auto-start waits for, empty if nothing (guarded by mutex_)
   bool state_dirty_ = false;  ///< a transition not yet on orchestrator/state (guarded by mutex_)
   std::atomic<bool> stop_{false};
 

@@ -217,13 +217,23 @@ int main(int argc, char** argv) {
       md << "## Table 1: classification, " << sp.name << " (" << windows.size() << " windows)\n\n"
          << "| Model | Acc (%) | Prec (%) | Rec (%) | F1 (%) | T_f (ms) | N_in | End epoch | Train CPU / wall (s) |\n"
          << "|---|---|---|---|---|---|---|---|---|\n";
-      for (auto& [name, clf] : clfs) {
+      // Per object: windows, and per classifier the windows classified right (where the errors come from).
+      std::map<std::string, std::pair<int, std::vector<int>>> per_object;
+      for (const auto* s : windows) {
+        auto& e = per_object[s->object];
+        ++e.first;
+        e.second.assign(clfs.size(), 0);
+      }
+      for (size_t ci = 0; ci < clfs.size(); ++ci) {
+        auto& [name, clf] = clfs[ci];
         std::vector<std::vector<int>> cm(kNumEventClasses, std::vector<int>(kNumEventClasses, 0));
         const int stride = clf->spec().input.stride;
         ProgressBar bar(name + " " + sp.name, windows.size());
         for (const auto* s : windows) {
           const auto w = nn::resample_stream(s->frames, stride, clf->input_frames());
-          ++cm[static_cast<size_t>(s->label)][static_cast<size_t>(clf->classify(w))];
+          const auto predicted = clf->classify(w);
+          ++cm[static_cast<size_t>(s->label)][static_cast<size_t>(predicted)];
+          if (predicted == s->label) ++per_object[s->object].second[ci];
           bar.tick();
         }
         bar.finish();
@@ -249,6 +259,17 @@ int main(int argc, char** argv) {
         md << "![confusion " << name << "](confusion_" << name << "_" << tag << ".png) ";
       }
       md << "\n\n";
+      md << "Accuracy per object (" << sp.name << ", %):\n\n| Object | Windows |";
+      for (auto& [name, clf] : clfs) md << " " << name << " |";
+      md << "\n|---|---|";
+      for (size_t ci = 0; ci < clfs.size(); ++ci) md << "---|";
+      md << "\n";
+      for (const auto& [object, e] : per_object) {
+        md << "| " << object << " | " << e.first << " |";
+        for (int right : e.second) md << " " << num("%.1f", 100.0 * right / std::max(1, e.first)) << " |";
+        md << "\n";
+      }
+      md << "\n";
     }
     for (auto& [name, clf] : clfs) {
       const auto& s = clf->spec();

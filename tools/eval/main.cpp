@@ -314,9 +314,25 @@ int main(int argc, char** argv) {
       };
       std::vector<Row> rows;
       std::vector<std::vector<std::vector<Field>>> outputs;  // per model, per window (first `strips` only)
-      for (size_t m = 0; m <= preds.size(); ++m) {
+      // Two baselines after the models: the last frame copied, and the last frame-to-frame step extrapolated
+      // linearly (what a network must beat to have learnt more than a constant velocity).
+      const auto baseline = [&](size_t b, const std::vector<Field>& r) {
+        const Field& last = r[static_cast<size_t>(n_in - 1)];
+        std::vector<Field> out(H, last);
+        if (b == 0) return out;
+        const Field& prev = r[static_cast<size_t>(n_in - 2)];
+        for (int k = 0; k < H; ++k)
+          for (size_t c = 0; c < last.size(); ++c) {
+            out[static_cast<size_t>(k)].dx[c] = last.dx[c] + static_cast<float>(k + 1) * (last.dx[c] - prev.dx[c]);
+            out[static_cast<size_t>(k)].dy[c] = last.dy[c] + static_cast<float>(k + 1) * (last.dy[c] - prev.dy[c]);
+          }
+        return out;
+      };
+      if (n_in < 2) throw InvalidInput("predictor N_in " + std::to_string(n_in) + " < 2: no step to extrapolate");
+      for (size_t m = 0; m < preds.size() + 2; ++m) {
         Row row;
-        row.name = m < preds.size() ? preds[m].second->spec().arch : "copy last frame";
+        row.name = m < preds.size() ? preds[m].second->spec().arch
+                                    : (m == preds.size() ? "copy last frame" : "linear extrapolation");
         row.mse.assign(H, {});
         row.ssim.assign(H, {});
         std::vector<std::vector<Field>> keep;
@@ -324,8 +340,7 @@ int main(int argc, char** argv) {
         for (size_t i = 0; i < resampled.size(); ++i) {
           const auto& r = resampled[i];
           const std::span<const Field> hist(r.data(), static_cast<size_t>(n_in));
-          std::vector<Field> out = m < preds.size() ? preds[m].second->predict(hist, H)
-                                                    : std::vector<Field>(H, r[static_cast<size_t>(n_in - 1)]);
+          std::vector<Field> out = m < preds.size() ? preds[m].second->predict(hist, H) : baseline(m - preds.size(), r);
           for (int k = 0; k < H; ++k) {
             row.mse[static_cast<size_t>(k)].push_back(eval::mse(r[static_cast<size_t>(n_in + k)], out[static_cast<size_t>(k)]));
             row.ssim[static_cast<size_t>(k)].push_back(eval::ssim(r[static_cast<size_t>(n_in + k)], out[static_cast<size_t>(k)], L));
@@ -354,6 +369,21 @@ int main(int argc, char** argv) {
         }
         md << " |\n";
       }
+      md << "\nFrame-1 MSE per class (" << sp.name << ", px^2; where the error comes from):\n\n| Model |";
+      const EventClass predictor_classes[] = {EventClass::TranslationalSlip, EventClass::RotationalSlip,
+                                              EventClass::Stable, EventClass::Noncontact};
+      for (EventClass c : predictor_classes) md << " " << event_name(c) << " |";
+      md << "\n|---|---|---|---|---|\n";
+      for (const auto& row : rows) {
+        md << "| " << row.name << " |";
+        for (EventClass c : predictor_classes) {
+          std::vector<double> v;
+          for (size_t i = 0; i < windows.size(); ++i)
+            if (windows[i]->label == c) v.push_back(row.mse[0][i]);
+          md << " " << (v.empty() ? std::string("-") : num("%.4f", eval::mean_std(v).mean)) << " |";
+        }
+        md << "\n";
+      }
       md << "\n";
       for (const auto& [name, p] : preds) {
         const auto& s = p->spec();
@@ -362,7 +392,7 @@ int main(int argc, char** argv) {
            << " s wall\n";
       }
       md << "\n";
-      // Strips: rows true / each model / copy-last, columns frames 1..5, HSV colouring (hue = direction,
+      // Strips: rows true / each model / the baselines, columns frames 1..5, HSV colouring (hue = direction,
       // value = magnitude, same scale in a strip).
       const std::string tag = sp.split == dataset::Split::Validation ? "validation" : "held_out";
       for (int i = 0; i < std::min<int>(strips, static_cast<int>(resampled.size())); ++i) {

@@ -186,6 +186,10 @@ int main(int argc, char** argv) {
   app.add_option("--timing-runs", timing_runs, "forward passes timed per model (median reported)")->capture_default_str();
   app.add_option("--max-windows", max_windows, "evaluate at most this many windows per split (0: all)");
   app.add_option("--strips", strips, "predicted-vs-true strips per split")->capture_default_str();
+  std::string errors_path;
+  app.add_option("--errors", errors_path,
+                 "write every misclassified window as CSV (model, split, object, seed, true, predicted, p); "
+                 "`tactile sim describe -c TRUE SEED [--objects held_out]` tells what happens in it");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -210,6 +214,12 @@ int main(int argc, char** argv) {
 
     const std::vector<Split> splits = {{"validation split", dataset::Split::Validation},
                                        {"held-out objects", dataset::Split::HeldOut}};
+    std::unique_ptr<std::ofstream> errors;
+    if (!errors_path.empty()) {
+      errors = std::make_unique<std::ofstream>(errors_path);
+      if (!*errors) throw IoError("cannot write " + errors_path);
+      *errors << "model,split,object,seed,true,predicted,probability\n";
+    }
     // ---- Table 1 ----
     for (const auto& sp : splits) {
       auto windows = thin(data.of_split(sp.split), max_windows);
@@ -231,9 +241,15 @@ int main(int argc, char** argv) {
         ProgressBar bar(name + " " + sp.name, windows.size());
         for (const auto* s : windows) {
           const auto w = nn::resample_stream(s->frames, stride, clf->input_frames());
-          const auto predicted = clf->classify(w);
+          const auto p = clf->probabilities(w);
+          const auto predicted = static_cast<EventClass>(std::max_element(p.begin(), p.end()) - p.begin());
           ++cm[static_cast<size_t>(s->label)][static_cast<size_t>(predicted)];
           if (predicted == s->label) ++per_object[s->object].second[ci];
+          else if (errors) {
+            *errors << name << "," << (sp.split == dataset::Split::Validation ? "validation" : "held_out") << ","
+                    << s->object << "," << s->seed << "," << event_name(s->label) << "," << event_name(predicted) << ","
+                    << num("%.3f", p[static_cast<size_t>(predicted)]) << "\n";
+          }
           bar.tick();
         }
         bar.finish();

@@ -1,6 +1,7 @@
 // tactile sim: pictures and videos of the FingerVision simulator (contact sheets per class, videos with
 // ground truth), and the object sets.
 #include <cstdio>
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -57,8 +58,9 @@ struct Common {
     app.add_flag("--mono", mono, "render mono8 instead of bgr8");
     app.add_option("--seed", seed, "seed of the episodes (same seed, same pictures)")->capture_default_str();
   }
-  sim::EpisodeGenerator generator() const {
+  sim::EpisodeGenerator generator(bool render = true) const {
     sim::SimConfig cfg;
+    cfg.render_images = render;
     cfg.sensor = size == "320x240" ? sim::SensorModel::fv320() : sim::SensorModel::fv640();
     cfg.render = sim::RenderOptions::preset(preset);
     cfg.render.encoding = mono ? sim::Encoding::Mono8 : sim::Encoding::Bgr8;
@@ -117,6 +119,25 @@ int main(int argc, char** argv) {
 
     auto* list = app.add_subcommand("objects", "list the training and held-out object sets");
 
+    Common describe_common;
+    std::string describe_class;
+    std::vector<uint64_t> describe_seeds;
+    auto* describe = app.add_subcommand(
+        "describe", "print what happens in the episodes of a class and seeds (a dataset window's label and seed, e.g. "
+                    "from tactile eval --errors; --objects held_out for held-out windows)");
+    describe->add_option("-c,--class", describe_class, "class name or id")->required();
+    describe->add_option("seeds", describe_seeds, "episode seeds")->required();
+    bool describe_fields = false;
+    describe->add_flag("--fields", describe_fields,
+                       "also render the episode, run the tracking pipeline as the dataset tool does, and print per "
+                       "window frame the largest true and tracked displacement, their RMS difference and the "
+                       "tracker's markers and status");
+    std::string describe_picture;
+    describe->add_option("--picture", describe_picture,
+                         "with --fields: write the worst-tracked frame of each episode as PNG (SEED is appended to "
+                         "the name: worst.png -> worst_<seed>.png)");
+    describe_common.add(*describe);
+
     tactile::cli::parse(app, argc, argv);
 
     if (*sheet) {
@@ -135,6 +156,24 @@ int main(int argc, char** argv) {
       const int frames = simtool::write_video(gen, parse_classes(video_classes), vo, video_file);
       std::printf("%s: %d frames (%.1f s at 30 Hz)%s%s\n", video_file.c_str(), frames, frames / 30.0,
                   truth_file.empty() ? "" : ", ground truth in ", truth_file.c_str());
+    } else if (*describe) {
+      auto gen = describe_common.generator(/*render=*/describe_fields);
+      const auto classes = parse_classes({describe_class});
+      if (classes.size() != 1) throw InvalidInput("describe: --class names one class, not '" + describe_class + "'");
+      for (const uint64_t s : describe_seeds) {
+        const auto ep = gen.generate(classes.front(), s);
+        std::printf("%llu: %s\n", static_cast<unsigned long long>(s), ep.script.description.c_str());
+        if (describe_fields) {
+          std::filesystem::path pic;
+          if (!describe_picture.empty()) {
+            const std::filesystem::path base(describe_picture);
+            pic = base.parent_path() / (base.stem().string() + "_" + std::to_string(s) + base.extension().string());
+          }
+          simtool::print_tracked_fields(ep, pic);
+        } else if (!describe_picture.empty()) {
+          throw InvalidInput("describe: --picture needs --fields");
+        }
+      }
     } else if (*list) {
       for (const auto set : {sim::ObjectSet::Training, sim::ObjectSet::HeldOut}) {
         std::printf("%s:\n", sim::object_set_name(set));

@@ -169,4 +169,56 @@ int write_video(sim::EpisodeGenerator& gen, const std::vector<EventClass>& class
   return frames;
 }
 
+void print_tracked_fields(const sim::Episode& ep, const std::filesystem::path& picture) {
+  if (ep.images.empty()) throw InvalidInput("print_tracked_fields: the episode has no images (rendering was off)");
+  const auto truth = ep.window_fields();
+  tracking::Pipeline pipeline;
+  tracking::FrameResult r;
+  auto max_norm = [](const Field& f) {
+    float m = 0.f;
+    for (size_t c = 0; c < f.size(); ++c) m = std::max(m, std::hypot(f.dx[c], f.dy[c]));
+    return m;
+  };
+  std::printf("  frame  true max px  tracked max px  RMS diff px  tracked/filled/expected  status\n");
+  double worst = -1;
+  cv::Mat worst_picture;
+  for (size_t i = 0; i < ep.images.size(); ++i) {
+    pipeline.process(ep.images[i], r);
+    if (static_cast<int>(i) < ep.window_begin) continue;
+    const size_t k = i - static_cast<size_t>(ep.window_begin);
+    if (k >= truth.size()) break;
+    const Field& t = truth[k];
+    double se = 0;
+    const size_t n = std::min(t.size(), r.field.size());
+    for (size_t c = 0; c < n; ++c) {
+      const double ex = r.field.dx[c] - t.dx[c], ey = r.field.dy[c] - t.dy[c];
+      se += ex * ex + ey * ey;
+    }
+    const double rms = n ? std::sqrt(se / static_cast<double>(n)) : 0.0;
+    if (!picture.empty() && rms > worst) {
+      // The frame whose tracked field is farthest from the truth: markers (green tracked, red filled, a line
+      // from the reference; blue: the true positions) over the image.
+      worst = rms;
+      const cv::Mat& img = ep.images[i];
+      if (img.channels() == 1) cv::cvtColor(img, worst_picture, cv::COLOR_GRAY2BGR);
+      else worst_picture = img.clone();
+      const auto& tr = ep.truth[i];
+      for (size_t m = 0; m < tr.marker_px.size(); ++m)
+        cv::circle(worst_picture, tr.marker_px[m], 5, tr.marker_visible[m] ? cv::Scalar(255, 0, 0) : cv::Scalar(255, 200, 0), 1,
+                   cv::LINE_AA);
+      const auto& trk = pipeline.tracker();
+      tracking::draw_markers(worst_picture, trk.positions(), trk.tracked(), trk.reference(), 3);
+      cv::putText(worst_picture, "window frame " + std::to_string(k) + ", field RMS diff " + std::to_string(rms) + " px",
+                  {8, 20}, cv::FONT_HERSHEY_SIMPLEX, 0.5, {0, 255, 255}, 1, cv::LINE_AA);
+    }
+    std::printf("  %5zu  %11.2f  %14.2f  %11.3f  %7d/%d/%d  %s%s%s\n", k, max_norm(t), max_norm(r.field), rms, r.stats.tracked, r.stats.filled, r.stats.expected,
+                std::string(tracking::status_name(r.stats.status)).c_str(), r.stats.message.empty() ? "" : ": ",
+                r.stats.message.c_str());
+  }
+  if (!picture.empty() && !worst_picture.empty()) {
+    if (!cv::imwrite(picture.string(), worst_picture)) throw IoError("cannot write " + picture.string());
+    std::printf("  worst frame: %s\n", picture.string().c_str());
+  }
+}
+
 }  // namespace tactile::simtool

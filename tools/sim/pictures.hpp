@@ -36,4 +36,10 @@ struct VideoOptions {
 int write_video(sim::EpisodeGenerator& gen, const std::vector<EventClass>& classes, const VideoOptions& options,
                 const std::filesystem::path& file);
 
+/// Runs the run-time tracking pipeline over an episode's images (reference on the lead-in, as the dataset tool
+/// does) and prints per window frame: the largest true and tracked displacement, their RMS difference, the
+/// markers tracked / filled / expected and the tracker's status. If picture is given, writes the frame whose field
+/// is farthest from the truth there, with the tracked (green / red filled) and true (blue) markers.
+void print_tracked_fields(const sim::Episode& ep, const std::filesystem::path& picture = {});
+
 }  // namespace tactile::simtool

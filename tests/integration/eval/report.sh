@@ -1,0 +1,44 @@
+#!/usr/bin/env bash
+# tactile-eval writes the report (Tables 1 and 2 on validation and held-out windows, accuracy per object, the
+# copy-last and linear-extrapolation baselines, frame-1 MSE per class), its PNGs and the list of misclassified
+# windows; tactile-sim describe tells what happens in a listed window and tracks it (--fields, --picture).
+set -u
+bin="$1"; models="$2"
+tmp="${TACTILE_TEST_TMP:-/tmp/eval-test}"
+rm -rf "$tmp"; mkdir -p "$tmp"
+fail() { echo "FAIL: $*"; for f in "$tmp"/*.log; do echo "== $f"; tail -15 "$f"; done; exit 1; }
+"$bin/tactile-dataset" -o "$tmp/d.tds" --source truth --per-class 10 --held-out-per-class 3 -q > "$tmp/dataset.log" 2>&1 ||
+  fail "tactile-dataset"
+"$bin/tactile-eval" -d "$tmp/d.tds" -c "$models/lstm.tnn" -p "$models/pixelmotionnet.tnn" -o "$tmp/out" \
+  --timing-runs 2 --errors "$tmp/errors.csv" > "$tmp/eval.log" 2>&1 || fail "tactile-eval"
+r="$tmp/out/report.md"
+for s in "## Table 1: classification, validation split" "## Table 1: classification, held-out objects" \
+         "## Table 2: prediction, validation split" "## Table 2: prediction, held-out objects" \
+         "Accuracy per object (held-out objects" "| linear extrapolation | MSE |" "| copy last frame | MSE |" \
+         "Frame-1 MSE per class (validation split"; do
+  grep -qF "$s" "$r" || fail "report.md has no '$s'"
+done
+for p in confusion_lstm_validation confusion_lstm_held_out curves_lstm curves_pixelmotionnet strip_validation_0; do
+  [ -s "$tmp/out/$p.png" ] || fail "no $p.png"
+done
+# Every held-out object of the dataset has a row; its accuracy is a percentage.
+grep -E '^\| (tennis_ball|marker_pen|book_edge|phone_face|pencil_tip|walnut|glass_marble) \| [0-9]+ \| [0-9.]+ \|$' "$r" \
+  > /dev/null || fail "no per-object rows: $(grep -A4 'Accuracy per object (held' "$r")"
+# The error list agrees with the accuracy of Table 1 (validation + held-out windows).
+head -1 "$tmp/errors.csv" | grep -qx 'model,split,object,seed,true,predicted,probability' || fail "errors.csv header"
+n_err=$(($(wc -l < "$tmp/errors.csv") - 1))
+expect=$(awk -F'|' '/^## Table 1/ { split($0, a, "("); n = a[2] + 0 }
+  /^\| lstm \|/ && n { e += n - int($3 * n / 100 + 0.5); n = 0 } END { print e }' "$r")
+[ "$n_err" = "$expect" ] || fail "errors.csv lists $n_err windows, Table 1 implies $expect"
+# describe: the episode of a window, and its tracking.
+"$bin/tactile-sim" describe -c stable 12345 > "$tmp/describe.txt" 2> "$tmp/describe.log" || fail "describe"
+grep -qE '^12345: stable on ' "$tmp/describe.txt" || fail "describe: $(cat "$tmp/describe.txt")"
+"$bin/tactile-sim" describe -c stable 12345 --objects held_out --size 320x240 --fields --picture "$tmp/worst.png" \
+  > "$tmp/fields.txt" 2> "$tmp/fields.log" || fail "describe --fields"
+[ "$(grep -cE '^ +[0-9]+ +[0-9.]+ +[0-9.]+ +[0-9.]+ +[0-9]+/[0-9]+/[0-9]+ +ok' "$tmp/fields.txt")" -ge 25 ] ||
+  fail "describe --fields: fewer than 25 tracked window frames: $(cat "$tmp/fields.txt")"
+[ -s "$tmp/worst_12345.png" ] || fail "no worst-frame picture"
+if "$bin/tactile-sim" describe -c nothing 1 > "$tmp/bad.txt" 2>&1; then fail "a bad class was accepted"; fi
+grep -q "is not a class" "$tmp/bad.txt" || fail "bad class message: $(cat "$tmp/bad.txt")"
+if "$bin/tactile-sim" describe -c stable 1 --picture x.png > "$tmp/bad2.txt" 2>&1; then fail "--picture without --fields"; fi
+echo PASS

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <opencv2/core/hal/intrin.hpp>
 #include <opencv2/imgproc.hpp>
 #include <string>
 
@@ -182,7 +183,17 @@ struct DiscTemplate {
   int step = 1;
   std::vector<cv::Point> offsets;
   std::vector<float> values;  // zero mean, unit norm
+  std::vector<uint8_t> zone;  // 1: core (within 0.6 r), 2: surround (beyond 1.25 r), 0: between
+  // The same in fixed point for the correlation: per template row its pixels are contiguous in x.
+  struct Row {
+    int dy = 0, x0 = 0, len = 0;
+    size_t first = 0;
+  };
+  std::vector<Row> rows;
+  std::vector<int16_t> fixed;  // round(values x 2^kFixedBits)
+  double fixed_mean = 0, fixed_norm = 1;
 };
+constexpr int kFixedBits = 14;
 
 const DiscTemplate& disc_template(float r) {
   thread_local DiscTemplate t;
@@ -199,6 +210,7 @@ const DiscTemplate& disc_template(float r) {
       const float v = -1.f / (1.f + std::exp((d - r) / 0.7f));  // dark disc
       t.offsets.emplace_back(x, y);
       t.values.push_back(v);
+      t.zone.push_back(d <= 0.6f * r ? 1 : d >= 1.25f * r ? 2 : 0);
       sum += v;
     }
   }
@@ -210,21 +222,41 @@ const DiscTemplate& disc_template(float r) {
   }
   const float inv = static_cast<float>(1.0 / std::sqrt(std::max(norm, 1e-12)));
   for (auto& v : t.values) v *= inv;
+  double fs = 0, fss = 0;
+  for (size_t k = 0; k < t.values.size(); ++k) {
+    const auto q = static_cast<int16_t>(std::lround(t.values[k] * static_cast<float>(1 << kFixedBits)));
+    t.fixed.push_back(q);
+    fs += q;
+    fss += static_cast<double>(q) * q;
+    if (t.rows.empty() || t.rows.back().dy != t.offsets[k].y) t.rows.push_back({t.offsets[k].y, t.offsets[k].x, 0, k});
+    ++t.rows.back().len;
+  }
+  const double nn = static_cast<double>(t.fixed.size());
+  t.fixed_mean = fs / nn;
+  t.fixed_norm = std::sqrt(std::max(1e-12, fss - fs * fs / nn));
   return t;
 }
 
 float ncc_at(const cv::Mat& g, const DiscTemplate& t, int cx, int cy) {
-  double si = 0, sii = 0, sti = 0;
-  const size_t n = t.values.size();
-  for (size_t k = 0; k < n; ++k) {
-    const double v = g.at<uint8_t>(cy + t.offsets[k].y, cx + t.offsets[k].x);
-    si += v;
-    sii += v * v;
-    sti += t.values[k] * v;
+  // Integer sums (vectorised): sum v, sum v^2, sum T v with the fixed-point template T; the correlation
+  // of the zero-mean template is sum T v - mean(T) sum v.
+  int32_t si = 0, sii = 0, sti = 0;
+  const int16_t* tq = t.fixed.data();
+  for (const auto& row : t.rows) {
+    const uint8_t* p = g.ptr<uint8_t>(cy + row.dy) + cx + row.x0;
+    const int16_t* q = tq + row.first;
+    for (int x = 0; x < row.len; ++x) {
+      const int32_t v = p[x];
+      si += v;
+      sii += v * v;
+      sti += static_cast<int32_t>(q[x]) * v;
+    }
   }
-  const double var = sii - si * si / static_cast<double>(n);
+  const double n = static_cast<double>(t.fixed.size());
+  const double var = static_cast<double>(sii) - static_cast<double>(si) * si / n;
   if (var <= 1e-6) return -1.f;
-  return static_cast<float>(sti / std::sqrt(var));
+  const double corr = static_cast<double>(sti) - t.fixed_mean * si;
+  return static_cast<float>(corr / (t.fixed_norm * std::sqrt(var)));
 }
 
 // Hill-climbs the NCC surface from start in 3x3 windows; returns the sub-pixel peak and its score.
@@ -273,6 +305,382 @@ bool ncc_peak(const cv::Mat& g, const DiscTemplate& t, cv::Point2f start, float 
   }
   return false;
 }
+
+// Sub-pixel fit of a blurred dark disc over a local background (see DetectorOptions::subpixel_fit).
+// Model: I(x) = B(x) - A(x) m(x), B = b0 + b1 u + b2 v, A = a0 + a1 u + a2 v (u, v: offsets from the
+// window's centre pixel over its half size), m = Phi((r - |x - p|) / s) (a disc of radius r blurred by a
+// Gaussian of sigma s, pixel integration included in s). Gauss-Newton in p, r and the six linear
+// parameters, two steps; Huber weights (k = 2 x 1.25 x the mean absolute residual of the model before
+// the step) take scene clutter inside the window out of the fit.
+constexpr float kFitWindow = 1.1f;  // window radius: kFitWindow x r + 2 s (measured best of 0.9..1.4)
+constexpr int kFitIterations = 2;
+// The fit is kept only within kFitMaxShift radii of the correlation peak (measured 0.15..0.5 on the
+// acceptance runs: with 0.35 or 0.5 two tracks of one 640x480 episode slid along with scene clutter moving
+// past them; 0.15 cut legitimate corrections), and with a radius within kRmin..kRmax of the nominal one.
+constexpr float kFitMaxShift = 0.25f;
+constexpr float kRmin = 0.5f, kRmax = 1.6f;
+constexpr int kParams = 9;
+constexpr int kLanes = 4;  // SIMD width of the pixel loop
+
+struct FitWindow {
+  float radius = 0.f, sigma = 0.f;
+  int half = 0;
+  size_t n = 0, padded = 0;  // pixels, and rounded up to kLanes
+  std::vector<cv::Point> offsets;
+  std::vector<float> x, y, u, v;  // offsets, and offsets / half (padded)
+  std::vector<float> mask;        // 1 for a pixel, 0 for padding
+  std::vector<uint8_t> outer, inner;
+};
+
+const FitWindow& fit_window(float r, float s) {
+  thread_local FitWindow w;
+  if (w.radius == r && w.sigma == s) return w;
+  w = FitWindow{};
+  w.radius = r;
+  w.sigma = s;
+  const float R = kFitWindow * r + 2.f * s;
+  w.half = static_cast<int>(std::ceil(R));
+  for (int y = -w.half; y <= w.half; ++y) {
+    for (int x = -w.half; x <= w.half; ++x) {
+      const float d = std::hypot(static_cast<float>(x), static_cast<float>(y));
+      if (d > R) continue;
+      w.offsets.emplace_back(x, y);
+      w.x.push_back(static_cast<float>(x));
+      w.y.push_back(static_cast<float>(y));
+      w.u.push_back(static_cast<float>(x) / static_cast<float>(w.half));
+      w.v.push_back(static_cast<float>(y) / static_cast<float>(w.half));
+      w.outer.push_back(d >= R - 1.5f);
+      w.inner.push_back(d <= 0.5f * r);
+    }
+  }
+  w.n = w.offsets.size();
+  w.padded = (w.n + kLanes - 1) / kLanes * kLanes;
+  w.mask.assign(w.n, 1.f);
+  for (auto* vec : {&w.x, &w.y, &w.u, &w.v, &w.mask}) vec->resize(w.padded, 0.f);
+  return w;
+}
+
+// Standard normal cdf Phi(z) - 1/2 on |z| <= kZc: an odd polynomial in z / kZc least-squares fitted to
+// Phi (max error 3e-5), with its exact derivative as the density (so the Gauss-Newton steps are
+// consistent); constant beyond kZc.
+constexpr float kZc = 3.2f;
+constexpr float kPhiPoly[7] = {1.276472695f,  -2.172826214f, 3.274451627f, -3.684072545f,
+                               2.897197945f, -1.394679834f, 0.3028018924f};
+
+// Solves H x = rhs (H symmetric positive definite, lower triangle used) by Cholesky; false if H is not.
+template <int N>
+bool cholesky_solve(double (&H)[N][N], double (&x)[N]) {
+  for (int j = 0; j < N; ++j) {
+    double dj = H[j][j];
+    for (int q = 0; q < j; ++q) dj -= H[j][q] * H[j][q];
+    if (!(dj > 1e-9 * (1.0 + std::abs(H[j][j])))) return false;
+    dj = std::sqrt(dj);
+    H[j][j] = dj;
+    for (int i = j + 1; i < N; ++i) {
+      double v = H[i][j];
+      for (int q = 0; q < j; ++q) v -= H[i][q] * H[j][q];
+      H[i][j] = v / dj;
+    }
+  }
+  for (int i = 0; i < N; ++i) {
+    double v = x[i];
+    for (int q = 0; q < i; ++q) v -= H[i][q] * x[q];
+    x[i] = v / H[i][i];
+  }
+  for (int i = N - 1; i >= 0; --i) {
+    double v = x[i];
+    for (int q = i + 1; q < N; ++q) v -= H[q][i] * x[q];
+    x[i] = v / H[i][i];
+  }
+  for (int i = 0; i < N; ++i)
+    if (!std::isfinite(x[i])) return false;
+  return true;
+}
+
+// Entries of the normal equations: the lower triangle of [J r]^T [J r] (J: the Jacobian, r: the
+// residuals) row by row, without r^T r.
+constexpr int kTri = (kParams + 1) * (kParams + 2) / 2 - 1;
+
+bool fit_disc(const cv::Mat& g, cv::Point2f start, float r0, float s, cv::Point2f& out, float& contrast_out) {
+  const FitWindow& w = fit_window(r0, s);
+  const int cx = static_cast<int>(std::lround(start.x)), cy = static_cast<int>(std::lround(start.y));
+  if (cx - w.half < 0 || cy - w.half < 0 || cx + w.half >= g.cols || cy + w.half >= g.rows) return false;
+  const size_t n = w.n, np = w.padded;
+  thread_local std::vector<float> img;
+  img.assign(np, 0.f);
+  double outer_sum = 0, inner_sum = 0;
+  int outer_n = 0, inner_n = 0;
+  for (size_t k = 0; k < n; ++k) {
+    img[k] = g.at<uint8_t>(cy + w.offsets[k].y, cx + w.offsets[k].x);
+    if (w.outer[k]) {
+      outer_sum += img[k];
+      ++outer_n;
+    }
+    if (w.inner[k]) {
+      inner_sum += img[k];
+      ++inner_n;
+    }
+  }
+  if (outer_n == 0 || inner_n == 0) return false;
+  // Parameters: ox, oy (centre relative to the window's centre pixel), r, b0 b1 b2, a0 a1 a2.
+  float ox = start.x - static_cast<float>(cx), oy = start.y - static_cast<float>(cy), r = r0;
+  float b[3] = {static_cast<float>(outer_sum / outer_n), 0.f, 0.f};
+  float a[3] = {static_cast<float>(outer_sum / outer_n - inner_sum / inner_n), 0.f, 0.f};
+  if (a[0] <= 1.f) return false;
+  const float inv_s = 1.f / s;
+  const float* wx = w.x.data();
+  const float* wy = w.y.data();
+  const float* wu = w.u.data();
+  const float* wv = w.v.data();
+  const float* wm = w.mask.data();
+  const float* im = img.data();
+#if CV_SIMD128
+  thread_local std::vector<float> columns;  // of the weighted Jacobian and the weighted residual
+  columns.resize((kParams + 1) * np);
+  float* col[kParams + 1];
+  for (int q = 0; q <= kParams; ++q) col[q] = columns.data() + static_cast<size_t>(q) * np;
+#endif
+  float k_huber = 1e30f;
+  // Robust scale for the first step already: from the residuals of the starting model (flat background
+  // and contrast at the correlation peak), so two steps suffice (measured: as precise at 640x480 as three
+  // steps with the scale from the first, slightly less at 320x240, 20 % less time).
+  {
+    float sum = 0.f;
+    size_t k0 = 0;
+#if CV_SIMD128
+    using namespace cv;
+    const v_float32x4 one = v_setall_f32(1.f), vox = v_setall_f32(ox), voy = v_setall_f32(oy),
+                      vr = v_setall_f32(r), zscale = v_setall_f32(inv_s / kZc), b0 = v_setall_f32(b[0]),
+                      a0 = v_setall_f32(a[0]), half = v_setall_f32(0.5f), tiny = v_setall_f32(1e-8f);
+    v_float32x4 vsum = v_setall_f32(0.f);
+    for (; k0 + 4 <= np; k0 += 4) {
+      const v_float32x4 ex = v_load(wx + k0) - vox, ey = v_load(wy + k0) - voy;
+      const v_float32x4 d2 = v_muladd(ex, ex, v_muladd(ey, ey, tiny));
+      const v_float32x4 d = d2 * v_invsqrt(d2);
+      const v_float32x4 t = v_min(v_max((vr - d) * zscale, v_setall_f32(-1.f)), one);
+      const v_float32x4 t2 = t * t;
+      v_float32x4 p = v_setall_f32(kPhiPoly[6]);
+      for (int q = 5; q >= 0; --q) p = v_muladd(p, t2, v_setall_f32(kPhiPoly[q]));
+      const v_float32x4 m = v_muladd(p, t, half);
+      vsum = vsum + v_abs((v_load(im + k0) - (b0 - a0 * m)) * v_load(wm + k0));
+    }
+    sum = v_reduce_sum(vsum);
+#endif
+    for (size_t k = k0; k < np; ++k) {
+      const float ex = wx[k] - ox, ey = wy[k] - oy;
+      const float d = std::sqrt(ex * ex + ey * ey);
+      float t = (r - d) * inv_s / kZc;
+      t = t < -1.f ? -1.f : t > 1.f ? 1.f : t;
+      const float t2 = t * t;
+      float p = kPhiPoly[6];
+      for (int q = 5; q >= 0; --q) p = p * t2 + kPhiPoly[q];
+      sum += std::abs(im[k] - (b[0] - a[0] * (0.5f + p * t))) * wm[k];
+    }
+    k_huber = std::max(2.f, 2.f * 1.25f * sum / static_cast<float>(n));
+  }
+  for (int it = 0; it < kFitIterations; ++it) {
+    // Derivatives in p and r scaled by 1 / a0 (conditioning): the solved steps are a0 x the steps in px.
+    const float pscale = 1.f / std::max(a[0], 1.f);
+    float tri[kTri];  // lower triangle of [J r]^T [J r], row by row, without r^T r
+    float abs_sum = 0.f;
+#if CV_SIMD128
+    {
+      using namespace cv;
+      const v_float32x4 one = v_setall_f32(1.f), zero = v_setall_f32(0.f), vox = v_setall_f32(ox),
+                        voy = v_setall_f32(oy), vr = v_setall_f32(r), zscale = v_setall_f32(inv_s / kZc),
+                        b0 = v_setall_f32(b[0]), b1 = v_setall_f32(b[1]), b2 = v_setall_f32(b[2]),
+                        a0 = v_setall_f32(a[0]), a1 = v_setall_f32(a[1]), a2 = v_setall_f32(a[2]),
+                        vsk = v_setall_f32(std::sqrt(std::min(k_huber, 1e30f))),
+                        dscale = v_setall_f32(inv_s * pscale / kZc), tiny = v_setall_f32(1e-8f),
+                        eps = v_setall_f32(1e-6f), half = v_setall_f32(0.5f);
+      v_float32x4 cp[7], cdp[7];
+      for (int q = 0; q < 7; ++q) {
+        cp[q] = v_setall_f32(kPhiPoly[q]);
+        cdp[q] = v_setall_f32(static_cast<float>(2 * q + 1) * kPhiPoly[q]);
+      }
+      v_float32x4 vabs = zero;
+      for (size_t k0 = 0; k0 < np; k0 += 4) {
+        const v_float32x4 u = v_load(wu + k0), v = v_load(wv + k0), mask = v_load(wm + k0);
+        const v_float32x4 ex = v_load(wx + k0) - vox, ey = v_load(wy + k0) - voy;
+        const v_float32x4 d2 = v_muladd(ex, ex, v_muladd(ey, ey, tiny));
+        const v_float32x4 inv_d = v_invsqrt(d2);
+        const v_float32x4 d = d2 * inv_d;
+        const v_float32x4 t = v_min(v_max((vr - d) * zscale, zero - one), one);
+        const v_float32x4 t2 = t * t;
+        v_float32x4 p = cp[6], dp = cdp[6];
+        for (int q = 5; q >= 0; --q) {
+          p = v_muladd(p, t2, cp[q]);
+          dp = v_muladd(dp, t2, cdp[q]);
+        }
+        const v_float32x4 m = v_muladd(p, t, half);
+        const v_float32x4 phi_s = v_select(t2 < one, dp * dscale, zero);  // phi / s x pscale
+        const v_float32x4 B = v_muladd(b2, v, v_muladd(b1, u, b0));
+        const v_float32x4 A = v_muladd(a2, v, v_muladd(a1, u, a0));
+        const v_float32x4 res = (v_load(im + k0) - (B - A * m)) * mask;
+        const v_float32x4 ares = v_abs(res);
+        vabs = vabs + ares;
+        const v_float32x4 sw = mask * v_min(vsk * v_invsqrt(ares + eps), one);  // sqrt(min(1, k / |res|))
+        const v_float32x4 ap = A * phi_s * sw;
+        const v_float32x4 apd = ap * inv_d;
+        const v_float32x4 swm = sw * m;
+        v_store(col[0] + k0, zero - apd * ex);  // d model / d ox
+        v_store(col[1] + k0, zero - apd * ey);
+        v_store(col[2] + k0, zero - ap);  // d model / d r
+        v_store(col[3] + k0, sw);
+        v_store(col[4] + k0, sw * u);
+        v_store(col[5] + k0, sw * v);
+        v_store(col[6] + k0, zero - swm);
+        v_store(col[7] + k0, zero - swm * u);
+        v_store(col[8] + k0, zero - swm * v);
+        v_store(col[9] + k0, sw * res);
+      }
+      abs_sum = v_reduce_sum(vabs);
+      // The products of the columns, four at a time.
+      int e = 0;
+      for (int i = 0; i <= kParams; ++i) {
+        const int last = i == kParams ? kParams - 1 : i;
+        for (int q = 0; q <= last; q += 4) {
+          v_float32x4 s0 = zero, s1 = zero, s2 = zero, s3 = zero;
+          const float* ci = col[i];
+          const float* c0 = col[q];
+          const float* c1 = col[std::min(q + 1, kParams)];
+          const float* c2 = col[std::min(q + 2, kParams)];
+          const float* c3 = col[std::min(q + 3, kParams)];
+          for (size_t k0 = 0; k0 < np; k0 += 4) {
+            const v_float32x4 x = v_load(ci + k0);
+            s0 = v_muladd(x, v_load(c0 + k0), s0);
+            s1 = v_muladd(x, v_load(c1 + k0), s1);
+            s2 = v_muladd(x, v_load(c2 + k0), s2);
+            s3 = v_muladd(x, v_load(c3 + k0), s3);
+          }
+          float sums[4];
+          v_store(sums, v_reduce_sum4(s0, s1, s2, s3));
+          for (int l = 0; l < 4 && q + l <= last; ++l) tri[e++] = sums[l];
+        }
+      }
+    }
+#else
+    for (auto& v : tri) v = 0.f;
+    for (size_t k = 0; k < np; ++k) {
+      const float u = wu[k], v = wv[k];
+      const float ex = wx[k] - ox, ey = wy[k] - oy;
+      const float d = std::sqrt(ex * ex + ey * ey + 1e-8f);
+      float t = (r - d) * inv_s / kZc;
+      t = t < -1.f ? -1.f : t > 1.f ? 1.f : t;
+      const float t2 = t * t;
+      float p = kPhiPoly[6], dp = 13.f * kPhiPoly[6];
+      for (int q = 5; q >= 0; --q) {
+        p = p * t2 + kPhiPoly[q];
+        dp = dp * t2 + static_cast<float>(2 * q + 1) * kPhiPoly[q];
+      }
+      const float m = 0.5f + p * t;
+      const float phi_s = t2 < 1.f ? dp * inv_s * pscale / kZc : 0.f;
+      const float B = b[0] + b[1] * u + b[2] * v;
+      const float A = a[0] + a[1] * u + a[2] * v;
+      const float res = (im[k] - (B - A * m)) * wm[k];
+      const float ares = std::abs(res);
+      abs_sum += ares;
+      const float sw = wm[k] * std::sqrt(std::min(1.f, k_huber / (ares + 1e-6f)));
+      const float ap = A * phi_s * sw;
+      const float swm = sw * m;
+      const float j[kParams + 1] = {-ap * ex / d, -ap * ey / d, -ap, sw, sw * u, sw * v, -swm, -swm * u, -swm * v,
+                                    sw * res};
+      int e = 0;
+      for (int i = 0; i <= kParams; ++i) {
+        for (int q = 0; q <= i && e < kTri; ++q, ++e) tri[e] += j[i] * j[q];
+      }
+    }
+#endif
+    k_huber = std::max(2.f, 2.f * 1.25f * abs_sum / static_cast<float>(n));
+    double H[kParams][kParams], delta[kParams];
+    int e = 0;
+    for (int i = 0; i < kParams; ++i) {
+      for (int q = 0; q <= i; ++q) H[i][q] = tri[e++];
+    }
+    for (int q = 0; q < kParams; ++q) delta[q] = tri[e++];
+    if (!cholesky_solve(H, delta)) return false;
+    ox += std::clamp(static_cast<float>(delta[0]) * pscale, -1.f, 1.f);
+    oy += std::clamp(static_cast<float>(delta[1]) * pscale, -1.f, 1.f);
+    r += std::clamp(static_cast<float>(delta[2]) * pscale, -0.5f * r0, 0.5f * r0);
+    for (int q = 0; q < 3; ++q) {
+      b[q] += static_cast<float>(delta[3 + q]);
+      a[q] += static_cast<float>(delta[6 + q]);
+    }
+    if (!(r > kRmin * r0 && r < kRmax * r0) || !(a[0] > 0.f)) return false;
+  }
+  out = {static_cast<float>(cx) + ox, static_cast<float>(cy) + oy};
+  contrast_out = a[0];
+  return std::isfinite(out.x) && std::isfinite(out.y);
+}
+
+// The same model with the blur s free too, in double precision with the exact normal cdf, over a wider
+// window (the blur is unknown): slow, for a sample of markers once per reference. Returns s (effective,
+// pixel integration included) or <= 0.
+double fit_blur(const cv::Mat& g, cv::Point2f start, float r0, float s0) {
+  const double R = 1.2 * r0 + 3.0;
+  const int h = static_cast<int>(std::ceil(R));
+  const int cx = static_cast<int>(std::lround(start.x)), cy = static_cast<int>(std::lround(start.y));
+  if (cx - h < 0 || cy - h < 0 || cx + h >= g.cols || cy + h >= g.rows) return -1;
+  constexpr int kP = 10;  // ox oy r s b0 b1 b2 a0 a1 a2
+  double th[kP] = {start.x - cx, start.y - cy, r0, s0, 0, 0, 0, 0, 0, 0};
+  {
+    double ring = 0, core = 0;
+    int nr = 0, nc = 0;
+    for (int y = -h; y <= h; ++y)
+      for (int x = -h; x <= h; ++x) {
+        const double d = std::hypot(x, y);
+        const double v = g.at<uint8_t>(cy + y, cx + x);
+        if (d <= R && d >= R - 1.5) {
+          ring += v;
+          ++nr;
+        } else if (d <= 0.5 * r0) {
+          core += v;
+          ++nc;
+        }
+      }
+    if (!nr || !nc) return -1;
+    th[4] = ring / nr;
+    th[7] = ring / nr - core / nc;
+    if (th[7] <= 1) return -1;
+  }
+  double k_huber = 1e30;
+  for (int it = 0; it < 8; ++it) {
+    double H[kP][kP] = {}, rhs[kP] = {}, abs_sum = 0;
+    int n = 0;
+    for (int y = -h; y <= h; ++y) {
+      for (int x = -h; x <= h; ++x) {
+        if (std::hypot(x, y) > R) continue;
+        const double u = x / static_cast<double>(h), v = y / static_cast<double>(h);
+        const double ex = x - th[0], ey = y - th[1];
+        const double d = std::max(1e-6, std::hypot(ex, ey));
+        const double z = (th[2] - d) / th[3];
+        const double m = 0.5 * std::erfc(-z / std::sqrt(2.0));
+        const double phi = std::exp(-0.5 * z * z) / std::sqrt(2.0 * std::numbers::pi);
+        const double B = th[4] + th[5] * u + th[6] * v, A = th[7] + th[8] * u + th[9] * v;
+        const double res = g.at<uint8_t>(cy + y, cx + x) - (B - A * m);
+        abs_sum += std::abs(res);
+        ++n;
+        const double w = std::abs(res) > k_huber ? k_huber / std::abs(res) : 1.0;
+        const double j[kP] = {-A * phi / th[3] * ex / d, -A * phi / th[3] * ey / d, -A * phi / th[3],
+                              A * phi * z / th[3],        1, u, v, -m, -m * u, -m * v};
+        for (int a = 0; a < kP; ++a) {
+          rhs[a] += w * j[a] * res;
+          for (int b = 0; b <= a; ++b) H[a][b] += w * j[a] * j[b];
+        }
+      }
+    }
+    if (n == 0) return -1;
+    k_huber = std::max(2.0, 2.0 * 1.25 * abs_sum / n);
+    if (!cholesky_solve(H, rhs)) return -1;
+    th[0] += std::clamp(rhs[0], -1.0, 1.0);
+    th[1] += std::clamp(rhs[1], -1.0, 1.0);
+    th[2] += std::clamp(rhs[2], -0.3 * r0, 0.3 * r0);
+    th[3] = std::clamp(th[3] + std::clamp(rhs[3], -0.5 * th[3], 0.5 * th[3]), 0.2, 0.6 * r0 + 1.0);
+    for (int q = 4; q < kP; ++q) th[q] += rhs[q];
+    if (!(th[2] > 0.5 * r0 && th[2] < 1.6 * r0) || !(th[7] > 0) || std::hypot(th[0], th[1]) > 0.5 * r0) return -1;
+  }
+  return th[3];
+}
 }  // namespace
 
 std::optional<Detection> MarkerDetector::converge(const cv::Mat& g, cv::Point2f start, float r, bool relaxed) const {
@@ -317,13 +725,13 @@ std::optional<Detection> MarkerDetector::refine(const cv::Mat& g, cv::Point2f pr
     const int px = static_cast<int>(std::lround(peak.x)), py = static_cast<int>(std::lround(peak.y));
     double core = 0, ring = 0;
     int nc = 0, nr = 0;
-    for (const auto& o : t.offsets) {
-      const float d = std::hypot(static_cast<float>(o.x), static_cast<float>(o.y));
-      const double v = g.at<uint8_t>(py + o.y, px + o.x);
-      if (d <= 0.6f * r) {
+    for (size_t k = 0; k < t.offsets.size(); ++k) {
+      if (!t.zone[k]) continue;
+      const double v = g.at<uint8_t>(py + t.offsets[k].y, px + t.offsets[k].x);
+      if (t.zone[k] == 1) {
         core += v;
         ++nc;
-      } else if (d >= 1.25f * r) {
+      } else {
         ring += v;
         ++nr;
       }
@@ -335,6 +743,17 @@ std::optional<Detection> MarkerDetector::refine(const cv::Mat& g, cv::Point2f pr
     d.contrast = contrast;
     d.radius = r;
     d.score = score;
+    if (options_.subpixel_fit) {
+      const float blur = options_.blur_sigma > 0 ? options_.blur_sigma : 0.15f * r;
+      const float s = std::sqrt(blur * blur + 1.f / 12.f);
+      cv::Point2f p;
+      float fa = 0;
+      if (fit_disc(g, peak, r, s, p, fa) && std::hypot(p.x - peak.x, p.y - peak.y) <= kFitMaxShift * r &&
+          fa >= 0.5f * options_.min_contrast) {
+        d.position = p;
+        return d;
+      }
+    }
     if (options_.polish) {
       // Polish with the darkness centroid (more precise on plain surroundings), unless clutter pulls it
       // away from the correlation peak.
@@ -391,6 +810,22 @@ std::optional<Detection> MarkerDetector::refine(const cv::Mat& g, cv::Point2f pr
   auto d = converge(g, cv::Point2f(static_cast<float>(best_p.x), static_cast<float>(best_p.y)), r, relaxed);
   if (d && std::hypot(d->position.x - predicted.x, d->position.y - predicted.y) <= search_radius + r) return d;
   return std::nullopt;
+}
+
+float MarkerDetector::estimate_blur(const cv::Mat& g, const std::vector<cv::Point2f>& positions, float r) const {
+  if (g.empty() || g.type() != CV_8UC1 || positions.empty()) return -1.f;
+  const double s0 = std::sqrt(std::pow(0.15 * r, 2) + 1.0 / 12.0);
+  const size_t step = std::max<size_t>(1, positions.size() / 60);
+  std::vector<double> s;
+  for (size_t i = 0; i < positions.size(); i += step) {
+    const double v = fit_blur(g, positions[i], r, s0);
+    if (v > 0) s.push_back(v);
+  }
+  if (s.size() < 5) return -1.f;
+  std::nth_element(s.begin(), s.begin() + static_cast<std::ptrdiff_t>(s.size() / 2), s.end());
+  const double eff = s[s.size() / 2];
+  // Effective sigma = sqrt(optical^2 + 1/12) (the pixel's box); small blur: a floor of 0.1 px.
+  return static_cast<float>(std::sqrt(std::max(0.01, eff * eff - 1.0 / 12.0)));
 }
 
 std::vector<Detection> MarkerDetector::detect(const cv::Mat& g) const {

@@ -138,7 +138,7 @@ std::string_view status_name(TrackingStatus s) {
 }
 
 MarkerTracker::MarkerTracker(TrackerOptions options, DetectorOptions detector)
-    : options_(options), detector_(detector) {
+    : options_(options), detector_(detector), auto_blur_(detector.blur_sigma <= 0) {
   if (options_.reference_frames < 1) {
     throw InvalidInput("TrackerOptions: reference_frames " + std::to_string(options_.reference_frames) +
                        " must be >= 1");
@@ -238,7 +238,7 @@ void MarkerTracker::collect_reference(const cv::Mat& grey) {
   if (collected_ >= options_.reference_frames) finish_reference(grey);
 }
 
-void MarkerTracker::finish_reference(const cv::Mat&) {
+void MarkerTracker::finish_reference(const cv::Mat& grey) {
   // Markers are steady, the scene is not. If the gel itself moves during the reference (a contact already
   // going on), most markers move: the threshold then follows their typical motion.
   std::vector<float> devs;
@@ -313,6 +313,11 @@ void MarkerTracker::finish_reference(const cv::Mat&) {
                      std::to_string(options_.min_markers) + "; retrying";
     stats_.reference_frames_left = options_.reference_frames;
     return;
+  }
+  // The markers' edge blur for the sub-pixel fit, measured on them (unless given).
+  if (auto_blur_ && detector_.options().subpixel_fit) {
+    const float blur = detector_.estimate_blur(grey, ref, radius_);
+    detector_.set_blur_sigma(blur > 0 ? blur : 0.f);
   }
   install_reference(std::move(ref), nullptr);
 }

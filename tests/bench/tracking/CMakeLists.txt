@@ -11,3 +11,7 @@ endif()
 if(TARGET tactile::sim)
   tactile_executable(diag_tracking SOURCES diag_tracking.cpp DEPS tactile::tracking tactile::sim)
 endif()
+# Sub-pixel localisation estimators compared on simulated frames (run by hand: bin/loc_tracking [320|640] [episodes per class]).
+if(TARGET tactile::sim)
+  tactile_executable(loc_tracking SOURCES loc_tracking.cpp DEPS tactile::tracking tactile::sim Eigen3::Eigen)
+endif()

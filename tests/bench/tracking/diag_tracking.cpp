@@ -1,8 +1,9 @@
 // Diagnostic (run by hand: bin/diag_tracking [320|640] [episodes per class] [slip]): where the tracking
 // pipeline's errors come from on simulated episodes, against the simulator's ground truth. Environment:
-// DIAG_RENDER=clean|flat|worst, DIAG_NOISE=sigma change the rendering; DIAG_POLISH, DIAG_MIN_NCC,
+// DIAG_RENDER=clean|flat|worst, DIAG_NOISE=sigma change the rendering; DIAG_FIT, DIAG_POLISH, DIAG_MIN_NCC,
 // DIAG_GATE, DIAG_LOST, DIAG_SEARCH, DIAG_OUTLIER, DIAG_QUAD, DIAG_COMPLETE, DIAG_REFMOTION, DIAG_REFMISS
-// the detector's and tracker's options; DIAG_TRACE=1 prints every frame's status and counts.
+// the detector's and tracker's options; DIAG_CLASS=name one event class; DIAG_TRACE=1 prints every frame's
+// status and counts.
 //  - reference: true visible markers missing from it, spurious reference markers;
 //  - tracked % of visible, broken down by why a visible marker was not tracked;
 //  - position error by condition (clutter around the dot, object behind it, seen fraction), bias vs noise;
@@ -71,6 +72,12 @@ int main(int argc, char** argv) {
   } else {
     for (int c = 0; c < kNumEventClasses; ++c) classes.push_back(static_cast<EventClass>(c));
   }
+  if (const char* v = std::getenv("DIAG_CLASS")) {  // one class only, by name
+    std::vector<EventClass> one;
+    for (EventClass c : classes)
+      if (std::string(event_name(c)) == v) one.push_back(c);
+    classes = one;
+  }
   std::map<std::string, Bin> bins;
   std::map<std::string, eval::Score> per_class_score;
   long total_visible = 0, not_in_ref = 0, not_in_ref_seen_at_rest = 0, missed_in_ref = 0, swaps = 0, swap_identity = 0,
@@ -86,6 +93,7 @@ int main(int argc, char** argv) {
       const auto ep = gen.generate(c, s);
       PipelineOptions po;
       if (const char* v = std::getenv("DIAG_POLISH")) po.detector.polish = std::atoi(v) != 0;
+      if (const char* v = std::getenv("DIAG_FIT")) po.detector.subpixel_fit = std::atoi(v) != 0;
       if (const char* v = std::getenv("DIAG_MIN_NCC")) po.detector.min_ncc = static_cast<float>(std::atof(v));
       if (const char* v = std::getenv("DIAG_LOST")) po.tracker.lost_fraction = static_cast<float>(std::atof(v));
       if (const char* v = std::getenv("DIAG_GATE")) po.tracker.gate_fraction = static_cast<float>(std::atof(v));
@@ -131,6 +139,26 @@ int main(int argc, char** argv) {
                       std::string(event_name(ep.label)).c_str(), f, static_cast<int>(r.stats.status), r.stats.tracked,
                       r.stats.filled, r.stats.outliers, max_step);
         }
+        if (const char* v = std::getenv("DIAG_TRACK")) {  // one track's story: position, neighbours tracked
+          const auto ti = static_cast<size_t>(std::atoi(v));
+          if (ti < ref.size()) {
+            std::vector<std::pair<float, size_t>> nb;
+            for (size_t q = 0; q < ref.size(); ++q)
+              if (q != ti) nb.push_back({std::hypot(ref[q].x - ref[ti].x, ref[q].y - ref[ti].y), q});
+            std::sort(nb.begin(), nb.end());
+            int nt6 = 0, nt12 = 0;
+            for (size_t q = 0; q < std::min<size_t>(12, nb.size()); ++q) {
+              nt12 += trk[nb[q].second];
+              if (q < 6) nt6 += trk[nb[q].second];
+            }
+            const int j = ti < match.size() ? match[ti] : -1;
+            std::printf("  track %zu f %zu pos (%.2f, %.2f) tracked %d true (%.2f, %.2f) ref (%.1f, %.1f) nb tracked %d/6 "
+                        "%d/12 nearest nb %.1f px\n",
+                        ti, f, pos[ti].x, pos[ti].y, trk[ti], j >= 0 ? t.marker_px[static_cast<size_t>(j)].x : NAN,
+                        j >= 0 ? t.marker_px[static_cast<size_t>(j)].y : NAN, ref[ti].x, ref[ti].y, nt6, nt12,
+                        nb.empty() ? 0.f : nb[0].first);
+          }
+        }
         std::vector<int> track_of(t.marker_px.size(), -1);
         for (size_t i = 0; i < match.size(); ++i)
           if (match[i] >= 0) track_of[static_cast<size_t>(match[i])] = static_cast<int>(i);
@@ -168,6 +196,10 @@ int main(int argc, char** argv) {
           }
           if (swapped) {
             ++swaps;
+            if (std::getenv("DIAG_TRACE"))
+              std::printf("  swap: seed %llu f %zu track %d at (%.1f, %.1f) true (%.1f, %.1f) error %.2f\n",
+                          static_cast<unsigned long long>(s), f, i, pos[static_cast<size_t>(i)].x,
+                          pos[static_cast<size_t>(i)].y, t.marker_px[j].x, t.marker_px[j].y, e);
             // Identity swap: the track sits on another true marker.
             const auto ui = static_cast<size_t>(i);
             bool on_other = false;

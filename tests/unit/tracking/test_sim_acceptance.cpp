@@ -1,9 +1,10 @@
 // Tracking scored on simulated episodes with ground truth (tactile::sim). The acceptance targets
 // are median marker position error <= 0.1 px, field RMSE <= 0.25 px, >= 99 % of visible markers tracked
-// and zero identity swaps over 10,000 frames of slip sequences. NOT YET MET on the simulator's typical
-// rendering (markers beside dark clutter and behind strongly textured objects; the release of a twist
-// moves markers by more than half a spacing in a frame): these tests print the figures reached, next to
-// the targets, and guard them against regressions with the bounds below (see docs/tracking.md).
+// and zero identity swaps over 10,000 frames of slip sequences. The median error is met (the sub-pixel
+// disc fit) and asserted; the others are NOT YET MET on the simulator's typical rendering (markers beside
+// dark clutter missing from the reference or lost, tracks following clutter, the release of a twist moving
+// markers by more than half a spacing in a frame): these tests print the figures reached, next to the
+// targets, and guard them against regressions with the bounds below (see docs/tracking.md).
 // Definitions (sim_eval.hpp): "visible" is the simulator's FrameTruth::marker_visible (at least half of
 // the dot over a scene brighter than its ink, not missing, glared, shadowed or outside the image); field
 // RMSE is against interpolate_field of all true markers on the same grid; a swap is a tracked marker more
@@ -44,13 +45,13 @@ TEST(SimRegression, AllClassesAt640Typical) {
     }
   }
   print("640x480 typical, 7 classes x 3", total);
-  // Seen 2026-12-12: median 0.189 px, field RMSE 1.27 px, 89.7 % tracked, 7 swapped marker-frames in 1050
-  // frames (the tracker before the lattice completion, neighbour-fit prediction and lost-track check, scored
-  // the same way: 0.189, 1.61, 88.6 %, 121).
-  EXPECT_LE(total.median_error(), 0.21);
-  EXPECT_LE(total.field_marker_rmse(), 1.45);
-  EXPECT_GE(total.tracked_fraction(), 0.88);
-  EXPECT_LE(total.swaps, 20);
+  // Seen 2026-12-12 with the sub-pixel disc fit: median 0.069 px, field RMSE 1.21 px, 90.6 % tracked, 5
+  // swapped marker-frames in 1050 frames (the correlation peak before it: 0.189, 1.27, 89.7 %, 7; the
+  // tracker before the lattice completion and lost-track check: 0.189, 1.61, 88.6 %, 121).
+  EXPECT_LE(total.median_error(), 0.1);  // the target
+  EXPECT_LE(total.field_marker_rmse(), 1.30);
+  EXPECT_GE(total.tracked_fraction(), 0.90);
+  EXPECT_LE(total.swaps, 10);
 }
 
 TEST(SimRegression, TenThousandSlipFramesAt320) {
@@ -68,11 +69,12 @@ TEST(SimRegression, TenThousandSlipFramesAt320) {
     }
   }
   print("320x240 typical, slip classes", total);
-  // Seen 2026-12-12: median 0.124 px, field RMSE 0.50 px, 95.8 % tracked, 32 swapped marker-frames in 10,050
-  // frames (the tracker before, scored the same way: 0.123, 0.55, 94.2 %, 426).
+  // Seen 2026-12-12 with the sub-pixel disc fit: median 0.063 px, field RMSE 0.44 px, 95.7 % tracked, 22
+  // swapped marker-frames in 10,050 frames (the correlation peak before it: 0.124, 0.50, 95.8 %, 32; the
+  // tracker before that: 0.123, 0.55, 94.2 %, 426).
   EXPECT_GE(total.frames, 10'000);
-  EXPECT_LE(total.swaps, 64);
+  EXPECT_LE(total.swaps, 35);
   EXPECT_GE(total.tracked_fraction(), 0.95);
-  EXPECT_LE(total.median_error(), 0.14);
-  EXPECT_LE(total.field_marker_rmse(), 0.57);
+  EXPECT_LE(total.median_error(), 0.1);  // the target
+  EXPECT_LE(total.field_marker_rmse(), 0.48);
 }

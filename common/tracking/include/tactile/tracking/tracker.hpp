@@ -149,6 +149,7 @@ class MarkerTracker {
 
   TrackerOptions options_;
   MarkerDetector detector_;
+  bool auto_blur_ = true;  // DetectorOptions::blur_sigma <= 0: measured on each reference's markers
   TrackingStats stats_;
   cv::Size image_size_{};
   float radius_ = 0.f;

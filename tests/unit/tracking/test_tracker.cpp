@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <numeric>
+#include <random>
 
 #include "synth.hpp"
 #include "tactile/core/error.hpp"
@@ -95,6 +96,63 @@ TEST(Detector, FindsMarkersWithSubpixelCentres) {
       EXPECT_LT(static_cast<int>(d.size()) - matched, 40) << size;
     }
   }
+}
+
+TEST(Detector, SubpixelFitIsUnbiasedOnABackgroundGradient) {
+  // Dark discs (radius 5, ink 85 % opaque over the scene, blurred) at sub-pixel positions over a steep
+  // background gradient: the correlation peak of a fixed template is pulled down the gradient, the disc
+  // fit with its background and contrast planes is not.
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<float> frac(0.f, 1.f);
+  const float radius = 5.f, blur = 0.8f;
+  std::vector<cv::Point2f> truth;
+  cv::Mat scene(240, 320, CV_32F);
+  for (int y = 0; y < scene.rows; ++y)
+    for (int x = 0; x < scene.cols; ++x) scene.at<float>(y, x) = 60.f + 0.5f * static_cast<float>(x) + 0.2f * y;
+  cv::Mat ink(scene.size(), CV_32F, cv::Scalar(0));
+  constexpr int kSuper = 8;
+  for (int gy = 0; gy < 5; ++gy) {
+    for (int gx = 0; gx < 7; ++gx) {
+      const cv::Point2f c(30.f + 40.f * static_cast<float>(gx) + frac(rng), 30.f + 40.f * static_cast<float>(gy) + frac(rng));
+      truth.push_back(c);
+      for (int y = static_cast<int>(c.y) - 8; y <= static_cast<int>(c.y) + 8; ++y)
+        for (int x = static_cast<int>(c.x) - 8; x <= static_cast<int>(c.x) + 8; ++x) {
+          int in = 0;
+          for (int sy = 0; sy < kSuper; ++sy)
+            for (int sx = 0; sx < kSuper; ++sx) {
+              const float px = static_cast<float>(x) - 0.5f + (static_cast<float>(sx) + 0.5f) / kSuper - c.x;
+              const float py = static_cast<float>(y) - 0.5f + (static_cast<float>(sy) + 0.5f) / kSuper - c.y;
+              in += px * px + py * py <= radius * radius;
+            }
+          ink.at<float>(y, x) = static_cast<float>(in) / (kSuper * kSuper);
+        }
+    }
+  }
+  cv::GaussianBlur(ink, ink, {0, 0}, blur);
+  cv::Mat img32 = scene.mul(1.f - 0.85f * ink) + 0.85f * 18.f * ink;
+  cv::Mat img;
+  img32.convertTo(img, CV_8U);
+  DetectorOptions fit_opts;
+  fit_opts.marker_radius = radius;
+  fit_opts.blur_sigma = blur;
+  DetectorOptions peak_opts = fit_opts;
+  peak_opts.subpixel_fit = false;
+  std::vector<float> fit_err, peak_err;
+  for (const auto& c : truth) {
+    const cv::Point2f start = c + cv::Point2f(0.7f, -0.5f);
+    const auto f = MarkerDetector(fit_opts).refine(img, start, 3.f, radius);
+    const auto p = MarkerDetector(peak_opts).refine(img, start, 3.f, radius);
+    ASSERT_TRUE(f && p);
+    fit_err.push_back(std::hypot(f->position.x - c.x, f->position.y - c.y));
+    peak_err.push_back(std::hypot(p->position.x - c.x, p->position.y - c.y));
+  }
+  std::printf("gradient: median error %.3f px (fit), %.3f px (correlation peak)\n", median(fit_err), median(peak_err));
+  EXPECT_LT(median(fit_err), 0.03f);
+  EXPECT_LT(*std::max_element(fit_err.begin(), fit_err.end()), 0.08f);
+  EXPECT_GT(median(peak_err), 2.f * median(fit_err));
+  // The blur measured on these markers.
+  const float measured = MarkerDetector(fit_opts).estimate_blur(img, truth, radius);
+  EXPECT_NEAR(measured, blur, 0.15f);
 }
 
 TEST(Detector, RejectsBadImagesAndIgnoresEdges) {

@@ -2,7 +2,7 @@
 // pipeline's errors come from on simulated episodes, against the simulator's ground truth. Environment:
 // DIAG_RENDER=clean|flat|worst, DIAG_NOISE=sigma change the rendering; DIAG_FIT, DIAG_POLISH, DIAG_MIN_NCC,
 // DIAG_GATE, DIAG_LOST, DIAG_SEARCH, DIAG_OUTLIER, DIAG_QUAD, DIAG_COMPLETE, DIAG_REFMOTION, DIAG_REFMISS
-// the detector's and tracker's options; DIAG_CLASS=name one event class; DIAG_TRACE=1 prints every frame's
+// the detector's and tracker's options, DIAG_SMOOTH the interpolation's smoothing; DIAG_CLASS=name one event class; DIAG_TRACE=1 prints every frame's
 // status and counts.
 //  - reference: true visible markers missing from it, spurious reference markers;
 //  - tracked % of visible, broken down by why a visible marker was not tracked;
@@ -94,6 +94,7 @@ int main(int argc, char** argv) {
       PipelineOptions po;
       if (const char* v = std::getenv("DIAG_POLISH")) po.detector.polish = std::atoi(v) != 0;
       if (const char* v = std::getenv("DIAG_FIT")) po.detector.subpixel_fit = std::atoi(v) != 0;
+      if (const char* v = std::getenv("DIAG_SMOOTH")) po.interpolation.smoothing = std::atof(v);
       if (const char* v = std::getenv("DIAG_MIN_NCC")) po.detector.min_ncc = static_cast<float>(std::atof(v));
       if (const char* v = std::getenv("DIAG_LOST")) po.tracker.lost_fraction = static_cast<float>(std::atof(v));
       if (const char* v = std::getenv("DIAG_GATE")) po.tracker.gate_fraction = static_cast<float>(std::atof(v));

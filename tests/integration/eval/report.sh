@@ -35,7 +35,7 @@ expect=$(awk -F'|' '/^## Table 1/ { split($0, a, "("); n = a[2] + 0 }
 grep -qE '^12345: stable on ' "$tmp/describe.txt" || fail "describe: $(cat "$tmp/describe.txt")"
 "$bin/tactile-sim" describe -c stable 12345 --objects held_out --size 320x240 --fields --picture "$tmp/worst.png" \
   > "$tmp/fields.txt" 2> "$tmp/fields.log" || fail "describe --fields"
-[ "$(grep -cE '^ +[0-9]+ +[0-9.]+ +[0-9.]+ +[0-9.]+ +[0-9]+/[0-9]+/[0-9]+ +ok' "$tmp/fields.txt")" -ge 25 ] ||
+[ "$(grep -cE '^ +[0-9]+ +[0-9.]+ +[0-9.]+ \( *[0-9]+, *[0-9]+\) +[0-9.]+ +[0-9]+/[0-9]+/[0-9]+ +ok' "$tmp/fields.txt")" -ge 25 ] ||
   fail "describe --fields: fewer than 25 tracked window frames: $(cat "$tmp/fields.txt")"
 [ -s "$tmp/worst_12345.png" ] || fail "no worst-frame picture"
 if "$bin/tactile-sim" describe -c nothing 1 > "$tmp/bad.txt" 2>&1; then fail "a bad class was accepted"; fi

@@ -627,13 +627,45 @@ int MarkerTracker::check_consistency() {
   }
   int outliers = 0, lost = 0;
   std::vector<float> local;
+  const float leave_out_px = 1.5f * static_cast<float>(image_size_.width) / 640.f;
+  // Only where the gel around i is still (its tracked neighbours moved less than the leave-out threshold, in
+  // median): on a pressed or sliding patch a marker may depart from its neighbours legitimately (steep field).
+  std::vector<float> moved;
+  const auto still_around = [&](size_t i) {
+    moved.clear();
+    for (int j : neighbours_[i]) {
+      const auto uj = static_cast<size_t>(j);
+      if (tracked_[uj]) moved.push_back(dist(positions_[uj], reference_[uj]));
+    }
+    return moved.size() >= 3 && median_of(moved) < leave_out_px;
+  };
+  std::vector<uint8_t> mask = tracked_;  // tracked_, with the marker under test left out
   for (size_t i = 0; i < n; ++i) {
     if (!tracked_[i] || !has_fit[i]) continue;
     local.clear();
     for (int j : neighbours_[i]) {
       if (has_fit[static_cast<size_t>(j)]) local.push_back(resid[static_cast<size_t>(j)]);
     }
-    const float spread = local.empty() ? 0.f : median_of(local);
+    float spread = local.empty() ? 0.f : median_of(local);
+    if (resid[i] > std::max(floor, leave_out_px) && resid[i] <= std::max(floor, 3.f * spread) && still_around(i)) {
+      // Far from its fit but within 3 spreads, on a still patch: a marker that has drifted onto scene clutter
+      // inflates its own neighbours' residuals (each of their fits contains it), which then excuse it. Measure
+      // the spread again with marker i left out of the neighbours' fits.
+      mask[i] = 0;
+      local.clear();
+      for (int j : neighbours_[i]) {
+        const auto uj = static_cast<size_t>(j);
+        if (!has_fit[uj]) continue;
+        gather(options_.quadratic_fits ? wide_neighbours_[uj] : neighbours_[uj], mask, reference_, positions_,
+               reference_, pts, vals);
+        if (pts.size() < 4) continue;
+        cv::Point2f a;
+        local_fit_at(reference_[uj], pts, vals, spacing_, a);
+        local.push_back(dist(positions_[uj], reference_[uj] + a));
+      }
+      mask[i] = tracked_[i];
+      if (!local.empty()) spread = std::min(spread, median_of(local));
+    }
     if (resid[i] > std::max(floor, 3.f * spread)) {
       field_positions_[i] = fit[i];
       ++outliers;

@@ -11,7 +11,9 @@
 // than half a spacing from its true marker.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
+#include <string>
 
 #include "sim_eval.hpp"
 #include "tactile/sim/episode.hpp"
@@ -77,4 +79,28 @@ TEST(SimRegression, TenThousandSlipFramesAt320) {
   EXPECT_GE(total.tracked_fraction(), 0.95);
   EXPECT_LE(total.median_error(), 0.1);  // the target
   EXPECT_LE(total.field_marker_rmse(), 0.48);
+}
+
+// A track that drifts onto a marker-sized dark dot of the scene behind an untouched gel inflates its
+// neighbours' fit residuals, which then excused it; on a still patch the neighbours' own displacements are the
+// scale now (tracker.cpp, check_consistency). The episode the dataset tool made as window 14415405970037625875
+// (noncontact, no object; training objects, 640x480 typical bgr8, scene seed 1): the true displacement stays
+// below 0.9 px; the tracked field reached 11.05 px before, 5.28 px after (seen 2026-12-12).
+TEST(SimRegression, UntouchedGelDoesNotFollowTheScene) {
+  sim::SimConfig cfg;
+  cfg.sensor = sim::SensorModel::fv640();
+  sim::EpisodeGenerator gen(cfg);
+  const auto ep = gen.generate(EventClass::Noncontact, 14415405970037625875ULL);
+  ASSERT_NE(ep.script.description.find("absent"), std::string::npos) << ep.script.description;
+  Pipeline p;
+  FrameResult r;
+  float worst = 0.f;
+  for (size_t f = 0; f < ep.images.size(); ++f) {
+    p.process(ep.images[f], r);
+    if (static_cast<int>(f) < ep.window_begin) continue;
+    for (size_t c = 0; c < r.field.size(); ++c) worst = std::max(worst, std::hypot(r.field.dx[c], r.field.dy[c]));
+  }
+  std::printf("untouched gel, noncontact episode: largest tracked displacement %.2f px (before the still-patch test "
+              "11.05 px; truth < 0.9 px)\n", worst);
+  EXPECT_LT(worst, 7.f);
 }

@@ -169,6 +169,7 @@ std::vector<const dataset::Sample*> thin(std::vector<const dataset::Sample*> v, 
 struct Split {
   std::string name;
   dataset::Split split;
+  std::string tag;  ///< in file names and the error list
 };
 
 }  // namespace
@@ -212,8 +213,8 @@ int main(int argc, char** argv) {
           "wall time of one forward pass (classifiers: one window; predictors: history + 5 horizons) over "
        << timing_runs << " runs on this machine.\n\n";
 
-    const std::vector<Split> splits = {{"validation split", dataset::Split::Validation},
-                                       {"held-out objects", dataset::Split::HeldOut}};
+    const std::vector<Split> splits = {{"validation split", dataset::Split::Validation, "validation"},
+                                       {"held-out objects", dataset::Split::HeldOut, "held_out"}};
     std::unique_ptr<std::ofstream> errors;
     if (!errors_path.empty()) {
       errors = std::make_unique<std::ofstream>(errors_path);
@@ -242,11 +243,11 @@ int main(int argc, char** argv) {
         for (const auto* s : windows) {
           const auto w = nn::resample_stream(s->frames, stride, clf->input_frames());
           const auto p = clf->probabilities(w);
-          const auto predicted = static_cast<EventClass>(std::max_element(p.begin(), p.end()) - p.begin());
+          const auto predicted = nn::Classifier::most_likely(p);
           ++cm[static_cast<size_t>(s->label)][static_cast<size_t>(predicted)];
           if (predicted == s->label) ++per_object[s->object].second[ci];
           else if (errors) {
-            *errors << name << "," << (sp.split == dataset::Split::Validation ? "validation" : "held_out") << ","
+            *errors << name << "," << sp.tag << ","
                     << s->object << "," << s->seed << "," << event_name(s->label) << "," << event_name(predicted) << ","
                     << num("%.3f", p[static_cast<size_t>(predicted)]) << "\n";
           }
@@ -265,14 +266,12 @@ int main(int argc, char** argv) {
            << num("%.2f", tf) << " | " << sp_.input.n_in << " | " << info(sp_, "end_epoch") << " (best "
            << info(sp_, "best_epoch") << ") | " << info(sp_, "train_cpu_seconds") << " / " << info(sp_, "train_seconds")
            << " |\n";
-        const std::string tag = sp.split == dataset::Split::Validation ? "validation" : "held_out";
-        write_png(fs::path(out_dir) / ("confusion_" + name + "_" + tag + ".png"),
+        write_png(fs::path(out_dir) / ("confusion_" + name + "_" + sp.tag + ".png"),
                   confusion_png(cm, name + ", " + sp.name + ", acc " + num("%.2f", 100 * sc.accuracy) + " %"));
       }
       md << "\n";
       for (auto& [name, clf] : clfs) {
-        const std::string tag = sp.split == dataset::Split::Validation ? "validation" : "held_out";
-        md << "![confusion " << name << "](confusion_" << name << "_" << tag << ".png) ";
+        md << "![confusion " << name << "](confusion_" << name << "_" << sp.tag << ".png) ";
       }
       md << "\n\n";
       md << "Accuracy per object (" << sp.name << ", %):\n\n| Object | Windows |";
@@ -410,7 +409,6 @@ int main(int argc, char** argv) {
       md << "\n";
       // Strips: rows true / each model / the baselines, columns frames 1..5, HSV colouring (hue = direction,
       // value = magnitude, same scale in a strip).
-      const std::string tag = sp.split == dataset::Split::Validation ? "validation" : "held_out";
       for (int i = 0; i < std::min<int>(strips, static_cast<int>(resampled.size())); ++i) {
         const auto& r = resampled[static_cast<size_t>(i)];
         float vmax = 0;
@@ -436,7 +434,7 @@ int main(int argc, char** argv) {
             hsv_field(f, vmax, scale).copyTo(img(cv::Rect(left + k * cw, top + row * cw, 30 * scale, 30 * scale)));
           }
         }
-        const std::string file = "strip_" + tag + "_" + std::to_string(i) + ".png";
+        const std::string file = "strip_" + sp.tag + "_" + std::to_string(i) + ".png";
         write_png(fs::path(out_dir) / file, img);
         md << "![strip](" << file << ") ";
       }

@@ -174,17 +174,17 @@ void print_tracked_fields(const sim::Episode& ep, const std::filesystem::path& p
   const auto truth = ep.window_fields();
   tracking::Pipeline pipeline;
   tracking::FrameResult r;
-  auto max_norm = [](const Field& f) {
-    float m = 0.f;
-    for (size_t c = 0; c < f.size(); ++c) m = std::max(m, std::hypot(f.dx[c], f.dy[c]));
-    return m;
+  struct Peak {
+    float norm = 0.f;  // largest displacement, px
+    int row = 0, col = 0;
   };
-  auto max_cell = [](const Field& f) {  // (row, col) of the largest displacement
-    size_t best = 0;
-    for (size_t c = 1; c < f.size(); ++c)
-      if (std::hypot(f.dx[c], f.dy[c]) > std::hypot(f.dx[best], f.dy[best])) best = c;
-    const int cols = std::max(f.cols, 1);
-    return std::pair<int, int>{static_cast<int>(best) / cols, static_cast<int>(best) % cols};
+  auto peak = [](const Field& f) {
+    Peak p;
+    for (size_t c = 0; c < f.size(); ++c) {
+      const float v = std::hypot(f.dx[c], f.dy[c]);
+      if (v > p.norm) p = {v, static_cast<int>(c) / std::max(f.cols, 1), static_cast<int>(c) % std::max(f.cols, 1)};
+    }
+    return p;
   };
   std::printf("  frame  true max px  tracked max px (cell)  RMS diff px  tracked/filled/expected  status\n");
   double worst = -1;
@@ -218,8 +218,9 @@ void print_tracked_fields(const sim::Episode& ep, const std::filesystem::path& p
       cv::putText(worst_picture, "window frame " + std::to_string(k) + ", field RMS diff " + std::to_string(rms) + " px",
                   {8, 20}, cv::FONT_HERSHEY_SIMPLEX, 0.5, {0, 255, 255}, 1, cv::LINE_AA);
     }
-    const auto [mr, mc] = max_cell(r.field);
-    std::printf("  %5zu  %11.2f  %14.2f (%2d,%2d)  %11.3f  %7d/%d/%d  %s%s%s\n", k, max_norm(t), max_norm(r.field), mr, mc, rms, r.stats.tracked, r.stats.filled, r.stats.expected,
+    const Peak tracked = peak(r.field);
+    std::printf("  %5zu  %11.2f  %14.2f (%2d,%2d)  %11.3f  %7d/%d/%d  %s%s%s\n", k, peak(t).norm, tracked.norm,
+                tracked.row, tracked.col, rms, r.stats.tracked, r.stats.filled, r.stats.expected,
                 std::string(tracking::status_name(r.stats.status)).c_str(), r.stats.message.empty() ? "" : ": ",
                 r.stats.message.c_str());
   }

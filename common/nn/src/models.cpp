@@ -317,10 +317,11 @@ std::vector<float> Classifier::probabilities(std::span<const Field> window) cons
   return z;
 }
 
-EventClass Classifier::classify(std::span<const Field> window) const {
-  const auto p = probabilities(window);
+EventClass Classifier::most_likely(std::span<const float> p) {
   return static_cast<EventClass>(std::max_element(p.begin(), p.end()) - p.begin());
 }
+
+EventClass Classifier::classify(std::span<const Field> window) const { return most_likely(probabilities(window)); }
 
 std::unique_ptr<Classifier> make_classifier(const ModelFile& model) {
   const ModelSpec& s = model.spec;

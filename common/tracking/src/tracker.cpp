@@ -613,15 +613,19 @@ int MarkerTracker::check_consistency() {
   std::vector<cv::Point2f> fit(n);
   std::vector<uint8_t> has_fit(n, 0);
   std::vector<cv::Point2f> pts, vals;
-  for (size_t i = 0; i < n; ++i) {
-    // Local fit (quadratic over the wider neighbourhood, else affine) of the neighbours' displacements,
-    // evaluated at marker i.
-    gather(options_.quadratic_fits ? wide_neighbours_[i] : neighbours_[i], tracked_, reference_, positions_, reference_,
+  // Local fit (quadratic over the wider neighbourhood, else affine) of the displacements of the neighbours
+  // marked in `use`, evaluated at marker i; false if fewer than 4 of them.
+  const auto fit_at = [&](size_t i, std::span<const uint8_t> use, cv::Point2f& out) {
+    gather(options_.quadratic_fits ? wide_neighbours_[i] : neighbours_[i], use, reference_, positions_, reference_,
            pts, vals);
-    if (pts.size() < 4) continue;
+    if (pts.size() < 4) return false;
     cv::Point2f a;
     local_fit_at(reference_[i], pts, vals, spacing_, a);
-    fit[i] = reference_[i] + a;
+    out = reference_[i] + a;
+    return true;
+  };
+  for (size_t i = 0; i < n; ++i) {
+    if (!fit_at(i, tracked_, fit[i])) continue;
     has_fit[i] = 1;
     resid[i] = dist(positions_[i], fit[i]);
   }
@@ -639,7 +643,7 @@ int MarkerTracker::check_consistency() {
     }
     return moved.size() >= 3 && median_of(moved) < leave_out_px;
   };
-  std::vector<uint8_t> mask = tracked_;  // tracked_, with the marker under test left out
+  std::vector<uint8_t> mask = tracked_;  // tracked_ as the fits above saw it, with the marker under test left out
   for (size_t i = 0; i < n; ++i) {
     if (!tracked_[i] || !has_fit[i]) continue;
     local.clear();
@@ -655,15 +659,10 @@ int MarkerTracker::check_consistency() {
       local.clear();
       for (int j : neighbours_[i]) {
         const auto uj = static_cast<size_t>(j);
-        if (!has_fit[uj]) continue;
-        gather(options_.quadratic_fits ? wide_neighbours_[uj] : neighbours_[uj], mask, reference_, positions_,
-               reference_, pts, vals);
-        if (pts.size() < 4) continue;
-        cv::Point2f a;
-        local_fit_at(reference_[uj], pts, vals, spacing_, a);
-        local.push_back(dist(positions_[uj], reference_[uj] + a));
+        cv::Point2f f;
+        if (has_fit[uj] && fit_at(uj, mask, f)) local.push_back(dist(positions_[uj], f));
       }
-      mask[i] = tracked_[i];
+      mask[i] = 1;
       if (!local.empty()) spread = std::min(spread, median_of(local));
     }
     if (resid[i] > std::max(floor, 3.f * spread)) {

@@ -37,9 +37,11 @@ OrchestratorService::OrchestratorService(dds::Participant& participant, Orchestr
         [this, i](const tactile_msgs::msg::ContactEvent& m, const td::ReceiveInfo&) {
           // (the DDS layer has already dropped events with a class id out of range)
           const double p = m.probabilities()[m.class_id()];
+          const auto cls = static_cast<EventClass>(m.class_id());
           std::lock_guard<std::mutex> lock(mutex_);
-          last_event_[i] = {now_s(), static_cast<EventClass>(m.class_id())};
-          apply(controller_.on_event({m.sensor(), static_cast<EventClass>(m.class_id()), p, now_s()}));
+          const double t = now_s();
+          last_event_[i] = {t, cls};
+          apply(controller_.on_event({m.sensor(), cls, p, t}));
         }));
     forecast_subs_.push_back(std::make_unique<td::Subscriber<tactile_msgs::msg::ContactForecast>>(
         participant, td::sensor_topic(s, "forecast"), td::qos(td::QosPreset::Reliable),
@@ -113,9 +115,10 @@ std::string OrchestratorService::perception_wait() const {
   const auto& c = controller_.config();
   if (c.mode == grasp::GraspMode::OpenLoop && c.reaction == grasp::SlipReaction::None) return {};
   std::string missing;
+  const double now = now_s();
   for (size_t i = 0; i < config_.sensors.size(); ++i) {
     const auto& e = last_event_[i];
-    const bool live = e.time_s >= 0 && now_s() - e.time_s <= config_.perception_timeout_s;
+    const bool live = e.time_s >= 0 && now - e.time_s <= config_.perception_timeout_s;
     if (live && e.cls == EventClass::Noncontact) continue;
     missing += (missing.empty() ? "" : ", ") + config_.sensors[i] +
                (live ? std::string(" (says ") + std::string(event_name(e.cls)) + ")" : std::string());

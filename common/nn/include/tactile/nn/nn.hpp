@@ -34,6 +34,8 @@ class Classifier {
   virtual std::vector<float> logits(std::span<const Field> window) const = 0;
   /// argmax of probabilities() as an event class (the classes are tactile::kEventNames in order).
   EventClass classify(std::span<const Field> window) const;
+  /// The class of the largest of `probabilities` (what classify() returns for them).
+  static EventClass most_likely(std::span<const float> probabilities);
 
  protected:
   explicit Classifier(ModelSpec spec) : spec_(std::move(spec)) {}

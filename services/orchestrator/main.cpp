@@ -39,6 +39,9 @@ int main(int argc, char** argv) {
     app.add_option("--tighten-force-step", c.tighten_force_step_n, "Force limit increase per tightening, N");
     app.add_option("--max-force", c.max_force_n, "Largest force limit, N");
     app.add_option("--cooldown", c.tighten_cooldown_s, "Least time between tightenings, s");
+    app.add_option("--forecast-refractory", c.forecast_refractory_s,
+                   "Slip forecasts within this long after a tightening are ignored (their history holds the "
+                   "tightening), s; 0: off");
     app.add_option("--horizons", c.forecast_horizons, "Forecast horizons that count as predicted slip");
     app.add_option("--close-timeout", c.close_timeout_s, "Give up closing after this long without contact, s");
     cli::add_service_options(app, so);

@@ -201,7 +201,7 @@ ProcessBackend::ProcessBackend(ProcessOptions options, const grasp::ExperimentPa
              "--squeeze", fmt(c.squeeze_mm), "--hold-force", fmt(c.hold_force_n), "--lift", fmt(c.lift_height_mm),
              "--lift-time", fmt(c.lift_time_s), "--hold-time", fmt(c.hold_time_s), "--tighten-step",
              fmt(c.tighten_step_mm), "--tighten-force-step", fmt(c.tighten_force_step_n), "--cooldown",
-             fmt(c.tighten_cooldown_s), "--horizons", std::to_string(c.forecast_horizons), "--close-timeout",
+             fmt(c.tighten_cooldown_s), "--forecast-refractory", fmt(c.forecast_refractory_s), "--horizons", std::to_string(c.forecast_horizons), "--close-timeout",
              fmt(c.close_timeout_s), "--min-confidence", fmt(c.min_confidence)});
     if (m.o.perception == "models") {
       std::vector<std::string> cam;

@@ -83,6 +83,7 @@ void ControllerConfig::validate() const {
   require(nonneg(tighten_force_step_n), "tighten_force_step_n = " + num(tighten_force_step_n) + " must be >= 0");
   require(pos(max_force_n), "max_force_n = " + num(max_force_n) + " must be > 0");
   require(nonneg(tighten_cooldown_s), "tighten_cooldown_s = " + num(tighten_cooldown_s) + " must be >= 0");
+  require(nonneg(forecast_refractory_s), "forecast_refractory_s = " + num(forecast_refractory_s) + " must be >= 0");
   require(max_tightenings >= 0, "max_tightenings = " + std::to_string(max_tightenings) + " must be >= 0");
   require(forecast_horizons >= 1, "forecast_horizons = " + std::to_string(forecast_horizons) + " must be >= 1");
 }
@@ -241,6 +242,10 @@ ControllerOutput GraspController::on_forecast(const ForecastInput& f) {
     const double conf = h < f.confidence.size() ? f.confidence[h] : 1.0;
     if (is_slip(f.classes[h]) && std::isfinite(conf) && conf >= config_.min_confidence) {
       ++status_.slip_forecasts;
+      if (f.time_s - last_tighten_s_ < config_.forecast_refractory_s) {
+        ++status_.refractory_forecasts;
+        return {};
+      }
       return tighten(f.time_s, std::string(event_name(f.classes[h])) + " predicted on " + f.sensor + " at horizon " +
                                    std::to_string(h + 1));
     }

@@ -140,6 +140,35 @@ TEST(GraspController, PredictedSlipTightensOnlyWithinTheConfiguredHorizons) {
   EXPECT_EQ(g.status().slip_forecasts, 1);
 }
 
+// A tightening changes the field the predictor reads for its whole history; forecasts inside that time must not
+// call for the next tightening, while detected slip still does.
+TEST(GraspController, ForecastsRightAfterATighteningAreIgnored) {
+  ControllerConfig cfg;
+  cfg.reaction = SlipReaction::Predicted;
+  GraspController g(cfg);
+  to_holding(g);
+  const ForecastInput slip{"left", {EventClass::TranslationalSlip}, {0.9}, 10.0};
+  ASSERT_TRUE(g.on_forecast(slip).gripper);
+  auto again = slip;
+  again.time_s = 10.0 + cfg.tighten_cooldown_s + 0.05;  // past the cooldown, within the refractory period
+  EXPECT_FALSE(g.on_forecast(again).gripper);
+  EXPECT_EQ(g.status().refractory_forecasts, 1);
+  EXPECT_EQ(g.status().slip_forecasts, 2);
+  EXPECT_TRUE(g.on_event(ev(EventClass::RotationalSlip, again.time_s)).gripper);  // detected slip still reacts
+  again.time_s += cfg.forecast_refractory_s + 0.01;
+  EXPECT_TRUE(g.on_forecast(again).gripper);
+  EXPECT_EQ(g.status().tightenings, 3);
+  // Off with 0.
+  cfg.forecast_refractory_s = 0;
+  GraspController h(cfg);
+  to_holding(h);
+  ASSERT_TRUE(h.on_forecast(slip).gripper);
+  again.time_s = 10.0 + cfg.tighten_cooldown_s + 0.05;
+  EXPECT_TRUE(h.on_forecast(again).gripper);
+  cfg.forecast_refractory_s = -1;
+  EXPECT_THROW(GraspController{cfg}, InvalidInput);
+}
+
 TEST(GraspController, NoReactionIgnoresSlip) {
   ControllerConfig cfg;
   cfg.reaction = SlipReaction::None;

@@ -8,7 +8,7 @@
 //   open loop:    CLOSING to a given opening (the measured opening + noise in the experiment) -> LIFTING ...
 //   while LIFTING/HOLDING: a detected slip event (translational/rotational slip, rolling) or, with slip
 //   prediction, a forecast of one, tightens the grip (the target opening one step smaller, the force limit
-//   one step higher), at most once per cooldown.
+//   one step higher), at most once per cooldown; forecasts whose history holds the last tightening are ignored.
 #include <optional>
 #include <set>
 #include <string>
@@ -68,6 +68,11 @@ struct ControllerConfig {
   double tighten_force_step_n = 10.0;
   double max_force_n = 235.0;
   double tighten_cooldown_s = 0.25;
+  /// Forecasts made within this long after a tightening are not acted on (still counted): the predictor's
+  /// history (10 frames at stride 2 = 0.66 s at 30 Hz) then contains the tightening's own field change, which
+  /// it reads as the start of slip, and each tightening would call for the next. Detected slip still reacts.
+  /// 0: off.
+  double forecast_refractory_s = 0.7;
   int max_tightenings = 30;
   /// Forecast horizons (1..) whose predicted class counts as predicted slip.
   int forecast_horizons = 5;
@@ -113,6 +118,8 @@ struct ControllerStatus {
   int tightenings = 0;
   int slip_events = 0;
   int slip_forecasts = 0;
+  /// Slip forecasts not acted on because they came within forecast_refractory_s of a tightening.
+  int refractory_forecasts = 0;
   double target_opening_mm = 0.0;
   double force_limit_n = 0.0;
   /// Why the last transition happened ("making_contact from left", "closed to 0 mm without contact", ...).

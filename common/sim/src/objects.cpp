@@ -43,6 +43,10 @@ const std::vector<ObjectProps>& training() {
       obj("rock", S::Irregular, 10, 0, 1.0, 0.75, T::Noise, {110, 120, 125}, 114),
       obj("plush_toy", S::Irregular, 14, 0, 0.2, 1.1, T::Checker, {150, 80, 200}, 115),
       obj("tape_roll", S::Cylinder, 40, 25, 0.7, 0.9, T::Plain, {210, 225, 235}, 116),
+      // Large, hard, slippery faces (a tile, a lid): without them no training object was a flat face over 11 mm
+      // or below friction 0.65, and slips of such faces (held-out phone_face) were read as rolling or stable.
+      obj("ceramic_tile", S::Flat, 18, 0, 1.0, 0.25, T::Print, {230, 230, 225}, 117),
+      obj("plastic_lid", S::Flat, 12, 0, 0.8, 0.4, T::Stripes, {40, 90, 200}, 118),
   };
   return v;
 }

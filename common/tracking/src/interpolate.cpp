@@ -11,6 +11,11 @@ namespace tactile::tracking {
 struct FieldInterpolator::Weights {
   // cells x valid markers, row-major so each cell's weights are contiguous.
   Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> w;
+  // Spline only (empty for the inverse-distance fallback), order (valid sites in index_ order, then the affine
+  // part's 3): g the inverse of the spline's system (its sites' block K gives the site weights from the site
+  // values, w = K d, for leaving sites out per frame), wf = the cells' rows of B^T g (w is its sites' columns), in
+  // double precision for extending by sites (FieldInterpolator::extended).
+  Eigen::MatrixXd g, wf;
 };
 
 namespace {
@@ -36,7 +41,95 @@ Eigen::MatrixXd idw_weights(const std::vector<Eigen::Vector2d>& sites, const std
   return w;
 }
 
+// Normalised coordinates (centre of the grid, unit = half-diagonal) keep the system well conditioned.
+Eigen::Vector2d normalised(const GridSpec& grid, cv::Point2f p) {
+  const double cx = 0.5 * (grid.bounds.x_min + grid.bounds.x_max);
+  const double cy = 0.5 * (grid.bounds.y_min + grid.bounds.y_max);
+  const double hx = 0.5 * (grid.bounds.x_max - grid.bounds.x_min);
+  const double hy = 0.5 * (grid.bounds.y_max - grid.bounds.y_min);
+  const double scale = std::sqrt(hx * hx + hy * hy);
+  return {(p.x - cx) / scale, (p.y - cy) / scale};
+}
+
+std::vector<Eigen::Vector2d> cell_points(const GridSpec& grid) {
+  std::vector<Eigen::Vector2d> pts(static_cast<size_t>(grid.rows * grid.cols));
+  for (int r = 0; r < grid.rows; ++r) {
+    for (int c = 0; c < grid.cols; ++c) pts[static_cast<size_t>(r * grid.cols + c)] = normalised(grid, grid.point(r, c));
+  }
+  return pts;
+}
+
 }  // namespace
+
+FieldInterpolator FieldInterpolator::extended(std::span<const cv::Point2f> reference) const {
+  // Sites appended to a spline: with the old system A (sites, affine part) and its inverse G, the new sites'
+  // columns C and block D, the Schur complement S = D - C^T G C gives the new inverse and the cells' weights
+  // without solving again: U = G C, V = (E^T - Wf C) S^-1 (E: kernel new sites x cells, Wf = B^T G), then
+  // Wf' = [Wf - V U^T, V] and G' = [[G + U S^-1 U^T, -U S^-1], [-S^-1 U^T, S^-1]]. O(m n cells) for m sites.
+  const size_t old = reference_.size();
+  bool prefix = weights_ && weights_->g.size() > 0 && reference.size() > old;
+  for (size_t i = 0; prefix && i < old; ++i) prefix = valid_[i] && reference[i] == reference_[i];
+  for (size_t i = old; prefix && i < reference.size(); ++i) prefix = finite(reference[i]);
+  if (!prefix) return FieldInterpolator(reference, {}, grid_, options_);
+  const auto n = static_cast<Eigen::Index>(index_.size());
+  const auto m = static_cast<Eigen::Index>(reference.size() - old);
+  const auto cells = static_cast<Eigen::Index>(grid_.rows * grid_.cols);
+  std::vector<Eigen::Vector2d> sites(static_cast<size_t>(n)), added(static_cast<size_t>(m));
+  for (Eigen::Index i = 0; i < n; ++i) sites[static_cast<size_t>(i)] = normalised(grid_, reference_[static_cast<size_t>(index_[static_cast<size_t>(i)])]);
+  for (Eigen::Index a = 0; a < m; ++a) added[static_cast<size_t>(a)] = normalised(grid_, reference[old + static_cast<size_t>(a)]);
+  const std::vector<Eigen::Vector2d> pts = cell_points(grid_);
+  Eigen::MatrixXd c(n + 3, m), d(m, m), e(m, cells);
+  for (Eigen::Index a = 0; a < m; ++a) {
+    const auto& q = added[static_cast<size_t>(a)];
+    for (Eigen::Index i = 0; i < n; ++i) c(i, a) = tps_kernel((sites[static_cast<size_t>(i)] - q).squaredNorm());
+    c(n, a) = 1.0;
+    c(n + 1, a) = q.x();
+    c(n + 2, a) = q.y();
+    for (Eigen::Index b = 0; b < m; ++b)
+      d(a, b) = a == b ? options_.smoothing : tps_kernel((added[static_cast<size_t>(b)] - q).squaredNorm());
+    for (Eigen::Index g = 0; g < cells; ++g) e(a, g) = tps_kernel((pts[static_cast<size_t>(g)] - q).squaredNorm());
+  }
+  const Eigen::MatrixXd& g = weights_->g;
+  const Eigen::MatrixXd& wf = weights_->wf;
+  const Eigen::MatrixXd u = g * c;
+  const Eigen::MatrixXd schur = d - c.transpose() * u;
+  const Eigen::FullPivLU<Eigen::MatrixXd> lu(schur);
+  if (!lu.isInvertible()) return FieldInterpolator(reference, {}, grid_, options_);
+  const Eigen::MatrixXd si = lu.inverse();
+  const Eigen::MatrixXd v = (e.transpose() - wf * c) * si;  // cells x m
+  const Eigen::MatrixXd us = u * si;                        // (n+3) x m
+  // New order: old sites, added sites, affine part.
+  auto weights = std::make_shared<Weights>();
+  const Eigen::Index t = n + m + 3;
+  weights->wf.resize(cells, t);
+  const Eigen::MatrixXd wold = wf - v * u.transpose();
+  weights->wf.leftCols(n) = wold.leftCols(n);
+  weights->wf.middleCols(n, m) = v;
+  weights->wf.rightCols(3) = wold.rightCols(3);
+  const Eigen::MatrixXd gold = g + us * u.transpose();  // (n+3) x (n+3), old order
+  weights->g.resize(t, t);
+  weights->g.topLeftCorner(n, n) = gold.topLeftCorner(n, n);
+  weights->g.topRightCorner(n, 3) = gold.topRightCorner(n, 3);
+  weights->g.bottomLeftCorner(3, n) = gold.bottomLeftCorner(3, n);
+  weights->g.bottomRightCorner(3, 3) = gold.bottomRightCorner(3, 3);
+  weights->g.block(0, n, n, m) = -us.topRows(n);
+  weights->g.block(n + m, n, 3, m) = -us.bottomRows(3);
+  weights->g.block(n, 0, m, n) = -us.topRows(n).transpose();
+  weights->g.block(n, n + m, m, 3) = -us.bottomRows(3).transpose();
+  weights->g.block(n, n, m, m) = si;
+  if (!weights->wf.allFinite() || !weights->g.allFinite()) return FieldInterpolator(reference, {}, grid_, options_);
+  weights->w = weights->wf.leftCols(n + m).cast<float>();
+  FieldInterpolator out;
+  out.reference_.assign(reference.begin(), reference.end());
+  out.valid_ = valid_;
+  out.valid_.resize(reference.size(), 1);
+  out.index_ = index_;
+  for (size_t i = old; i < reference.size(); ++i) out.index_.push_back(static_cast<int>(i));
+  out.grid_ = grid_;
+  out.options_ = options_;
+  out.weights_ = std::move(weights);
+  return out;
+}
 
 FieldInterpolator::FieldInterpolator(std::span<const cv::Point2f> reference, std::span<const uint8_t> valid,
                                      const GridSpec& grid, InterpolationOptions options)
@@ -70,23 +163,9 @@ FieldInterpolator::FieldInterpolator(std::span<const cv::Point2f> reference, std
     weights_ = std::move(weights);
     return;
   }
-  // Normalised coordinates (centre of the grid, unit = half-diagonal) keep the system well conditioned.
-  const double cx = 0.5 * (grid.bounds.x_min + grid.bounds.x_max);
-  const double cy = 0.5 * (grid.bounds.y_min + grid.bounds.y_max);
-  const double hx = 0.5 * (grid.bounds.x_max - grid.bounds.x_min);
-  const double hy = 0.5 * (grid.bounds.y_max - grid.bounds.y_min);
-  const double scale = std::sqrt(hx * hx + hy * hy);
-  std::vector<Eigen::Vector2d> sites(n), pts(cells);
-  for (int i = 0; i < n; ++i) {
-    const auto& p = reference_[index_[i]];
-    sites[i] = {(p.x - cx) / scale, (p.y - cy) / scale};
-  }
-  for (int r = 0; r < grid.rows; ++r) {
-    for (int c = 0; c < grid.cols; ++c) {
-      const auto p = grid.point(r, c);
-      pts[r * grid.cols + c] = {(p.x - cx) / scale, (p.y - cy) / scale};
-    }
-  }
+  std::vector<Eigen::Vector2d> sites(n);
+  for (int i = 0; i < n; ++i) sites[i] = normalised(grid, reference_[index_[i]]);
+  const std::vector<Eigen::Vector2d> pts = cell_points(grid);
 
   Eigen::MatrixXd w;
   bool ok = false;
@@ -107,11 +186,16 @@ FieldInterpolator::FieldInterpolator(std::span<const cv::Point2f> reference, std
       b(n + 2, g) = pts[g].y();
     }
     // Collinear or coincident sites make the system singular: caught by the residual check.
-    Eigen::PartialPivLU<Eigen::MatrixXd> lu(a);
-    const Eigen::MatrixXd x = lu.solve(b);  // (n+3) x cells; A symmetric so W = x^T restricted to sites
+    const Eigen::PartialPivLU<Eigen::MatrixXd> lu(a);
+    Eigen::MatrixXd g = lu.inverse();
+    const Eigen::MatrixXd x = g * b;  // (n+3) x cells; A symmetric so W = x^T restricted to sites
     if (x.allFinite()) {
       w = x.topRows(n).transpose();
       ok = (a * x - b).cwiseAbs().maxCoeff() < 1e-6 * (1.0 + b.cwiseAbs().maxCoeff());
+    }
+    if (ok) {
+      weights->g = std::move(g);
+      weights->wf = x.transpose();
     }
   }
   if (!ok) w = idw_weights(sites, pts);
@@ -149,6 +233,65 @@ void FieldInterpolator::apply_displacements(std::span<const cv::Point2f> displac
     out.dx[g] = f(static_cast<Eigen::Index>(g), 0);
     out.dy[g] = f(static_cast<Eigen::Index>(g), 1);
   }
+}
+
+void FieldInterpolator::apply_displacements(std::span<const cv::Point2f> displacement, std::span<const uint8_t> known,
+                                            Field& out) const {
+  if (known.empty()) return apply_displacements(displacement, out);
+  if (known.size() != reference_.size() || displacement.size() != reference_.size()) {
+    throw InvalidInput("FieldInterpolator::apply: " + std::to_string(displacement.size()) + " displacements and " +
+                       std::to_string(known.size()) + " flags for " + std::to_string(reference_.size()) +
+                       " reference markers");
+  }
+  // The spline through the known sites only is the full spline whose weights at the other sites are zero:
+  // w = K d, w_M = 0  =>  K_MM d_M = -K_MS d_S (M: valid sites not known, S: known ones). Solved for d_M, the
+  // full weights then give exactly the field of a FieldInterpolator built with `known` as validity.
+  thread_local std::vector<int> miss;  // positions (weight columns) of the valid sites not known
+  miss.clear();
+  const int n = static_cast<int>(index_.size());
+  int known_count = 0;
+  for (int c = 0; c < n; ++c) {
+    if (known[static_cast<size_t>(index_[static_cast<size_t>(c)])]) ++known_count;
+    else miss.push_back(c);
+  }
+  if (miss.empty() || !weights_ || weights_->g.size() == 0 || known_count < 3) {
+    return apply_displacements(displacement, out);
+  }
+  const auto m = static_cast<Eigen::Index>(miss.size());
+  const Eigen::MatrixXd& k = weights_->g;
+  Eigen::MatrixXd kmm(m, m), rhs = Eigen::MatrixXd::Zero(m, 2);
+  for (Eigen::Index a = 0; a < m; ++a) {
+    const int ra = miss[static_cast<size_t>(a)];
+    for (Eigen::Index b = 0; b < m; ++b) kmm(a, b) = k(ra, miss[static_cast<size_t>(b)]);
+    for (int c = 0; c < n; ++c) {
+      const auto i = static_cast<size_t>(index_[static_cast<size_t>(c)]);
+      if (!known[i]) continue;
+      const auto& p = displacement[i];
+      rhs(a, 0) -= k(ra, c) * p.x;
+      rhs(a, 1) -= k(ra, c) * p.y;
+    }
+  }
+  const Eigen::PartialPivLU<Eigen::MatrixXd> lu(kmm);
+  const Eigen::MatrixXd dm = lu.solve(rhs);
+  if (!dm.allFinite()) return apply_displacements(displacement, out);
+  thread_local std::vector<cv::Point2f> filled;
+  filled.assign(displacement.begin(), displacement.end());
+  for (Eigen::Index a = 0; a < m; ++a) {
+    filled[static_cast<size_t>(index_[static_cast<size_t>(miss[static_cast<size_t>(a)])])] = {
+        static_cast<float>(dm(a, 0)), static_cast<float>(dm(a, 1))};
+  }
+  apply_displacements(filled, out);
+}
+
+void FieldInterpolator::apply(std::span<const cv::Point2f> current, std::span<const uint8_t> known, Field& out) const {
+  if (current.size() != reference_.size()) {
+    throw InvalidInput("FieldInterpolator::apply: " + std::to_string(current.size()) + " marker positions for " +
+                       std::to_string(reference_.size()) + " reference markers");
+  }
+  thread_local std::vector<cv::Point2f> disp;
+  disp.assign(current.size(), cv::Point2f(0.f, 0.f));
+  for (int i : index_) disp[static_cast<size_t>(i)] = current[static_cast<size_t>(i)] - reference_[static_cast<size_t>(i)];
+  apply_displacements(disp, known, out);
 }
 
 void FieldInterpolator::apply(std::span<const cv::Point2f> current, Field& out) const {

@@ -39,11 +39,30 @@ void Pipeline::process(const cv::Mat& image, FrameResult& out) {
     return;
   }
   if (interpolator_version_ != tracker_.reference_version()) {
-    if (!options_.grid) grid_ = GridSpec::inset(tracker_.image_size());
-    interpolator_ = FieldInterpolator(tracker_.reference(), {}, *grid_, options_.interpolation);
+    const auto ref = tracker_.reference();
+    if (interpolator_version_ != 0 && ref.size() > interpolator_.markers()) {
+      // Markers adopted into the reference (appended): the weights extended, not rebuilt (extended() rebuilds
+      // itself if the reference is another one).
+      interpolator_ = interpolator_.extended(ref);
+    } else {
+      if (!options_.grid) grid_ = GridSpec::inset(tracker_.image_size());
+      interpolator_ = FieldInterpolator(ref, {}, *grid_, options_.interpolation);
+    }
     interpolator_version_ = tracker_.reference_version();
+    known_.assign(tracker_.reference().size(), 1);
   }
-  interpolator_.apply(tracker_.field_positions(), out.field);
+  // The field is the spline through the markers measured in this frame: tracked ones that agree with their
+  // neighbours. Filled markers and those the consistency check replaced are left to the spline (their
+  // tracker estimates, local affine or quadratic fits of their neighbours, were measured to be worse: 640x480
+  // field RMSE 1.19 -> 1.08 px, docs/tracking.md). Covered: the positions and this mask are held, so is the field.
+  const auto trk = tracker_.tracked();
+  const auto pos = tracker_.positions();
+  const auto fpos = tracker_.field_positions();
+  if (known_.size() != trk.size()) known_.assign(trk.size(), 1);
+  if (out.stats.status != TrackingStatus::Covered) {
+    for (size_t i = 0; i < trk.size(); ++i) known_[i] = trk[i] && fpos[i] == pos[i];
+  }
+  interpolator_.apply(fpos, known_, out.field);
 }
 
 }  // namespace tactile::tracking

@@ -121,6 +121,88 @@ TEST(Interpolate, ClassAndFunctionAgreeAndCacheFollowsValidity) {
   EXPECT_GT(synth::rmse(d, a), 0.1);
 }
 
+// Leaving markers out per frame (the pipeline leaves out the filled and inconsistent ones) gives the field of an
+// interpolator built without them, from the weights built with all of them.
+TEST(Interpolate, KnownMaskEqualsWeightsBuiltWithoutTheMarkers) {
+  const auto& s = scene640();
+  const auto grid = GridSpec::inset(s.size);
+  const auto motion = synth::contact({350, 200}, 90, {-4, 2});
+  auto cur = s.positions(motion);
+  std::mt19937 rng(7);
+  std::vector<uint8_t> known(s.reference.size(), 1);
+  for (size_t i = 0; i < known.size(); ++i) {
+    if (rng() % 6 == 0) {
+      known[i] = 0;
+      cur[i] += cv::Point2f(40, -30);  // ignored: not known
+    }
+  }
+  known[0] = known[1] = known[2] = 0;  // a few at the border too
+  const FieldInterpolator all(s.reference, {}, grid);
+  const FieldInterpolator without(s.reference, known, grid);
+  Field a, b;
+  all.apply(cur, known, a);
+  without.apply(cur, b);
+  ASSERT_EQ(a.size(), b.size());
+  for (size_t g = 0; g < a.size(); ++g) {
+    EXPECT_NEAR(a.dx[g], b.dx[g], 2e-3) << g;
+    EXPECT_NEAR(a.dy[g], b.dy[g], 2e-3) << g;
+  }
+  // All known, or an empty mask: the plain field.
+  std::vector<uint8_t> every(s.reference.size(), 1);
+  Field c, d;
+  all.apply(cur, every, c);
+  all.apply(cur, d);
+  EXPECT_EQ(c, d);
+  // Fewer than 3 known: the given values.
+  std::vector<uint8_t> two(s.reference.size(), 0);
+  two[5] = two[50] = 1;
+  Field e;
+  all.apply(cur, two, e);
+  EXPECT_EQ(e, d);
+  EXPECT_THROW(all.apply(cur, std::vector<uint8_t>(3, 1), e), InvalidInput);
+}
+
+// Markers appended to the reference (adopted by the tracker): the extended weights are those built from scratch.
+TEST(Interpolate, ExtendedByMarkersEqualsBuiltFromScratch) {
+  const auto& s = scene640();
+  const auto grid = GridSpec::inset(s.size);
+  const auto motion = synth::contact({350, 200}, 90, {-4, 2});
+  const auto cur_all = s.positions(motion);
+  for (const double smoothing : {0.0, 1e-3}) {
+    const InterpolationOptions o{smoothing};
+    const size_t n = s.reference.size();
+    std::vector<cv::Point2f> ref(s.reference.begin(), s.reference.end() - 3);  // three markers adopted later
+    const FieldInterpolator start(ref, {}, grid, o);
+    FieldInterpolator one = start.extended(std::vector<cv::Point2f>(s.reference.begin(), s.reference.end() - 1));
+    FieldInterpolator ext = one.extended(s.reference);
+    const FieldInterpolator fresh(s.reference, {}, grid, o);
+    EXPECT_EQ(ext.markers(), n);
+    EXPECT_EQ(ext.valid_markers(), n);
+    Field a, b;
+    ext.apply(cur_all, a);
+    fresh.apply(cur_all, b);
+    for (size_t g = 0; g < a.size(); ++g) {
+      EXPECT_NEAR(a.dx[g], b.dx[g], 1e-3) << g;
+      EXPECT_NEAR(a.dy[g], b.dy[g], 1e-3) << g;
+    }
+    // Leaving markers out still works on the extended weights.
+    std::vector<uint8_t> known(n, 1);
+    known[n - 1] = known[7] = 0;
+    ext.apply(cur_all, known, a);
+    FieldInterpolator(s.reference, known, grid, o).apply(cur_all, b);
+    for (size_t g = 0; g < a.size(); ++g) EXPECT_NEAR(a.dx[g], b.dx[g], 2e-3) << g;
+  }
+  // Not a prefix: built from scratch.
+  std::vector<cv::Point2f> other(s.reference.begin(), s.reference.end());
+  other[0].x += 3;
+  const FieldInterpolator start(std::vector<cv::Point2f>(s.reference.begin(), s.reference.end() - 2), {}, grid);
+  const auto ext = start.extended(other);
+  Field a, b;
+  ext.apply(cur_all, a);
+  FieldInterpolator(other, {}, grid).apply(cur_all, b);
+  EXPECT_EQ(a, b);
+}
+
 TEST(Interpolate, FewOrNoMarkers) {
   const auto grid = GridSpec::inset({640, 480});
   std::vector<cv::Point2f> none;

@@ -47,11 +47,13 @@ TEST(SimRegression, AllClassesAt640Typical) {
     }
   }
   print("640x480 typical, 7 classes x 3", total);
-  // Seen 2026-12-12 with the sub-pixel disc fit: median 0.069 px, field RMSE 1.21 px, 90.6 % tracked, 5
-  // swapped marker-frames in 1050 frames (the correlation peak before it: 0.189, 1.27, 89.7 %, 7; the
-  // tracker before the lattice completion and lost-track check: 0.189, 1.61, 88.6 %, 121).
+  // Seen 2026-12-12 with the field made by the spline through the measured markers only (filled and replaced
+  // ones left out): median 0.069 px, field RMSE 1.081 px, 90.64 % tracked, 2 swapped marker-frames in 1050
+  // frames (before, with the tracker's fills in the field: 0.069, 1.186, 90.64 %, 2; with the sub-pixel disc fit
+  // before the still-patch test: 0.069, 1.21, 90.6 %, 5; the correlation peak before it: 0.189, 1.27, 89.7 %, 7;
+  // the tracker before the lattice completion and lost-track check: 0.189, 1.61, 88.6 %, 121).
   EXPECT_LE(total.median_error(), 0.1);  // the target
-  EXPECT_LE(total.field_marker_rmse(), 1.30);
+  EXPECT_LE(total.field_marker_rmse(), 1.12);
   EXPECT_GE(total.tracked_fraction(), 0.90);
   EXPECT_LE(total.swaps, 10);
 }
@@ -71,14 +73,16 @@ TEST(SimRegression, TenThousandSlipFramesAt320) {
     }
   }
   print("320x240 typical, slip classes", total);
-  // Seen 2026-12-12 with the sub-pixel disc fit: median 0.063 px, field RMSE 0.44 px, 95.7 % tracked, 22
-  // swapped marker-frames in 10,050 frames (the correlation peak before it: 0.124, 0.50, 95.8 %, 32; the
-  // tracker before that: 0.123, 0.55, 94.2 %, 426).
+  // Seen 2026-12-12 with the field made by the spline through the measured markers only: median 0.063 px,
+  // field RMSE 0.389 px, 95.69 % tracked, 21 swapped marker-frames in 10,050 frames (before, with the tracker's
+  // fills in the field: 0.063, 0.436, 95.69 %, 21; with the sub-pixel disc fit before the still-patch test:
+  // 0.063, 0.44, 95.7 %, 22; the correlation peak before it: 0.124, 0.50, 95.8 %, 32; the tracker before that:
+  // 0.123, 0.55, 94.2 %, 426).
   EXPECT_GE(total.frames, 10'000);
-  EXPECT_LE(total.swaps, 35);
-  EXPECT_GE(total.tracked_fraction(), 0.95);
+  EXPECT_LE(total.swaps, 30);
+  EXPECT_GE(total.tracked_fraction(), 0.955);
   EXPECT_LE(total.median_error(), 0.1);  // the target
-  EXPECT_LE(total.field_marker_rmse(), 0.48);
+  EXPECT_LE(total.field_marker_rmse(), 0.41);
 }
 
 // A track that drifts onto a marker-sized dark dot of the scene behind an untouched gel inflates its

@@ -48,6 +48,19 @@ class FieldInterpolator {
   void apply(std::span<const cv::Point2f> current, Field& out) const;
   /// Same, from displacements (current - reference) given directly.
   void apply_displacements(std::span<const cv::Point2f> displacement, Field& out) const;
+  /// The field of the markers flagged in `known` only (one flag per reference marker; empty = all): exactly the
+  /// field of a FieldInterpolator built with `known` as validity, without rebuilding the weights (the values
+  /// at the other sites are solved from the spline, O(m^3 + m n) for m of them). Entries of markers not
+  /// known are ignored. Fewer than 3 known (or the inverse-distance fallback): the given values are used.
+  void apply(std::span<const cv::Point2f> current, std::span<const uint8_t> known, Field& out) const;
+  void apply_displacements(std::span<const cv::Point2f> displacement, std::span<const uint8_t> known,
+                           Field& out) const;
+
+  /// The interpolator for `reference` = this one's reference with markers appended (all valid; markers adopted
+  /// by the tracker): the same weights as built from scratch (to rounding), from this one's in O(m n cells)
+  /// for m added markers instead of O(n^3 + n^2 cells). Anything else (another prefix, an invalid marker in
+  /// this one, the inverse-distance fallback): built from scratch.
+  FieldInterpolator extended(std::span<const cv::Point2f> reference) const;
 
   const GridSpec& grid() const { return grid_; }
   size_t markers() const { return reference_.size(); }

@@ -50,6 +50,7 @@ class Pipeline {
   FieldInterpolator interpolator_;
   uint64_t interpolator_version_ = 0;
   std::optional<GridSpec> grid_;
+  std::vector<uint8_t> known_;  // markers the field is made from (tracked and consistent with their neighbours)
 };
 
 }  // namespace tactile::tracking

@@ -119,6 +119,36 @@ void gather(const std::vector<int>& nb, std::span<const uint8_t> ok, std::span<c
     vals.push_back(a[uj] - b[uj]);
   }
 }
+// p at least margin px inside an image of this size.
+bool inside(cv::Point2f p, cv::Size size, float margin) {
+  return p.x >= margin && p.y >= margin && p.x <= static_cast<float>(size.width) - 1 - margin &&
+         p.y <= static_cast<float>(size.height) - 1 - margin;
+}
+
+// The lattice's two basis steps (median offsets to the neighbours about one spacing away, mostly along +x and
+// mostly along +y). false if there are too few.
+bool lattice_basis(const std::vector<cv::Point2f>& ref, float spacing, cv::Point2f& b1, cv::Point2f& b2) {
+  std::vector<float> ax, ay, bx, by;
+  for (size_t i = 0; i < ref.size(); ++i) {
+    for (size_t j = 0; j < ref.size(); ++j) {
+      if (i == j) continue;
+      const cv::Point2f d = ref[j] - ref[i];
+      const float l = std::hypot(d.x, d.y);
+      if (l < 0.7f * spacing || l > 1.5f * spacing) continue;
+      if (std::abs(d.x) > 2.f * std::abs(d.y) && d.x > 0) {
+        ax.push_back(d.x);
+        ay.push_back(d.y);
+      } else if (std::abs(d.y) > 2.f * std::abs(d.x) && d.y > 0) {
+        bx.push_back(d.x);
+        by.push_back(d.y);
+      }
+    }
+  }
+  if (ax.size() < 4 || bx.size() < 4) return false;
+  b1 = median_point(ax, ay);
+  b2 = median_point(bx, by);
+  return true;
+}
 }  // namespace
 
 std::string_view status_name(TrackingStatus s) {
@@ -319,7 +349,7 @@ void MarkerTracker::finish_reference(const cv::Mat& grey) {
     const float blur = detector_.estimate_blur(grey, ref, radius_);
     detector_.set_blur_sigma(blur > 0 ? blur : 0.f);
   }
-  install_reference(std::move(ref), nullptr);
+  install_reference(std::move(ref), true);
 }
 
 std::vector<Detection> MarkerTracker::complete_lattice(const cv::Mat& grey, const std::vector<cv::Point2f>& ref) const {
@@ -330,24 +360,8 @@ std::vector<Detection> MarkerTracker::complete_lattice(const cv::Mat& grey, cons
   std::vector<Detection> out;
   const float spacing = median_spacing(ref);
   if (spacing <= 0) return out;
-  std::vector<float> ax, ay, bx, by;
-  for (size_t i = 0; i < ref.size(); ++i) {
-    for (size_t j = 0; j < ref.size(); ++j) {
-      if (i == j) continue;
-      const cv::Point2f d = ref[j] - ref[i];
-      const float l = std::hypot(d.x, d.y);
-      if (l < 0.7f * spacing || l > 1.5f * spacing) continue;
-      if (std::abs(d.x) > 2.f * std::abs(d.y) && d.x > 0) {
-        ax.push_back(d.x);
-        ay.push_back(d.y);
-      } else if (std::abs(d.y) > 2.f * std::abs(d.x) && d.y > 0) {
-        bx.push_back(d.x);
-        by.push_back(d.y);
-      }
-    }
-  }
-  if (ax.size() < 4 || bx.size() < 4) return out;
-  const cv::Point2f b1 = median_point(ax, ay), b2 = median_point(bx, by);
+  cv::Point2f b1, b2;
+  if (!lattice_basis(ref, spacing, b1, b2)) return out;
   const float margin = 2.5f * radius_;
   const float search = std::max(1.f, options_.search_fraction * spacing);
   std::vector<cv::Point2f> all = ref;
@@ -357,9 +371,7 @@ std::vector<Detection> MarkerTracker::complete_lattice(const cv::Mat& grey, cons
     for (size_t i = 0; i < n; ++i) {
       for (const cv::Point2f b : {b1, -b1, b2, -b2}) {
         const cv::Point2f c = all[i] + b;
-        if (c.x < margin || c.y < margin || c.x > static_cast<float>(grey.cols) - 1 - margin ||
-            c.y > static_cast<float>(grey.rows) - 1 - margin)
-          continue;
+        if (!inside(c, grey.size(), margin)) continue;
         auto near = [&](const std::vector<cv::Point2f>& v, cv::Point2f p, float r) {
           for (const auto& q : v)
             if (dist(q, p) < r) return true;
@@ -379,7 +391,7 @@ std::vector<Detection> MarkerTracker::complete_lattice(const cv::Mat& grey, cons
   return out;
 }
 
-void MarkerTracker::install_reference(std::vector<cv::Point2f> ref, const cv::Mat*) {
+void MarkerTracker::install_reference(std::vector<cv::Point2f> ref, bool holes) {
   reference_ = std::move(ref);
   positions_ = reference_;
   previous_ = reference_;
@@ -387,6 +399,20 @@ void MarkerTracker::install_reference(std::vector<cv::Point2f> ref, const cv::Ma
   tracked_.assign(reference_.size(), 1);
   spacing_ = median_spacing(reference_);
   if (spacing_ <= 0) spacing_ = 8.f * radius_;
+  build_neighbours();
+  holes_.clear();
+  if (holes && options_.adopt_markers) find_holes();
+  const size_t n = reference_.size();
+  collecting_ = false;
+  ++reference_version_;
+  stats_ = TrackingStats{};
+  stats_.status = TrackingStatus::Ok;
+  stats_.expected = static_cast<int>(n);
+  stats_.tracked = static_cast<int>(n);
+  stats_.message = "reference taken";
+}
+
+void MarkerTracker::build_neighbours() {
   const size_t n = reference_.size();
   const size_t k = std::min(static_cast<size_t>(options_.neighbours), n > 0 ? n - 1 : 0);
   neighbours_.assign(n, {});
@@ -403,13 +429,150 @@ void MarkerTracker::install_reference(std::vector<cv::Point2f> ref, const cv::Ma
     std::partial_sort(d.begin(), d.begin() + static_cast<std::ptrdiff_t>(kw), d.end());
     for (size_t m = 0; m < kw; ++m) wide_neighbours_[i].push_back(d[m].second);
   }
-  collecting_ = false;
+}
+
+void MarkerTracker::add_neighbours(size_t first) {
+  // Markers first.. appended: their own lists in full, the others' updated where a new marker is nearer than
+  // their farthest listed one (O(n) per marker instead of build_neighbours' O(n^2 log k)).
+  const size_t n = reference_.size();
+  const size_t k = std::min(static_cast<size_t>(options_.neighbours), n > 0 ? n - 1 : 0);
+  const size_t kw = std::min<size_t>(2 * k, n > 0 ? n - 1 : 0);
+  neighbours_.resize(n);
+  wide_neighbours_.resize(n);
+  std::vector<std::pair<float, int>> d(n);
+  for (size_t i = first; i < n; ++i) {
+    for (size_t j = 0; j < n; ++j) d[j] = {i == j ? 1e30f : dist(reference_[i], reference_[j]), static_cast<int>(j)};
+    std::partial_sort(d.begin(), d.begin() + static_cast<std::ptrdiff_t>(kw), d.end());
+    neighbours_[i].clear();
+    wide_neighbours_[i].clear();
+    for (size_t m = 0; m < kw; ++m) {
+      if (m < k) neighbours_[i].push_back(d[m].second);
+      wide_neighbours_[i].push_back(d[m].second);
+    }
+  }
+  const auto insert = [&](std::vector<int>& list, size_t i, int q, size_t cap) {
+    const float dq = dist(reference_[i], reference_[static_cast<size_t>(q)]);
+    size_t at = 0;
+    while (at < list.size() && dist(reference_[i], reference_[static_cast<size_t>(list[at])]) <= dq) ++at;
+    if (at >= cap) return;
+    list.insert(list.begin() + static_cast<std::ptrdiff_t>(at), q);
+    if (list.size() > cap) list.pop_back();
+  };
+  for (size_t i = 0; i < first; ++i) {
+    for (size_t q = first; q < n; ++q) {
+      insert(neighbours_[i], i, static_cast<int>(q), k);
+      insert(wide_neighbours_[i], i, static_cast<int>(q), kw);
+    }
+  }
+}
+
+void MarkerTracker::hole_neighbours() {
+  const size_t n = reference_.size();
+  const size_t k = std::min(static_cast<size_t>(options_.neighbours), n);
+  std::vector<std::pair<float, int>> d(n);
+  for (auto& h : holes_) {
+    for (size_t j = 0; j < n; ++j) d[j] = {dist(reference_[j], h.at), static_cast<int>(j)};
+    std::partial_sort(d.begin(), d.begin() + static_cast<std::ptrdiff_t>(k), d.end());
+    h.nb.clear();
+    for (size_t m = 0; m < k; ++m) h.nb.push_back(d[m].second);
+  }
+}
+
+void MarkerTracker::find_holes() {
+  // Holes of the reference's lattice: one basis step from a marker (or, in a second round, from a hole), no
+  // marker there, inside the lattice (at least two reference markers within 1.3 spacings: positions beyond the
+  // lattice's edge have one).
+  holes_.clear();
+  const size_t n = reference_.size();
+  cv::Point2f b1, b2;
+  if (n < 8 || !lattice_basis(reference_, spacing_, b1, b2)) return;
+  const float margin = 2.5f * radius_;
+  std::vector<cv::Point2f> all = reference_;
+  for (int round = 0; round < 2; ++round) {
+    const size_t m = all.size();
+    for (size_t i = 0; i < m; ++i) {
+      for (const cv::Point2f b : {b1, -b1, b2, -b2}) {
+        const cv::Point2f c = all[i] + b;
+        if (!inside(c, image_size_, margin)) continue;
+        bool taken = false;
+        for (const auto& q : all) taken = taken || dist(q, c) < 0.35f * spacing_;
+        if (taken) continue;
+        int near = 0;
+        for (const auto& q : reference_) near += dist(q, c) < 1.3f * spacing_;
+        if (near < 2) continue;
+        all.push_back(c);
+        Hole h;
+        h.at = c;
+        holes_.push_back(h);
+      }
+    }
+  }
+  hole_neighbours();
+}
+
+void MarkerTracker::adopt(const cv::Mat& grey) {
+  // Markers missing from the reference, searched in the lattice's holes while the gel around them is still (its
+  // tracked neighbours moved less than still_px in median, so position - their displacement estimates the
+  // marker's rest position closely); found steadily for reference_frames frames in a row, they join it.
+  const float still_px = 1.5f * static_cast<float>(image_size_.width) / 640.f;
+  const float search = std::max(1.f, 0.25f * spacing_);
+  const float min_sep = 0.5f * spacing_;
+  ++frame_;
+  std::vector<cv::Point2f> pts, vals;
+  std::vector<float> moved;
+  std::vector<size_t> ready;
+  for (size_t h = 0; h < holes_.size(); ++h) {
+    Hole& hole = holes_[h];
+    gather(hole.nb, tracked_, reference_, positions_, reference_, pts, vals);
+    moved.clear();
+    for (const auto& v : vals) moved.push_back(std::hypot(v.x, v.y));
+    if (pts.size() < 3 || median_of(moved) >= still_px) {
+      hole.hits = 0;
+      continue;
+    }
+    // A hole not found in many still frames in a row (a marker hidden for long, or none) is searched every 4th.
+    if (hole.misses >= 10 && (frame_ + h) % 4 != 0) continue;
+    cv::Point2f disp;
+    affine_at(hole.at, pts, vals, disp);
+    const cv::Point2f expect = hole.at + disp;
+    const cv::Point2f from = hole.hits > 0 ? hole.last : expect;
+    auto det = detector_.refine(grey, from, search, radius_, true);
+    bool ok = det && dist(det->position, expect) < 0.2f * spacing_;
+    if (ok) {
+      for (int j : hole.nb) {
+        if (dist(positions_[static_cast<size_t>(j)], det->position) < min_sep) ok = false;
+      }
+    }
+    if (!ok) {
+      hole.hits = 0;
+      ++hole.misses;
+      continue;
+    }
+    hole.misses = 0;
+    const cv::Point2f est = det->position - disp;
+    if (hole.hits > 0 && dist(est, hole.sum * (1.f / static_cast<float>(hole.hits))) > options_.max_reference_motion)
+      hole.hits = 0;
+    if (hole.hits == 0) hole.sum = {0, 0};
+    hole.sum += est;
+    ++hole.hits;
+    hole.last = det->position;
+    if (hole.hits >= options_.reference_frames) ready.push_back(h);
+  }
+  if (ready.empty()) return;
+  for (size_t h : ready) {
+    const Hole& hole = holes_[h];
+    reference_.push_back(hole.sum * (1.f / static_cast<float>(hole.hits)));
+    positions_.push_back(hole.last);
+    previous_.push_back(hole.last);
+    field_positions_.push_back(hole.last);
+    tracked_.push_back(1);
+  }
+  for (size_t k = ready.size(); k-- > 0;) holes_.erase(holes_.begin() + static_cast<std::ptrdiff_t>(ready[k]));
+  add_neighbours(reference_.size() - ready.size());
+  hole_neighbours();
   ++reference_version_;
-  stats_ = TrackingStats{};
-  stats_.status = TrackingStatus::Ok;
-  stats_.expected = static_cast<int>(n);
-  stats_.tracked = static_cast<int>(n);
-  stats_.message = "reference taken";
+  stats_.expected = static_cast<int>(reference_.size());
+  stats_.tracked += static_cast<int>(ready.size());
 }
 
 void MarkerTracker::set_reference(std::span<const cv::Point2f> reference, cv::Size image) {
@@ -427,7 +590,7 @@ void MarkerTracker::set_reference(std::span<const cv::Point2f> reference, cv::Si
   radius_ = detector_.radius_for(image.width);
   candidates_.clear();
   collected_ = 0;
-  install_reference({reference.begin(), reference.end()}, nullptr);
+  install_reference({reference.begin(), reference.end()}, false);
 }
 
 int MarkerTracker::track_pass(const cv::Mat& grey, std::span<const cv::Point2f> predicted,
@@ -744,6 +907,7 @@ void MarkerTracker::track(const cv::Mat& grey) {
   stats_.message = std::move(message);
   stats_.tracked = count - lost_;
   stats_.filled = static_cast<int>(n) - stats_.tracked;
+  if (status == TrackingStatus::Ok && !holes_.empty()) adopt(grey);
 }
 
 }  // namespace tactile::tracking

@@ -12,7 +12,11 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <ctime>
+#include <array>
+#include <functional>
 #include <map>
+#include <opencv2/imgproc.hpp>
 #include <string>
 #include <vector>
 
@@ -47,6 +51,319 @@ void print_bin(const char* name, const Bin& b, long total_visible) {
               b.visible, 100.0 * static_cast<double>(b.visible) / static_cast<double>(std::max(1L, total_visible)),
               100.0 * static_cast<double>(b.tracked) / static_cast<double>(std::max(1L, b.visible)), b.e.size(),
               b.median(), b.pct(0.9), b.pct(0.99));
+}
+
+// Field RMSE broken down (against the field of the true markers, the acceptance test's truth): the pipeline's field,
+// then cumulatively with each kind of reference marker set to its true displacement, so each step's fall is what
+// that kind costs: tracks more than 1 px (x width/640) off their marker (following the scene, bias near clutter),
+// the remaining position noise of tracked markers, tracked markers replaced by the consistency check, filled
+// (untracked) markers, spurious reference markers (removed); what remains is the markers missing from the
+// reference. Every stage split by cells inside / outside the hull of the reference markers (extrapolated).
+constexpr int kStages = 6;
+const char* const kStageName[kStages] = {
+    "pipeline field", "+ tracks > 1 px off set true", "+ all tracked set true", "+ replaced (outlier) set true",
+    "+ filled set true", "+ spurious removed"};
+struct EpisodeFields {
+  uint64_t version = 0;
+  FieldInterpolator all, matched, truth;  // the tracker's reference (all, matched markers); the true markers
+  std::vector<uint8_t> outside;  // per cell: outside the hull of the reference markers
+  double se[kStages] = {};
+  long cells = 0;
+  float worst_cell = 0;
+  int worst_cell_rc = -1, worst_cell_frame = -1;
+  int lost_run_max = 0;
+  std::vector<int> untracked_run;  // per reference marker, frames in a row untracked
+};
+struct FieldBreakdown {
+  double se[kStages][2] = {};  // [stage][inside, outside]
+  long cells[2] = {};
+  double se_border_ring = 0, se_inner = 0, floor_se = 0;
+  long cells_border_ring = 0, cells_inner = 0;
+  std::map<std::string, std::array<double, kStages>> class_se;
+  std::map<std::string, long> class_cells;
+  std::vector<double> frame_se;
+  struct Ep {
+    double se[kStages];
+    long cells;
+    std::string cls;
+    uint64_t seed;
+    float worst_cell;
+    int rc, frame;
+  };
+  std::vector<Ep> episodes;
+  // Coverage: visible true markers not tracked.
+  long vis = 0, nr = 0, nr_lattice_border = 0, nr_dark_at_ref = 0, nr_invisible_at_ref = 0, nr_grid_side = 0;
+  long probe_markers = 0, probe_not_found = 0, probe_misses = 0, probe_moved = 0, probe_steady = 0;
+  // Why visible true markers are missing from the reference: each is followed through the reference frames the
+  // way the tracker follows its candidates (relaxed refine from the true position in frame 0).
+  void probe_reference(const sim::Episode& ep, const MarkerTracker& tr, const std::vector<int>& match, int lead_in) {
+    std::vector<uint8_t> in_ref(ep.truth.front().marker_px.size(), 0);
+    for (int m : match)
+      if (m >= 0) in_ref[static_cast<size_t>(m)] = 1;
+    const float spacing = tr.spacing(), radius = tr.marker_radius();
+    const float search = std::max(1.f, 0.25f * spacing);
+    const auto& t0 = ep.truth.front();
+    for (size_t j = 0; j < in_ref.size(); ++j) {
+      if (in_ref[j] || !t0.marker_visible[j]) continue;
+      ++probe_markers;
+      std::vector<cv::Point2f> h;
+      int misses = 0;
+      cv::Point2f at = t0.marker_px[j];
+      for (int g = 0; g < lead_in; ++g) {
+        auto d = tr.detector().refine(ep.images[static_cast<size_t>(g)], at, search, radius, true);
+        if (d && std::hypot(d->position.x - ep.truth[static_cast<size_t>(g)].marker_px[j].x,
+                            d->position.y - ep.truth[static_cast<size_t>(g)].marker_px[j].y) < 0.3f * spacing) {
+          h.push_back(d->position);
+          at = d->position;
+        } else {
+          ++misses;
+          if (g == 0) break;
+        }
+      }
+      if (h.empty()) {
+        ++probe_not_found;
+        continue;
+      }
+      if (misses > static_cast<int>(0.3f * static_cast<float>(lead_in))) {
+        ++probe_misses;
+        continue;
+      }
+      cv::Point2f mean(0, 0);
+      for (const auto& q : h) mean += q;
+      mean *= 1.f / static_cast<float>(h.size());
+      float dev = 0;
+      for (const auto& q : h) dev = std::max(dev, std::hypot(q.x - mean.x, q.y - mean.y));
+      (dev > 1.f ? probe_moved : probe_steady)++;
+    }
+  }
+  long lost = 0, lost_on_object = 0, lost_dark = 0, lost_long = 0, lost_run1 = 0, lost_filled_by_check = 0;
+
+  void frame(EpisodeFields& ef, const sim::FrameTruth& t, const MarkerTracker& tr, const std::vector<int>& match,
+             const Field& field, const Field& truth, int f, int lead_in, const sim::Episode& ep) {
+    const auto ref = tr.reference();
+    const auto pos = tr.positions();
+    const auto fpos = tr.field_positions();
+    const auto trk = tr.tracked();
+    const size_t n = ref.size();
+    const GridSpec grid = GridSpec::from_bounds(field.bounds, field.rows, field.cols);
+    const float k640 = static_cast<float>(tr.image_size().width) / 640.f;
+    if (ef.version != tr.reference_version()) {
+      ef.version = tr.reference_version();
+      ef.all = FieldInterpolator(ref, {}, grid);
+      std::vector<uint8_t> m(n);
+      for (size_t i = 0; i < n; ++i) m[i] = match[i] >= 0;
+      ef.matched = FieldInterpolator(ref, m, grid);
+      std::vector<cv::Point2f> hull;
+      cv::convexHull(std::vector<cv::Point2f>(ref.begin(), ref.end()), hull);
+      ef.outside.assign(field.size(), 0);
+      for (int r = 0; r < grid.rows; ++r)
+        for (int c = 0; c < grid.cols; ++c)
+          ef.outside[static_cast<size_t>(r * grid.cols + c)] = cv::pointPolygonTest(hull, grid.point(r, c), false) < 0;
+      ef.untracked_run.assign(n, 0);
+      ef.truth = FieldInterpolator(t.marker_ref_px, {}, grid);
+    }
+    {  // The floor: the field of the true markers visible in this frame (what a tracker that sees them all, and
+       // only them, would make), against the field of all true markers.
+      Field vis_field;
+      ef.truth.apply(t.marker_px, t.marker_visible, vis_field);
+      for (size_t g = 0; g < field.size(); ++g) {
+        const double ex = vis_field.dx[g] - truth.dx[g], ey = vis_field.dy[g] - truth.dy[g];
+        floor_se += ex * ex + ey * ey;
+      }
+    }
+    std::vector<cv::Point2f> d(n);
+    for (size_t i = 0; i < n; ++i) d[i] = fpos[i] - ref[i];
+    auto true_disp = [&](size_t i) {
+      const auto j = static_cast<size_t>(match[i]);
+      return t.marker_px[j] - t.marker_ref_px[j];
+    };
+    // Which markers the pipeline's field takes as measured (tracked and not replaced; the others are left to the
+    // interpolation, pipeline.cpp); a marker set to its truth becomes measured.
+    std::vector<uint8_t> known(n);
+    for (size_t i = 0; i < n; ++i) known[i] = trk[i] && fpos[i] == pos[i];
+    auto set_true = [&](size_t i) {
+      d[i] = true_disp(i);
+      known[i] = 1;
+    };
+    Field st[kStages];
+    st[0] = field;
+    for (size_t i = 0; i < n; ++i) {  // 1: tracks far off their marker
+      if (match[i] < 0 || !trk[i] || !(fpos[i] == pos[i])) continue;
+      const auto j = static_cast<size_t>(match[i]);
+      if (std::hypot(pos[i].x - t.marker_px[j].x, pos[i].y - t.marker_px[j].y) > k640) set_true(i);
+    }
+    ef.all.apply_displacements(d, known, st[1]);
+    for (size_t i = 0; i < n; ++i)
+      if (match[i] >= 0 && trk[i] && fpos[i] == pos[i]) set_true(i);
+    ef.all.apply_displacements(d, known, st[2]);
+    for (size_t i = 0; i < n; ++i)
+      if (match[i] >= 0 && trk[i]) set_true(i);
+    ef.all.apply_displacements(d, known, st[3]);
+    for (size_t i = 0; i < n; ++i)
+      if (match[i] >= 0) set_true(i);
+    ef.all.apply_displacements(d, known, st[4]);
+    ef.matched.apply_displacements(d, st[5]);
+    double fse = 0;
+    for (size_t g = 0; g < field.size(); ++g) {
+      const int o = ef.outside[g];
+      for (int k = 0; k < kStages; ++k) {
+        const double ex = st[k].dx[g] - truth.dx[g], ey = st[k].dy[g] - truth.dy[g];
+        se[k][o] += ex * ex + ey * ey;
+        ef.se[k] += ex * ex + ey * ey;
+        if (k == 0) {
+          fse += ex * ex + ey * ey;
+          const int r = static_cast<int>(g) / grid.cols, c = static_cast<int>(g) % grid.cols;
+          const bool ring = r == 0 || c == 0 || r == grid.rows - 1 || c == grid.cols - 1;
+          (ring ? se_border_ring : se_inner) += ex * ex + ey * ey;
+          ++(ring ? cells_border_ring : cells_inner);
+          const float e = static_cast<float>(std::sqrt(ex * ex + ey * ey));
+          if (e > ef.worst_cell) {
+            ef.worst_cell = e;
+            ef.worst_cell_rc = static_cast<int>(g);
+            ef.worst_cell_frame = f;
+          }
+        }
+      }
+      ++cells[o];
+    }
+    ef.cells += static_cast<long>(field.size());
+    frame_se.push_back(fse);
+    // Coverage of the visible true markers.
+    std::vector<int> track_of(t.marker_px.size(), -1);
+    for (size_t i = 0; i < n; ++i)
+      if (match[i] >= 0) track_of[static_cast<size_t>(match[i])] = static_cast<int>(i);
+    for (size_t i = 0; i < n; ++i) ef.untracked_run[i] = trk[i] ? 0 : ef.untracked_run[i] + 1;
+    const auto& t0 = ep.truth.front();
+    const float spacing = tr.spacing();
+    const cv::Point2d cpx = t.state.in_contact ? cv::Point2d(0, 0) : cv::Point2d(-1e9, -1e9);
+    (void)cpx;
+    for (size_t j = 0; j < t.marker_px.size(); ++j) {
+      if (!t.marker_visible[j]) continue;
+      ++vis;
+      const int i = track_of[j];
+      if (i < 0) {
+        ++nr;
+        int nb = 0;
+        for (size_t q = 0; q < t.marker_ref_px.size(); ++q) {
+          const float dd = std::hypot(t.marker_ref_px[q].x - t.marker_ref_px[j].x, t.marker_ref_px[q].y - t.marker_ref_px[j].y);
+          nb += q != j && dd < 1.25f * spacing;
+        }
+        nr_lattice_border += nb < 4;
+        bool inv = false;
+        for (int g = 0; g < lead_in; ++g) inv = inv || !ep.truth[static_cast<size_t>(g)].marker_visible[j];
+        nr_invisible_at_ref += inv;
+        nr_dark_at_ref += !t0.marker_surround_dark.empty() && t0.marker_surround_dark[j] > 0.f;
+        const auto& b = grid.bounds;
+        const auto& p = t.marker_ref_px[j];
+        nr_grid_side += p.x < b.x_min || p.x > b.x_max || p.y < b.y_min || p.y > b.y_max;
+        continue;
+      }
+      const auto ui = static_cast<size_t>(i);
+      const bool tracked_ok = trk[ui] && std::hypot(pos[ui].x - t.marker_px[j].x, pos[ui].y - t.marker_px[j].y) <= 0.5f * spacing;
+      if (tracked_ok) continue;
+      ++lost;
+      if (t.state.in_contact) {
+        const double rad = (t.state.radius_mm > 0 ? t.state.radius_mm : 5.0);
+        (void)rad;
+      }
+      lost_dark += !t.marker_surround_dark.empty() && t.marker_surround_dark[j] > 0.f;
+      lost_long += ef.untracked_run[ui] >= 10;
+      if (std::getenv("DIAG_LOSTLIST") && ef.untracked_run[ui] == 1) {  // the frame a visible marker's track is lost
+        const auto& pr = ep.truth[static_cast<size_t>(f - 1)];
+        std::printf("  lost: %s f %d track %d true (%.1f, %.1f) moved %.1f px since ref, step %.2f px, filled at (%.1f, "
+                    "%.1f) error %.1f px, surround dark %.2f, tracked %d\n",
+                    std::string(event_name(ep.label)).c_str(), f, i, t.marker_px[j].x, t.marker_px[j].y,
+                    std::hypot(t.marker_px[j].x - t.marker_ref_px[j].x, t.marker_px[j].y - t.marker_ref_px[j].y),
+                    std::hypot(t.marker_px[j].x - pr.marker_px[j].x, t.marker_px[j].y - pr.marker_px[j].y), pos[ui].x,
+                    pos[ui].y, std::hypot(pos[ui].x - t.marker_px[j].x, pos[ui].y - t.marker_px[j].y),
+                    t.marker_surround_dark.empty() ? 0.f : t.marker_surround_dark[j], static_cast<int>(trk[ui]));
+      }
+      lost_run1 += ef.untracked_run[ui] == 1;
+      lost_on_object += t.state.in_contact && (std::hypot(t.marker_px[j].x - t.marker_ref_px[j].x,
+                                                          t.marker_px[j].y - t.marker_ref_px[j].y) > 0.1f * spacing);
+    }
+    (void)lost_filled_by_check;
+  }
+  void end_episode(EpisodeFields& ef, const std::string& cls, uint64_t seed) {
+    Ep e{};
+    for (int k = 0; k < kStages; ++k) e.se[k] = ef.se[k];
+    e.cells = ef.cells;
+    e.cls = cls;
+    e.seed = seed;
+    e.worst_cell = ef.worst_cell;
+    e.rc = ef.worst_cell_rc;
+    e.frame = ef.worst_cell_frame;
+    episodes.push_back(e);
+    auto& c = class_se[cls];
+    for (int k = 0; k < kStages; ++k) c[static_cast<size_t>(k)] += ef.se[k];
+    class_cells[cls] += ef.cells;
+  }
+  void print() const {
+    const long all = cells[0] + cells[1];
+    std::printf("\nfield RMSE breakdown (vs the true markers' field), cumulative: RMSE all cells | inside hull (%.1f %% "
+                "of cells) | outside hull (extrapolated), and the share of the total squared error outside\n",
+                100.0 * cells[0] / std::max(1L, all));
+    for (int k = 0; k < kStages; ++k) {
+      const double tot = se[k][0] + se[k][1];
+      std::printf("  %-32s %.3f | %.3f | %.3f  (outside share %.1f %%)\n", kStageName[k], std::sqrt(tot / std::max(1L, all)),
+                  std::sqrt(se[k][0] / std::max(1L, cells[0])), std::sqrt(se[k][1] / std::max(1L, cells[1])),
+                  100.0 * se[k][1] / std::max(1e-30, tot));
+    }
+    std::printf("  pipeline field: grid border ring (rows/cols 0, 29) RMSE %.3f (%.1f %% of the squared error), inner "
+                "cells %.3f\n",
+                std::sqrt(se_border_ring / std::max(1L, cells_border_ring)),
+                100.0 * se_border_ring / std::max(1e-30, se_border_ring + se_inner),
+                std::sqrt(se_inner / std::max(1L, cells_inner)));
+    for (const auto& [cls, v] : class_se) {
+      const long c = class_cells.at(cls);
+      std::printf("  class %-20s", cls.c_str());
+      for (int k = 0; k < kStages; ++k) std::printf(" %.3f", std::sqrt(v[static_cast<size_t>(k)] / std::max(1L, c)));
+      std::printf("\n");
+    }
+    std::printf("  floor: the field of the true markers visible in each frame (perfectly tracked) is %.3f px RMSE from "
+                "the field of all true markers\n", std::sqrt(floor_se / std::max(1L, all)));
+    auto fs = frame_se;
+    std::sort(fs.begin(), fs.end(), std::greater<>());
+    double tot = 0;
+    for (double v : fs) tot += v;
+    auto share = [&](double q) {
+      double s = 0;
+      const auto m = static_cast<size_t>(std::ceil(q * static_cast<double>(fs.size())));
+      for (size_t i = 0; i < m && i < fs.size(); ++i) s += fs[i];
+      return 100.0 * s / std::max(1e-30, tot);
+    };
+    std::printf("  squared error in the worst 1 %% of frames: %.1f %%, worst 5 %%: %.1f %%, worst 10 %%: %.1f %%\n",
+                share(0.01), share(0.05), share(0.1));
+    auto eps = episodes;
+    std::sort(eps.begin(), eps.end(), [](const Ep& a, const Ep& b) { return a.se[0] > b.se[0]; });
+    double etot = 0;
+    for (const auto& e : eps) etot += e.se[0];
+    std::printf("  worst episodes (share of the total squared error; RMSE per stage; largest cell error, cell, frame):\n");
+    for (size_t i = 0; i < std::min<size_t>(10, eps.size()); ++i) {
+      const auto& e = eps[i];
+      std::printf("    %-18s seed %-6llu %5.1f %%  ", e.cls.c_str(), static_cast<unsigned long long>(e.seed),
+                  100.0 * e.se[0] / std::max(1e-30, etot));
+      for (int k = 0; k < kStages; ++k) std::printf(" %.3f", std::sqrt(e.se[k] / std::max(1L, e.cells)));
+      std::printf("  max %.2f px at (%d,%d) f %d\n", e.worst_cell, e.rc / 30, e.rc % 30, e.frame);
+    }
+    std::printf("\ncoverage: visible marker-frames %ld, not tracked %ld (%.2f %%)\n", vis, nr + lost,
+                100.0 * (nr + lost) / std::max(1L, vis));
+    std::printf("  not in the reference %ld (%.2f %%): on the lattice's outer ring %ld, invisible in some reference frame "
+                "%ld, clutter touching it in frame 0 %ld, rest position outside the grid %ld\n",
+                nr, 100.0 * nr / std::max(1L, vis), nr_lattice_border, nr_invisible_at_ref, nr_dark_at_ref, nr_grid_side);
+    std::printf("  visible in frame 0, not in the reference: %ld markers; followed from their true position through the "
+                "reference frames (relaxed refine): not found in frame 0 %ld, missed in > 30 %% of the frames %ld, moved > 1 px "
+                "%ld, steady (rejected by the spacing / lattice tests or never searched) %ld\n",
+                probe_markers, probe_not_found, probe_misses, probe_moved, probe_steady);
+    std::printf("  in the reference, not tracked %ld (%.2f %%): clutter touching it %ld, untracked >= 10 frames in a row "
+                "%ld, first frame untracked %ld, moved > 0.1 spacing during a contact %ld\n",
+                lost, 100.0 * lost / std::max(1L, vis), lost_dark, lost_long, lost_run1, lost_on_object);
+  }
+};
+double cpu_seconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
 }
 }  // namespace
 
@@ -86,6 +403,9 @@ int main(int argc, char** argv) {
   long field_cells = 0;
   std::vector<std::pair<double, double>> bias;  // per (episode, marker): |mean error|, rms residual
   std::map<std::string, long> swap_where;
+  FieldBreakdown fb;
+  double process_s = 0;
+  long processed = 0;
   uint64_t seed = slip_only ? 50'000 : 0;
   for (int k = 0; k < per_class; ++k) {
     for (EventClass c : classes) {
@@ -101,6 +421,7 @@ int main(int argc, char** argv) {
       if (const char* v = std::getenv("DIAG_SEARCH")) po.tracker.search_fraction = static_cast<float>(std::atof(v));
       if (const char* v = std::getenv("DIAG_OUTLIER")) po.tracker.outlier_px = static_cast<float>(std::atof(v));
       if (const char* v = std::getenv("DIAG_QUAD")) po.tracker.quadratic_fits = std::atoi(v) != 0;
+      if (const char* v = std::getenv("DIAG_ADOPT")) po.tracker.adopt_markers = std::atoi(v) != 0;
       if (const char* v = std::getenv("DIAG_COMPLETE")) po.tracker.complete_lattice = std::atoi(v) != 0;
       if (const char* v = std::getenv("DIAG_REFMOTION"))
         po.tracker.max_reference_motion = static_cast<float>(std::atof(v));
@@ -112,8 +433,14 @@ int main(int argc, char** argv) {
       eval::Score sc;
       std::vector<double> mx, my, mxx, myy;
       std::vector<int> cnt;
+      EpisodeFields ef;
       for (size_t f = 0; f < ep.images.size(); ++f) {
+        const double c0 = cpu_seconds();
         p.process(ep.images[f], r);
+        if (static_cast<int>(f) >= lead_in) {
+          process_s += cpu_seconds() - c0;
+          ++processed;
+        }
         if (static_cast<int>(f) < lead_in || !p.tracker().has_reference()) continue;
         const auto& t = ep.truth[f];
         const auto ref = p.tracker().reference();
@@ -123,11 +450,13 @@ int main(int argc, char** argv) {
         eval::Output o{ref, pos, trk, &r.field, r.stats.status == TrackingStatus::Ok};
         const bool first = match.size() != ref.size();
         eval::score_frame(t, o, spacing, match, sc);
-        if (first) {
-          spurious += std::count(match.begin(), match.end(), -1);
-          mx.assign(ref.size(), 0);
-          my = mxx = myy = mx;
-          cnt.assign(ref.size(), 0);
+        if (first) {  // the reference, or markers adopted into it (appended)
+          spurious += std::count(match.begin() + static_cast<std::ptrdiff_t>(cnt.size()), match.end(), -1);
+          mx.resize(ref.size(), 0);
+          my.resize(ref.size(), 0);
+          mxx.resize(ref.size(), 0);
+          myy.resize(ref.size(), 0);
+          cnt.resize(ref.size(), 0);
         }
         ++frames;
         if (std::getenv("DIAG_TRACE")) {
@@ -272,7 +601,10 @@ int main(int argc, char** argv) {
           field_se_truepos += bx * bx + by * by;
         }
         field_cells += static_cast<long>(r.field.size());
+        fb.frame(ef, t, p.tracker(), match, r.field, truth_markers, static_cast<int>(f), lead_in, ep);
       }
+      fb.end_episode(ef, std::string(event_name(ep.label)), s);
+      fb.probe_reference(ep, p.tracker(), match, lead_in);
       for (size_t i = 0; i < cnt.size(); ++i) {
         if (cnt[i] < 10) continue;
         const double ax = mx[i] / cnt[i], ay = my[i] / cnt[i];
@@ -319,5 +651,8 @@ int main(int argc, char** argv) {
   for (const auto& [n, s] : per_class_score)
     std::printf("  class %-20s median %.3f field RMSE %.3f tracked %.2f %% swaps %ld\n", n.c_str(), s.median_error(),
                 s.field_marker_rmse(), 100 * s.tracked_fraction(), s.swaps);
+  fb.print();
+  std::printf("\npipeline CPU time after the reference: %.1f us per frame (%.0f frames/s; a rough figure: bench_tracking "
+              "is the measure)\n", 1e6 * process_s / std::max(1L, processed), processed / std::max(1e-9, process_s));
   return 0;
 }

@@ -77,9 +77,13 @@ struct Output {
 /// Scores one frame. match[i] is the true marker of reference marker i (-1: none), set up on the first
 /// scored frame from the reference.
 inline void score_frame(const sim::FrameTruth& t, const Output& o, float spacing, std::vector<int>& match, Score& s) {
+  // Markers adopted into the reference later are appended (MarkerTracker::adopt_markers): only they are matched
+  // then; a shorter reference is a new one.
   if (match.size() != o.reference.size()) {
-    match.assign(o.reference.size(), -1);
-    for (size_t i = 0; i < o.reference.size(); ++i) {
+    const size_t from = match.size() < o.reference.size() ? match.size() : 0;
+    match.resize(from);
+    match.resize(o.reference.size(), -1);
+    for (size_t i = from; i < o.reference.size(); ++i) {
       float best = 0.3f * spacing;
       for (size_t j = 0; j < t.marker_ref_px.size(); ++j) {
         const float d = std::hypot(o.reference[i].x - t.marker_ref_px[j].x, o.reference[i].y - t.marker_ref_px[j].y);

@@ -47,15 +47,18 @@ TEST(SimRegression, AllClassesAt640Typical) {
     }
   }
   print("640x480 typical, 7 classes x 3", total);
-  // Seen 2026-12-12 with the field made by the spline through the measured markers only (filled and replaced
-  // ones left out): median 0.069 px, field RMSE 1.081 px, 90.64 % tracked, 2 swapped marker-frames in 1050
-  // frames (before, with the tracker's fills in the field: 0.069, 1.186, 90.64 %, 2; with the sub-pixel disc fit
+  // Seen 2026-12-12 with markers adopted into the reference later (lattice holes): median 0.069 px, field RMSE
+  // 1.079 px, 92.96 % tracked, 2 swapped marker-frames in 1050 frames (before it, with the field made by the
+  // spline through the measured markers only: 0.069, 1.081, 90.64 %, 2; before that, with the tracker's fills in
+  // the field: 0.069, 1.186, 90.64 %, 2; with the sub-pixel disc fit
   // before the still-patch test: 0.069, 1.21, 90.6 %, 5; the correlation peak before it: 0.189, 1.27, 89.7 %, 7;
   // the tracker before the lattice completion and lost-track check: 0.189, 1.61, 88.6 %, 121).
   EXPECT_LE(total.median_error(), 0.1);  // the target
+  // Not reachable with this truth: the field of the true markers visible in each frame, perfectly tracked, is
+  // 0.288 px from the field of all true markers on these episodes (diag_tracking 640 3, "floor").
   EXPECT_LE(total.field_marker_rmse(), 1.12);
-  EXPECT_GE(total.tracked_fraction(), 0.90);
-  EXPECT_LE(total.swaps, 10);
+  EXPECT_GE(total.tracked_fraction(), 0.925);
+  EXPECT_LE(total.swaps, 5);
 }
 
 TEST(SimRegression, TenThousandSlipFramesAt320) {
@@ -73,14 +76,15 @@ TEST(SimRegression, TenThousandSlipFramesAt320) {
     }
   }
   print("320x240 typical, slip classes", total);
-  // Seen 2026-12-12 with the field made by the spline through the measured markers only: median 0.063 px,
-  // field RMSE 0.389 px, 95.69 % tracked, 21 swapped marker-frames in 10,050 frames (before, with the tracker's
+  // Seen 2026-12-12 with markers adopted into the reference later: median 0.063 px, field RMSE 0.388 px, 96.69 %
+  // tracked, 17 swapped marker-frames in 10,050 frames (before it, with the field made by the spline through the
+  // measured markers only: 0.063, 0.389, 95.69 %, 21; before that, with the tracker's
   // fills in the field: 0.063, 0.436, 95.69 %, 21; with the sub-pixel disc fit before the still-patch test:
   // 0.063, 0.44, 95.7 %, 22; the correlation peak before it: 0.124, 0.50, 95.8 %, 32; the tracker before that:
   // 0.123, 0.55, 94.2 %, 426).
   EXPECT_GE(total.frames, 10'000);
-  EXPECT_LE(total.swaps, 30);
-  EXPECT_GE(total.tracked_fraction(), 0.955);
+  EXPECT_LE(total.swaps, 25);
+  EXPECT_GE(total.tracked_fraction(), 0.963);
   EXPECT_LE(total.median_error(), 0.1);  // the target
   EXPECT_LE(total.field_marker_rmse(), 0.41);
 }

@@ -279,6 +279,45 @@ TEST(Tracker, FillsOccludedMarkersAndRecoversThem) {
   }
 }
 
+// Markers hidden while the reference is taken (beside dark clutter, under a finger) join it once they are seen
+// steadily on a still gel (TrackerOptions::adopt_markers), at their rest positions; the field is made with them.
+TEST(Tracker, AdoptsMarkersMissingFromTheReference) {
+  synth::Scene s({320, 240}, 6, false);
+  std::vector<uint8_t> hidden(s.reference.size(), 0);
+  for (size_t i : {61, 62, 100, 137}) hidden[i] = 1;
+  Pipeline p;
+  for (int f = 0; f < 10; ++f) p.process(s.render(synth::none(), {f, -f}, 1.f, 0.6f, 2.f, 100 + f, hidden));
+  ASSERT_TRUE(p.tracker().has_reference());
+  const size_t before = p.tracker().reference().size();
+  for (int i : match_reference(p.tracker(), s)) EXPECT_TRUE(i < 0 || !hidden[static_cast<size_t>(i)]);
+  const uint64_t version = p.tracker().reference_version();
+  std::vector<uint8_t> still_hidden(s.reference.size(), 0);
+  still_hidden[137] = 1;  // never shown: never adopted, nothing else in its place
+  FrameResult r;
+  for (int f = 0; f < 14; ++f) r = p.process(s.render(synth::none(), {10 + f, -10 - f}, 1.f, 0.6f, 2.f, 200 + f, still_hidden));
+  EXPECT_EQ(r.stats.status, TrackingStatus::Ok);
+  EXPECT_EQ(p.tracker().reference().size(), before + 3);
+  EXPECT_GT(p.tracker().reference_version(), version);
+  EXPECT_EQ(r.stats.expected, static_cast<int>(before + 3));
+  const auto m = match_reference(p.tracker(), s, 0.5f);
+  for (size_t i : {61, 62, 100}) EXPECT_NE(std::find(m.begin(), m.end(), static_cast<int>(i)), m.end()) << i;
+  EXPECT_EQ(std::find(m.begin(), m.end(), 137), m.end());
+  // Then a press: the adopted markers are tracked like the others, and the field follows the motion.
+  const auto motion = synth::contact({160, 120}, 60, {3, 1});
+  r = p.process(s.render(motion, {30, -30}, 1.f, 0.6f, 2.f, 300, still_hidden));
+  EXPECT_EQ(r.stats.status, TrackingStatus::Ok);
+  const auto ref = p.tracker().reference();
+  for (size_t k = before; k < ref.size(); ++k) {
+    ASSERT_GE(m[k], 0);
+    const auto& rest = s.reference[static_cast<size_t>(m[k])];
+    const cv::Point2f t = rest + motion(rest);
+    EXPECT_EQ(p.tracker().tracked()[k], 1);
+    EXPECT_LT(std::hypot(p.tracker().positions()[k].x - t.x, p.tracker().positions()[k].y - t.y), 0.5f);
+  }
+  const auto truth = interpolate_field(s.reference, s.positions(motion), {}, *p.grid());
+  EXPECT_LT(synth::rmse(r.field, truth), 0.3);
+}
+
 TEST(Tracker, CoveredSensorThenRecovery) {
   synth::Scene s({320, 240}, 7, false);
   Pipeline p;

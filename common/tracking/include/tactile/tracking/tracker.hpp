@@ -22,7 +22,9 @@
 //  6. markers not found are filled from the affine fit of their found neighbours' displacements and
 //     flagged; they are searched again next frame (recovery).
 //  7. consistency: markers whose displacement disagrees with their neighbours' fit are replaced by the fit
-//     in field_positions() (they stay tracked), and counted lost when far off (lost_fraction).
+//     in field_positions() (they stay tracked), and counted lost when far off (lost_fraction);
+//  8. adoption: the reference lattice's holes (markers missing from it) are searched while the gel around them
+//     is still; a marker found there steadily joins the reference (appended, see adopt_markers).
 // If fewer than half the markers are found the whole frame is searched and a global shift voted between
 // detections and predictions (status Jump when that recovers them); if fewer than covered_fraction are
 // found the sensor is taken as covered: positions are held and searched again next frame.
@@ -84,6 +86,12 @@ struct TrackerOptions {
   /// candidate, search the first reference frame there (markers beside dark clutter that the full-frame
   /// detector's shape tests reject); what is found is tested like every candidate.
   bool complete_lattice = true;
+  /// Adopt markers missing from the reference later: the lattice's holes (markers beside dark clutter while
+  /// the reference was taken, whose position the clutter sliding past biased) are searched while the gel
+  /// around them is still; a marker found there steadily (its position minus its neighbours' displacement
+  /// within max_reference_motion of its mean) for reference_frames frames in a row joins the reference
+  /// (appended; reference_version() increases).
+  bool adopt_markers = true;
 };
 
 struct TrackingStats {
@@ -132,7 +140,12 @@ class MarkerTracker {
  private:
   void collect_reference(const cv::Mat& grey);
   void finish_reference(const cv::Mat& grey);
-  void install_reference(std::vector<cv::Point2f> ref, const cv::Mat* grey);
+  void install_reference(std::vector<cv::Point2f> ref, bool find_holes);
+  void build_neighbours();
+  void find_holes();
+  void hole_neighbours();
+  void add_neighbours(size_t first);
+  void adopt(const cv::Mat& grey);
   std::vector<Detection> complete_lattice(const cv::Mat& grey, const std::vector<cv::Point2f>& candidates) const;
   void track(const cv::Mat& grey);
   int track_pass(const cv::Mat& grey, std::span<const cv::Point2f> predicted, std::vector<cv::Point2f>& found,
@@ -167,6 +180,17 @@ class MarkerTracker {
   int lost_ = 0;                                   // tracks dropped by the consistency check in the last frame
   std::vector<std::vector<int>> neighbours_;       // the `neighbours` nearest reference markers
   std::vector<std::vector<int>> wide_neighbours_;  // twice as many (local quadratic fits)
+  // Lattice holes searched for markers to adopt (TrackerOptions::adopt_markers).
+  struct Hole {
+    cv::Point2f at;        // the lattice's position for it, px (reference frame)
+    std::vector<int> nb;   // the nearest reference markers
+    int hits = 0;          // frames in a row found steadily
+    int misses = 0;        // still frames in a row not found
+    cv::Point2f sum{0, 0};  // sum of its reference estimates (position - neighbours' displacement) over the hits
+    cv::Point2f last{0, 0};
+  };
+  std::vector<Hole> holes_;
+  size_t frame_ = 0;  // adopt() calls, for searching long-missed holes every 4th frame
 };
 
 }  // namespace tactile::tracking

@@ -3,6 +3,10 @@
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
+
+#include <algorithm>
 
 namespace tactile::dds {
 
@@ -21,6 +25,40 @@ ParticipantCore::~ParticipantCore() {
   fdds::DomainParticipantFactory::get_instance()->delete_participant(participant);
 }
 
+uint32_t shm_segment_for(uint64_t sample_bytes_of_all_writers, int depth) {
+  const uint64_t want =
+      sample_bytes_of_all_writers * static_cast<uint64_t>(std::max(depth, 1)) + kDefaultShmSegmentBytes;
+  return static_cast<uint32_t>(std::clamp<uint64_t>(want, kDefaultShmSegmentBytes, uint64_t{1} << 30));
+}
+
+namespace {
+/// Makes the participant's shared-memory segment at least segment_bytes: with Fast DDS's built-in transports
+/// (no XML profile chose any) by using the same pair, shared memory and UDPv4, as user transports; with transports
+/// from an XML profile by enlarging its shared-memory descriptor (a copy), if it has one and it is smaller.
+void size_shm_segment(fdds::DomainParticipantQos& qos, uint32_t segment_bytes) {
+  using eprosima::fastdds::rtps::SharedMemTransportDescriptor;
+  if (segment_bytes <= kDefaultShmSegmentBytes) return;
+  auto& transports = qos.transport().user_transports;
+  if (qos.transport().use_builtin_transports && transports.empty()) {
+    auto shm = std::make_shared<SharedMemTransportDescriptor>();
+    shm->segment_size(segment_bytes);
+    transports.push_back(shm);
+    transports.push_back(std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>());
+    qos.transport().use_builtin_transports = false;
+    return;
+  }
+  for (auto& t : transports) {
+    if (auto* shm = dynamic_cast<SharedMemTransportDescriptor*>(t.get())) {
+      const uint32_t current = shm->segment_size() == 0 ? kDefaultShmSegmentBytes : shm->segment_size();
+      if (current >= segment_bytes) continue;
+      auto bigger = std::make_shared<SharedMemTransportDescriptor>(*shm);
+      bigger->segment_size(segment_bytes);
+      t = bigger;
+    }
+  }
+}
+}  // namespace
+
 Participant::Participant(const ParticipantOptions& options) : core_(std::make_shared<ParticipantCore>()) {
   auto* factory = fdds::DomainParticipantFactory::get_instance();
   core_->domain = options.domain ? *options.domain : domain_from_environment();
@@ -28,19 +66,24 @@ Participant::Participant(const ParticipantOptions& options) : core_(std::make_sh
   if (core_->domain < 0 || core_->domain > 232) {
     throw InvalidInput("domain id " + std::to_string(core_->domain) + " is outside 0..232");
   }
+  // The factory reads FASTRTPS_DEFAULT_PROFILES_FILE only in its first create_participant*: before that its
+  // default QoS is the built-in one, and a copy of it would silently override the XML default profile.
+  factory->load_profiles();
+  fdds::DomainParticipantQos qos;
   if (!options.profile.empty()) {
-    core_->participant = factory->create_participant_with_profile(core_->domain, options.profile);
-    if (core_->participant == nullptr) {
+    if (factory->get_participant_qos_from_profile(options.profile, qos) != ReturnCode_t::RETCODE_OK) {
       throw DdsError("cannot create a participant from XML profile '" + options.profile +
                      "' (is it defined in FASTRTPS_DEFAULT_PROFILES_FILE?)");
     }
   } else {
-    fdds::DomainParticipantQos qos = factory->get_default_participant_qos();
+    qos = factory->get_default_participant_qos();
     qos.name(options.name);
-    core_->participant = factory->create_participant(core_->domain, qos);
-    if (core_->participant == nullptr) {
-      throw DdsError("cannot create a DDS participant on domain " + std::to_string(core_->domain));
-    }
+  }
+  size_shm_segment(qos, options.shm_segment_bytes);
+  core_->participant = factory->create_participant(core_->domain, qos);
+  if (core_->participant == nullptr) {
+    throw DdsError("cannot create a DDS participant on domain " + std::to_string(core_->domain) +
+                   (options.profile.empty() ? std::string() : " from XML profile '" + options.profile + "'"));
   }
   core_->publisher = core_->participant->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
   core_->subscriber = core_->participant->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);

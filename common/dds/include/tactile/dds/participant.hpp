@@ -39,7 +39,23 @@ struct ParticipantOptions {
   std::optional<int> domain;
   /// Name of a participant profile in the loaded XML profiles; empty: the default profile.
   std::string profile;
+  /// Size of the shared-memory segment this participant sends from; 0: Fast DDS's default (512 KB). Every
+  /// sample sent to a reader on this host is copied into this one segment (shared by all the participant's
+  /// writers) and stays there until the reader has taken it; when it is full, Fast DDS silently reuses the
+  /// oldest buffers still queued for readers, so a best-effort sample larger than a fraction of it loses
+  /// fragments and is dropped (the image loss in docs/dds.md). Writers of large samples set it with
+  /// shm_segment_for(). A minimum: an XML profile's larger segment stays, and a profile without shared memory
+  /// (udp-only.xml) gets none.
+  uint32_t shm_segment_bytes = 0;
 };
+
+/// Fast DDS's shared-memory segment size when none is given (SharedMemTransport, 2.9).
+inline constexpr uint32_t kDefaultShmSegmentBytes = 512 * 1024;
+
+/// A shared-memory segment that holds `depth` samples of every writer: the sum of the writers' largest sample
+/// sizes, in bytes, times depth (the keep-last depth of their QoS), plus room for the small traffic; never
+/// below Fast DDS's default, at most 1 GiB.
+uint32_t shm_segment_for(uint64_t sample_bytes_of_all_writers, int depth);
 
 /// Shared state of a participant. Publishers and subscribers hold it, so the participant outlives them.
 struct ParticipantCore {

@@ -22,6 +22,11 @@ void StreamStats::published() {
   ++s_.published;
 }
 
+void StreamStats::lost(uint64_t n) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  s_.lost += n;
+}
+
 void StreamStats::latency(int64_t ns) {
   std::lock_guard<std::mutex> lock(mutex_);
   if (s_.latencies_ns.size() < 100000) s_.latencies_ns.push_back(ns);
@@ -87,7 +92,7 @@ void DiagnosticsReporter::report() {
   d.sensor(sensor_);
   d.level(static_cast<uint8_t>(level_));
   d.message(message_);
-  uint64_t in_delta = 0, out_delta = 0, received = 0, published = 0, rejected = 0;
+  uint64_t in_delta = 0, out_delta = 0, received = 0, published = 0, rejected = 0, lost = 0;
   std::vector<int64_t> lat;
   std::map<std::string, uint64_t> reasons;
   for (auto* s : inputs_) {
@@ -95,6 +100,7 @@ void DiagnosticsReporter::report() {
     in_delta += snap.received_delta;
     received += snap.received;
     rejected += snap.rejected;
+    lost += snap.lost;
     for (auto& [k, v] : snap.rejected_by_reason) reasons["rejected_" + k] += v;
     lat.insert(lat.end(), snap.latencies_ns.begin(), snap.latencies_ns.end());
   }
@@ -112,6 +118,7 @@ void DiagnosticsReporter::report() {
   d.received(received);
   d.published(published);
   d.rejected(rejected);
+  if (!inputs_.empty()) reasons["lost"] = lost;  // samples the middleware lost before the callback saw them
   for (auto& [k, v] : reasons) {
     tactile_msgs::msg::Counter c;
     c.name(k);

@@ -7,8 +7,10 @@
 //       qos(QosPreset::Sensor), [](const auto& msg, const ReceiveInfo& info) { ... });
 //
 // A Subscriber validates each sample (validate.hpp) before the callback sees it: invalid samples are dropped,
-// counted in its StreamStats and logged at most once per second. Callbacks run on a Fast DDS thread, one at a
-// time per subscriber; they must not block for long.
+// counted in its StreamStats and logged at most once per second. Callbacks run one at a time per subscriber:
+// by default on the Fast DDS thread that received the sample, which receives for every reader of the
+// participant on that transport (keep them short); with Delivery::OwnThread on a thread of the subscriber's
+// own, so a slow callback (a tracker on camera images) delays neither the transport nor other subscribers.
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/publisher/DataWriterListener.hpp>
 #include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
@@ -18,9 +20,13 @@
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
 
 #include <atomic>
+#include <chrono>
+#include <condition_variable>
 #include <functional>
 #include <memory>
+#include <mutex>
 #include <string>
+#include <thread>
 
 #include "tactile/core/log.hpp"
 #include "tactile/core/time.hpp"
@@ -34,6 +40,16 @@ namespace tactile::dds {
 struct ReceiveInfo {
   int64_t source_timestamp_ns = 0;     ///< the writer's source timestamp
   int64_t reception_timestamp_ns = 0;  ///< when this process received it
+};
+
+/// Where a Subscriber runs its callback.
+enum class Delivery {
+  /// On Fast DDS's receive thread. While it runs, nothing else arrives on that transport for any reader of the
+  /// participant: for callbacks that take microseconds.
+  Listener,
+  /// On a thread of the subscriber: the receive thread only stores the sample in the reader's history (keep
+  /// last N: a callback slower than the input loses the oldest samples, not fragments of the others).
+  OwnThread,
 };
 
 template <class T>
@@ -93,17 +109,32 @@ class Subscriber {
  public:
   using Callback = std::function<void(const T&, const ReceiveInfo&)>;
 
-  Subscriber(Participant& participant, std::string topic, const QosSpec& q, Callback callback)
-      : core_(participant.core()), topic_name_(std::move(topic)), listener_(this), callback_(std::move(callback)) {
+  Subscriber(Participant& participant, std::string topic, const QosSpec& q, Callback callback,
+             Delivery delivery = Delivery::Listener)
+      : core_(participant.core()),
+        topic_name_(std::move(topic)),
+        listener_(this),
+        callback_(std::move(callback)),
+        delivery_(delivery) {
     auto* t = participant.topic(topic_name_, type_support<T>());
-    reader_ = core_->subscriber->create_datareader(
-        t, reader_qos(*core_->subscriber, q), &listener_,
-        eprosima::fastdds::dds::StatusMask::data_available() << eprosima::fastdds::dds::StatusMask::subscription_matched());
+    reader_ = core_->subscriber->create_datareader(t, reader_qos(*core_->subscriber, q), &listener_,
+                                                   eprosima::fastdds::dds::StatusMask::data_available()
+                                                       << eprosima::fastdds::dds::StatusMask::subscription_matched()
+                                                       << eprosima::fastdds::dds::StatusMask::sample_lost());
     if (reader_ == nullptr) throw DdsError("cannot create a reader on '" + topic_name_ + "'");
+    if (delivery_ == Delivery::OwnThread) worker_ = std::thread([this] { work(); });
   }
   ~Subscriber() {
-    // Deleting the reader first guarantees no callback runs on a destroyed object.
+    // No callback may run on a destroyed object: detach the listener, end the worker, then delete the reader.
     reader_->set_listener(nullptr);
+    if (worker_.joinable()) {
+      {
+        std::lock_guard<std::mutex> lock(wake_mutex_);
+        stop_ = true;
+      }
+      wake_.notify_one();
+      worker_.join();
+    }
     std::lock_guard<std::mutex> lock(core_->mutex);
     core_->subscriber->delete_datareader(reader_);
   }
@@ -113,6 +144,8 @@ class Subscriber {
   int matched() const { return listener_.matched.load(); }
   const std::string& topic() const { return topic_name_; }
   StreamStats& stats() { return stats_; }
+  /// The Fast DDS reader, for its statuses (sample lost, sample rejected) in tools and tests.
+  eprosima::fastdds::dds::DataReader* reader() const { return reader_; }
 
  private:
   struct Listener : eprosima::fastdds::dds::DataReaderListener {
@@ -123,8 +156,36 @@ class Subscriber {
                                  const eprosima::fastdds::dds::SubscriptionMatchedStatus& s) override {
       matched.store(s.current_count);
     }
-    void on_data_available(eprosima::fastdds::dds::DataReader* reader) override { self->drain(reader); }
+    void on_sample_lost(eprosima::fastdds::dds::DataReader*,
+                        const eprosima::fastdds::dds::SampleLostStatus& s) override {
+      if (s.total_count_change > 0) self->stats_.lost(static_cast<uint64_t>(s.total_count_change));
+    }
+    void on_data_available(eprosima::fastdds::dds::DataReader* reader) override {
+      if (self->delivery_ == Delivery::Listener) {
+        self->drain(reader);
+      } else {
+        {
+          std::lock_guard<std::mutex> lock(self->wake_mutex_);
+          self->pending_ = true;
+        }
+        self->wake_.notify_one();
+      }
+    }
   };
+
+  /// Delivery::OwnThread: takes and handles what the reader holds whenever the listener says data arrived
+  /// (and every 200 ms regardless, should a notification ever be missed).
+  void work() {
+    std::unique_lock<std::mutex> lock(wake_mutex_);
+    while (!stop_) {
+      wake_.wait_for(lock, std::chrono::milliseconds(200), [this] { return pending_ || stop_; });
+      if (stop_) break;
+      pending_ = false;  // cleared before taking: data arriving during drain() sets it again
+      lock.unlock();
+      drain(reader_);
+      lock.lock();
+    }
+  }
 
   void drain(eprosima::fastdds::dds::DataReader* reader) {
     eprosima::fastdds::dds::SampleInfo info;
@@ -158,7 +219,13 @@ class Subscriber {
   std::string topic_name_;
   Listener listener_;
   Callback callback_;
+  const Delivery delivery_;
   eprosima::fastdds::dds::DataReader* reader_ = nullptr;
+  std::mutex wake_mutex_;
+  std::condition_variable wake_;
+  bool pending_ = false;
+  bool stop_ = false;
+  std::thread worker_;
   T sample_;
   StreamStats stats_;
   log::RateLimiter limiter_;

@@ -14,6 +14,9 @@ class StreamStats {
   /// A message was dropped; reason is the first word(s) of the validation failure (its counter name).
   void rejected(const std::string& reason);
   void published();
+  /// The middleware lost n samples before they were complete (best effort: missing fragments or sequence
+  /// numbers; Fast DDS's SAMPLE_LOST status). They never reached the reader, so received() does not count them.
+  void lost(uint64_t n);
   /// Processing latency of one output, nanoseconds (input stamp -> output).
   void latency(int64_t ns);
 
@@ -21,6 +24,7 @@ class StreamStats {
     uint64_t received = 0;
     uint64_t published = 0;
     uint64_t rejected = 0;
+    uint64_t lost = 0;
     std::map<std::string, uint64_t> rejected_by_reason;
     /// Since the previous snapshot:
     uint64_t received_delta = 0;

@@ -92,6 +92,17 @@ int main(int argc, char** argv) {
     po.name = "camera";
     po.domain = common.domain_id();
     po.profile = common.profile;
+    // Every image sent to a reader on this host goes through the participant's shared-memory segment; Fast
+    // DDS's default (512 KB) holds half a 640x480 bgr8 frame and silently drops fragments when full
+    // (docs/dds.md, "Image loss"): size it for a history depth of every sensor's frames.
+    uint64_t frame_bytes = 0;
+    for (const auto& s : sources) {
+      const int area = s.source->size().area();  // 0 if a device does not say before its first frame
+      const uint64_t channels = s.source->encoding() == "mono8" ? 1 : 3;
+      frame_bytes += static_cast<uint64_t>(area > 0 ? area : 640 * 480) * channels + 4096;  // + header, names
+    }
+    po.shm_segment_bytes =
+        tactile::dds::shm_segment_for(frame_bytes, tactile::dds::qos(tactile::dds::QosPreset::Sensor).depth);
     tactile::dds::Participant participant(po);
     camera::CameraService service(participant, std::move(sources), so);
     service.start();

@@ -150,7 +150,10 @@ DisplacementService::DisplacementService(td::Participant& participant, Displacem
             process_image(*sp, m, img, bad, level, status);
           }
           sp->diag->set_status(level, status);
-        });
+        },
+        // Tracking takes milliseconds per frame: on the subscriber's own thread (one per sensor), never on the
+        // receive thread that also reassembles the other sensors' images (docs/dds.md, "Image loss").
+        td::Delivery::OwnThread);
     s->diag = std::make_unique<td::DiagnosticsReporter>(
         participant, "displacement", name, std::vector<td::StreamStats*>{&s->image_sub->stats()}, outs,
         config_.diagnostics_period);

@@ -20,16 +20,12 @@ processes:
   - name: displacement
     command: tactile-displacement
     args: [--sensor, "left,right"]
-  # --max-gap 0.5: on one 2-core host the displacement service receives only 10-25 of each camera's 30 images
-  # per second (Fast DDS image loss, docs/tracking.md); windows bridge gaps of up to 0.5 s by interpolation
-  # instead of restarting (the default 0.2 s left one finger without events, and the orchestrator waiting).
   - name: classifier
     command: tactile-classifier
-    args: [--sensor, "left,right", --model, "${models}/lstm.tnn", --max-gap, "0.5"]
+    args: [--sensor, "left,right", --model, "${models}/lstm.tnn"]
   - name: predictor
     command: tactile-predictor
-    args: [--sensor, "left,right", --model, "${models}/pixelmotionnet.tnn", --classifier, "${models}/lstm.tnn",
-           --max-gap, "0.5"]
+    args: [--sensor, "left,right", --model, "${models}/pixelmotionnet.tnn", --classifier, "${models}/lstm.tnn"]
   - name: orchestrator
     command: tactile-orchestrator
     # --auto-start waits until both classifiers report noncontact (the displacement service has taken its

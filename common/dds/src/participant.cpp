@@ -32,18 +32,22 @@ uint32_t shm_segment_for(uint64_t sample_bytes_of_all_writers, int depth) {
 }
 
 namespace {
-/// Makes the participant's shared-memory segment at least segment_bytes: with Fast DDS's built-in transports
-/// (no XML profile chose any) by using the same pair, shared memory and UDPv4, as user transports; with transports
-/// from an XML profile by enlarging its shared-memory descriptor (a copy), if it has one and it is smaller.
-void size_shm_segment(fdds::DomainParticipantQos& qos, uint32_t segment_bytes) {
+/// Fast DDS's built-in transports (no XML profile chose any) become the same pair, shared memory and UDPv4, as
+/// user transports: the shared-memory segment at least segment_bytes, the UDP socket buffers kUdpSocketBufferBytes
+/// (the kernel's default, 208 KiB, holds a fifth of a camera image). Transports from an XML profile stay as they
+/// are, except that a shared-memory descriptor smaller than segment_bytes is enlarged (a copy).
+void tune_transports(fdds::DomainParticipantQos& qos, uint32_t segment_bytes) {
   using eprosima::fastdds::rtps::SharedMemTransportDescriptor;
-  if (segment_bytes <= kDefaultShmSegmentBytes) return;
+  segment_bytes = std::max(segment_bytes, kDefaultShmSegmentBytes);
   auto& transports = qos.transport().user_transports;
   if (qos.transport().use_builtin_transports && transports.empty()) {
     auto shm = std::make_shared<SharedMemTransportDescriptor>();
     shm->segment_size(segment_bytes);
+    auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
+    udp->sendBufferSize = kUdpSocketBufferBytes;
+    udp->receiveBufferSize = kUdpSocketBufferBytes;
     transports.push_back(shm);
-    transports.push_back(std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>());
+    transports.push_back(udp);
     qos.transport().use_builtin_transports = false;
     return;
   }
@@ -79,7 +83,7 @@ Participant::Participant(const ParticipantOptions& options) : core_(std::make_sh
     qos = factory->get_default_participant_qos();
     qos.name(options.name);
   }
-  size_shm_segment(qos, options.shm_segment_bytes);
+  tune_transports(qos, options.shm_segment_bytes);
   core_->participant = factory->create_participant(core_->domain, qos);
   if (core_->participant == nullptr) {
     throw DdsError("cannot create a DDS participant on domain " + std::to_string(core_->domain) +

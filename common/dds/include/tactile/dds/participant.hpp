@@ -51,6 +51,10 @@ struct ParticipantOptions {
 
 /// Fast DDS's shared-memory segment size when none is given (SharedMemTransport, 2.9).
 inline constexpr uint32_t kDefaultShmSegmentBytes = 512 * 1024;
+/// UDP send and receive socket buffers of a participant without transports from an XML profile (as in
+/// deploy/fastdds/udp-only.xml). The kernel caps them at net.core.wmem_max / rmem_max (4 MiB on the project's
+/// machines, 208 KiB by default on Linux: raise it on hosts that receive images over the network).
+inline constexpr uint32_t kUdpSocketBufferBytes = 4 * 1024 * 1024;
 
 /// A shared-memory segment that holds `depth` samples of every writer: the sum of the writers' largest sample
 /// sizes, in bytes, times depth (the keep-last depth of their QoS), plus room for the small traffic; never

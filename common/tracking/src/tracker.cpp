@@ -766,7 +766,36 @@ void MarkerTracker::fill(const std::vector<cv::Point2f>& found, const std::vecto
   tracked_ = ok;
 }
 
-int MarkerTracker::check_consistency() {
+MarkerTracker::Verdict MarkerTracker::verify_lost(const cv::Mat& grey, size_t i, cv::Point2f fit, bool still) {
+  // Track i is far off its neighbours' fit. Where the fit puts it, a marker that no neighbour holds: the track
+  // had left it (for scene clutter): moved there. Nothing there, on a pressed or sliding patch, with a step this
+  // frame that agrees with its neighbours' steps: a marker in a field steeper than the fit (a twist along an
+  // edge): kept. Otherwise lost.
+  const float search = std::max(1.f, options_.search_fraction * spacing_);
+  const auto d = detector_.refine(grey, fit, search, radius_);
+  const bool there = d && dist(d->position, fit) <= search;
+  if (there) {
+    for (int j : wide_neighbours_[i]) {
+      const auto uj = static_cast<size_t>(j);
+      if (tracked_[uj] && dist(positions_[uj], d->position) < 0.5f * spacing_) return Verdict::Lost;  // a neighbour's
+    }
+    if (dist(d->position, positions_[i]) <= 0.25f * spacing_) return Verdict::Lost;  // the same blob
+    positions_[i] = d->position;
+    previous_[i] = d->position;
+    return Verdict::Refound;
+  }
+  if (still || options_.keep_step_fraction <= 0) return Verdict::Lost;
+  std::vector<cv::Point2f> pts, vals;
+  gather(options_.quadratic_fits ? wide_neighbours_[i] : neighbours_[i], tracked_, reference_, positions_, previous_,
+         pts, vals);
+  if (pts.size() < 4) return Verdict::Lost;
+  cv::Point2f step_fit;
+  local_fit_at(reference_[i], pts, vals, spacing_, step_fit);
+  return dist(positions_[i] - previous_[i], step_fit) < options_.keep_step_fraction * spacing_ ? Verdict::Kept
+                                                                                                : Verdict::Lost;
+}
+
+int MarkerTracker::check_consistency(const cv::Mat& grey) {
   const size_t n = reference_.size();
   field_positions_ = positions_;
   lost_ = 0;
@@ -834,6 +863,14 @@ int MarkerTracker::check_consistency() {
       // Far off its neighbours' fit: the track has left its marker (clutter of the scene, a neighbour):
       // it is lost, estimated from the fit, and searched again there next frame.
       if (resid[i] > options_.lost_fraction * spacing_) {
+        if (options_.verify_lost) {
+          const Verdict v = verify_lost(grey, i, fit[i], still_around(i));
+          if (v == Verdict::Refound) {
+            field_positions_[i] = positions_[i];
+            continue;
+          }
+          if (v == Verdict::Kept) continue;  // tracked, left out of the field (replaced) this frame
+        }
         tracked_[i] = 0;
         positions_[i] = fit[i];
         previous_[i] = fit[i];
@@ -902,7 +939,7 @@ void MarkerTracker::track(const cv::Mat& grey) {
   }
   fill(found, ok);
   if (status == TrackingStatus::Jump) previous_ = positions_;  // a jump is no velocity to extrapolate
-  stats_.outliers = check_consistency();
+  stats_.outliers = check_consistency(grey);
   stats_.status = status;
   stats_.message = std::move(message);
   stats_.tracked = count - lost_;

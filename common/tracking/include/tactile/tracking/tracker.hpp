@@ -22,7 +22,8 @@
 //  6. markers not found are filled from the affine fit of their found neighbours' displacements and
 //     flagged; they are searched again next frame (recovery).
 //  7. consistency: markers whose displacement disagrees with their neighbours' fit are replaced by the fit
-//     in field_positions() (they stay tracked), and counted lost when far off (lost_fraction);
+//     in field_positions() (they stay tracked), and counted lost when far off (lost_fraction) unless verified
+//     (verify_lost: a marker found where the fit puts it takes the track over; a smooth step keeps it);
 //  8. adoption: the reference lattice's holes (markers missing from it) are searched while the gel around them
 //     is still; a marker found there steadily joins the reference (appended, see adopt_markers).
 // If fewer than half the markers are found the whole frame is searched and a global shift voted between
@@ -92,6 +93,13 @@ struct TrackerOptions {
   /// within max_reference_motion of its mean) for reference_frames frames in a row joins the reference
   /// (appended; reference_version() increases).
   bool adopt_markers = true;
+  /// Before a track is counted lost (lost_fraction), it is verified: a marker found where its neighbours' fit
+  /// puts it, held by no neighbour, takes the track over (the track had left it); nothing there, on a patch that
+  /// is not still, with a step this frame within keep_step_fraction spacings of its neighbours' steps' fit, the
+  /// track is kept (tracked, left out of the field for the frame: a field steeper than the fit, such as a twist
+  /// along an edge). Otherwise lost as before.
+  bool verify_lost = true;
+  float keep_step_fraction = 0.05f;
 };
 
 struct TrackingStats {
@@ -158,7 +166,9 @@ class MarkerTracker {
            std::vector<uint8_t>& ok) const;
   bool vote_shift(const cv::Mat& grey, std::span<const cv::Point2f> predicted, cv::Point2f& shift) const;
   void fill(const std::vector<cv::Point2f>& found, const std::vector<uint8_t>& ok);
-  int check_consistency();
+  int check_consistency(const cv::Mat& grey);
+  enum class Verdict : uint8_t { Lost, Refound, Kept };
+  Verdict verify_lost(const cv::Mat& grey, size_t i, cv::Point2f fit, bool still);
 
   TrackerOptions options_;
   MarkerDetector detector_;

@@ -869,7 +869,11 @@ int MarkerTracker::check_consistency(const cv::Mat& grey) {
             field_positions_[i] = positions_[i];
             continue;
           }
-          if (v == Verdict::Kept) continue;  // tracked, left out of the field (replaced) this frame
+          if (v == Verdict::Kept) {  // tracked, and measured: in the field as it is
+            field_positions_[i] = positions_[i];
+            --outliers;
+            continue;
+          }
         }
         tracked_[i] = 0;
         positions_[i] = fit[i];

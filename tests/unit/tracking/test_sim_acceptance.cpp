@@ -47,8 +47,9 @@ TEST(SimRegression, AllClassesAt640Typical) {
     }
   }
   print("640x480 typical, 7 classes x 3", total);
-  // Seen 2026-12-12 with lost tracks verified where their neighbours put them (TrackerOptions::verify_lost):
-  // median 0.069 px, field RMSE 1.061 px, 93.04 % tracked, 2 swapped marker-frames in 1050 frames (before it, with
+  // Seen 2026-12-12 with lost tracks verified where their neighbours put them (TrackerOptions::verify_lost), kept
+  // ones in the field: median 0.069 px, field RMSE 1.046 px, 93.04 % tracked, 2 swapped marker-frames in 1050
+  // frames (kept ones left out of the field: 0.069, 1.061, 93.04 %, 2; before the verification, with
   // markers adopted into the reference later: 0.069, 1.079, 92.96 %, 2; before that, with the field made by the
   // spline through the measured markers only: 0.069, 1.081, 90.64 %, 2; before that, with the tracker's fills in
   // the field: 0.069, 1.186, 90.64 %, 2; with the sub-pixel disc fit
@@ -57,7 +58,7 @@ TEST(SimRegression, AllClassesAt640Typical) {
   EXPECT_LE(total.median_error(), 0.1);  // the target
   // Not reachable with this truth: the field of the true markers visible in each frame, perfectly tracked, is
   // 0.288 px from the field of all true markers on these episodes (diag_tracking 640 3, "floor").
-  EXPECT_LE(total.field_marker_rmse(), 1.10);
+  EXPECT_LE(total.field_marker_rmse(), 1.08);
   EXPECT_GE(total.tracked_fraction(), 0.925);
   EXPECT_LE(total.swaps, 5);
 }
@@ -77,8 +78,9 @@ TEST(SimRegression, TenThousandSlipFramesAt320) {
     }
   }
   print("320x240 typical, slip classes", total);
-  // Seen 2026-12-12 with lost tracks verified where their neighbours put them: median 0.063 px, field RMSE
-  // 0.369 px, 96.78 % tracked, 17 swapped marker-frames in 10,050 frames (before it, with markers adopted into the
+  // Seen 2026-12-12 with lost tracks verified where their neighbours put them, kept ones in the field: median
+  // 0.063 px, field RMSE 0.360 px, 96.78 % tracked, 17 swapped marker-frames in 10,050 frames (kept ones left out
+  // of the field: 0.063, 0.369, 96.78 %, 17; before the verification, with markers adopted into the
   // reference later: 0.063, 0.388, 96.69 %, 17; before that, with the field made by the spline through the
   // measured markers only: 0.063, 0.389, 95.69 %, 21; before that, with the tracker's
   // fills in the field: 0.063, 0.436, 95.69 %, 21; with the sub-pixel disc fit before the still-patch test:
@@ -88,7 +90,7 @@ TEST(SimRegression, TenThousandSlipFramesAt320) {
   EXPECT_LE(total.swaps, 25);
   EXPECT_GE(total.tracked_fraction(), 0.963);
   EXPECT_LE(total.median_error(), 0.1);  // the target
-  EXPECT_LE(total.field_marker_rmse(), 0.39);
+  EXPECT_LE(total.field_marker_rmse(), 0.38);
 }
 
 // A track that drifts onto a marker-sized dark dot of the scene behind an untouched gel inflates its

@@ -96,8 +96,8 @@ struct TrackerOptions {
   /// Before a track is counted lost (lost_fraction), it is verified: a marker found where its neighbours' fit
   /// puts it, held by no neighbour, takes the track over (the track had left it); nothing there, on a patch that
   /// is not still, with a step this frame within keep_step_fraction spacings of its neighbours' steps' fit, the
-  /// track is kept (tracked, left out of the field for the frame: a field steeper than the fit, such as a twist
-  /// along an edge). Otherwise lost as before.
+  /// track is kept (tracked and in the field: a field steeper than the fit, such as a twist along an edge).
+  /// Otherwise lost as before.
   bool verify_lost = true;
   float keep_step_fraction = 0.05f;
 };

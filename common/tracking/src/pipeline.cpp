@@ -38,7 +38,7 @@ void Pipeline::process(const cv::Mat& image, FrameResult& out) {
     zero(g);
     return;
   }
-  if (interpolator_version_ != tracker_.reference_version()) {
+  if (interpolator_version_ != tracker_.marker_set_version()) {
     const auto ref = tracker_.reference();
     if (interpolator_version_ != 0 && ref.size() > interpolator_.markers()) {
       // Markers adopted into the reference (appended): the weights extended, not rebuilt (extended() rebuilds
@@ -48,7 +48,7 @@ void Pipeline::process(const cv::Mat& image, FrameResult& out) {
       if (!options_.grid) grid_ = GridSpec::inset(tracker_.image_size());
       interpolator_ = FieldInterpolator(ref, {}, *grid_, options_.interpolation);
     }
-    interpolator_version_ = tracker_.reference_version();
+    interpolator_version_ = tracker_.marker_set_version();
     known_.assign(tracker_.reference().size(), 1);
   }
   // The field is the spline through the markers measured in this frame: tracked ones that agree with their

@@ -405,6 +405,7 @@ void MarkerTracker::install_reference(std::vector<cv::Point2f> ref, bool holes) 
   const size_t n = reference_.size();
   collecting_ = false;
   ++reference_version_;
+  ++marker_set_version_;
   stats_ = TrackingStats{};
   stats_.status = TrackingStatus::Ok;
   stats_.expected = static_cast<int>(n);
@@ -570,7 +571,7 @@ void MarkerTracker::adopt(const cv::Mat& grey) {
   for (size_t k = ready.size(); k-- > 0;) holes_.erase(holes_.begin() + static_cast<std::ptrdiff_t>(ready[k]));
   add_neighbours(reference_.size() - ready.size());
   hole_neighbours();
-  ++reference_version_;
+  ++marker_set_version_;
   stats_.expected = static_cast<int>(reference_.size());
   stats_.tracked += static_cast<int>(ready.size());
 }

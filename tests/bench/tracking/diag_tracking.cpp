@@ -147,8 +147,8 @@ struct FieldBreakdown {
     const size_t n = ref.size();
     const GridSpec grid = GridSpec::from_bounds(field.bounds, field.rows, field.cols);
     const float k640 = static_cast<float>(tr.image_size().width) / 640.f;
-    if (ef.version != tr.reference_version()) {
-      ef.version = tr.reference_version();
+    if (ef.version != tr.marker_set_version()) {
+      ef.version = tr.marker_set_version();
       ef.all = FieldInterpolator(ref, {}, grid);
       std::vector<uint8_t> m(n);
       for (size_t i = 0; i < n; ++i) m[i] = match[i] >= 0;

@@ -290,14 +290,15 @@ TEST(Tracker, AdoptsMarkersMissingFromTheReference) {
   ASSERT_TRUE(p.tracker().has_reference());
   const size_t before = p.tracker().reference().size();
   for (int i : match_reference(p.tracker(), s)) EXPECT_TRUE(i < 0 || !hidden[static_cast<size_t>(i)]);
-  const uint64_t version = p.tracker().reference_version();
+  const uint64_t version = p.tracker().reference_version(), markers = p.tracker().marker_set_version();
   std::vector<uint8_t> still_hidden(s.reference.size(), 0);
   still_hidden[137] = 1;  // never shown: never adopted, nothing else in its place
   FrameResult r;
   for (int f = 0; f < 14; ++f) r = p.process(s.render(synth::none(), {10 + f, -10 - f}, 1.f, 0.6f, 2.f, 200 + f, still_hidden));
   EXPECT_EQ(r.stats.status, TrackingStatus::Ok);
   EXPECT_EQ(p.tracker().reference().size(), before + 3);
-  EXPECT_GT(p.tracker().reference_version(), version);
+  EXPECT_GT(p.tracker().marker_set_version(), markers);
+  EXPECT_EQ(p.tracker().reference_version(), version);  // the same reference, extended: fields stay comparable
   EXPECT_EQ(r.stats.expected, static_cast<int>(before + 3));
   const auto m = match_reference(p.tracker(), s, 0.5f);
   for (size_t i : {61, 62, 100}) EXPECT_NE(std::find(m.begin(), m.end(), static_cast<int>(i)), m.end()) << i;

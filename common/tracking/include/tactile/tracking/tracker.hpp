@@ -91,7 +91,8 @@ struct TrackerOptions {
   /// the reference was taken, whose position the clutter sliding past biased) are searched while the gel
   /// around them is still; a marker found there steadily (its position minus its neighbours' displacement
   /// within max_reference_motion of its mean) for reference_frames frames in a row joins the reference
-  /// (appended; reference_version() increases).
+  /// (appended; marker_set_version() increases, reference_version() does not: the markers already there keep
+  /// their reference, so fields before and after stay comparable).
   bool adopt_markers = true;
   /// Before a track is counted lost (lost_fraction), it is verified: a marker found where its neighbours' fit
   /// puts it, held by no neighbour, takes the track over (the track had left it); nothing there, on a patch that
@@ -128,8 +129,10 @@ class MarkerTracker {
   void set_reference(std::span<const cv::Point2f> reference, cv::Size image);
 
   bool has_reference() const { return !reference_.empty(); }
-  /// Increases every time a new reference is installed.
+  /// Increases every time a new reference is installed (fields before and after are not comparable).
   uint64_t reference_version() const { return reference_version_; }
+  /// Increases when the reference markers change: a new reference or markers adopted into it (appended).
+  uint64_t marker_set_version() const { return marker_set_version_; }
   cv::Size image_size() const { return image_size_; }
   std::span<const cv::Point2f> reference() const { return reference_; }
   /// Current positions (found or filled), one per reference marker.
@@ -178,6 +181,7 @@ class MarkerTracker {
   float radius_ = 0.f;
   float spacing_ = 0.f;
   uint64_t reference_version_ = 0;
+  uint64_t marker_set_version_ = 0;
   // Reference phase.
   bool collecting_ = true;
   int collected_ = 0;

@@ -80,6 +80,7 @@ TEST(SimPhysics, RotationalSlipHasCurlOfTheCommandedSignAndLittleMeanShift) {
 TEST(SimPhysics, TranslationalSlipShiftsAlongTheCommandedDirection) {
   EpisodeGenerator gen(gt_config());
   const auto& s = gen.simulator().sensor();
+  int checked = 0;
   for (int k = 0; k < kEpisodes; ++k) {
     const Episode ep = gen.generate(EventClass::TranslationalSlip, 300 + k);
     SCOPED_TRACE(ep.script.description);
@@ -88,6 +89,9 @@ TEST(SimPhysics, TranslationalSlipShiftsAlongTheCommandedDirection) {
     const auto& fl = ep.truth.back();
     const cv::Point2d c = centre_px(ep, ep.truth.size() - 1, s);
     const double r = std::max(3.0, static_cast<double>(fl.state.radius_mm)) * s.px_per_mm;
+    // A slip can carry the contact off the gel window by the window's end: nothing left to measure there.
+    if (test::inside_radius(fl.field, c.x, c.y, r) < r) continue;
+    ++checked;
     const auto m = measure(fl.field, c.x, c.y, test::inside_radius(fl.field, c.x, c.y, 3 * r));
     const double along = m.mean_x * dir.x + m.mean_y * dir.y;
     const double across = std::abs(-m.mean_x * dir.y + m.mean_y * dir.x);
@@ -99,6 +103,7 @@ TEST(SimPhysics, TranslationalSlipShiftsAlongTheCommandedDirection) {
     const double moved = (s1.center_x_mm - s0.center_x_mm) * dir.x + (s1.center_y_mm - s0.center_y_mm) * dir.y;
     EXPECT_GT(moved, 0.5) << "contact centre travel along the direction, mm";
   }
+  EXPECT_GE(checked, kEpisodes / 2);
 }
 
 TEST(SimPhysics, NoncontactStaysAtTheRealSensorNoiseFloor) {
@@ -166,7 +171,7 @@ TEST(SimPhysics, StableFieldBarelyChangesOverTheWindow) {
 TEST(SimPhysics, RollingMovesTheContactPatchAlongTheDirection) {
   EpisodeGenerator gen(gt_config());
   const auto& s = gen.simulator().sensor();
-  int checked = 0;
+  int checked = 0, centroids = 0;
   for (int k = 0; k < kEpisodes; ++k) {
     const Episode ep = gen.generate(EventClass::Rolling, 700 + k);
     SCOPED_TRACE(ep.script.description);
@@ -187,7 +192,15 @@ TEST(SimPhysics, RollingMovesTheContactPatchAlongTheDirection) {
     const double moved = (s1.center_x_mm - s0.center_x_mm) * ep.script.direction.x +
                          (s1.center_y_mm - s0.center_y_mm) * ep.script.direction.y;
     EXPECT_GT(moved * s.px_per_mm, 20) << "contact centre travel, px";
-    if (ep.truth.back().state.in_contact && ep.truth[ep.window_begin].state.in_contact) {
+    // The centroid follows the patch while the patch lies inside the gel window at both ends (a large flat face
+    // reaching past the window's edge can have its in-window centroid set by the rim entering the window).
+    const auto inside = [&](const FrameTruth& fr) {
+      const cv::Point2d c = s.mm_to_px({fr.state.center_x_mm, fr.state.center_y_mm});
+      const double r = std::max(3.0, static_cast<double>(fr.state.radius_mm)) * s.px_per_mm;
+      return fr.state.in_contact && test::inside_radius(fr.field, c.x, c.y, r) >= r;
+    };
+    if (inside(ep.truth.back()) && inside(ep.truth[ep.window_begin])) {
+      ++centroids;
       const cv::Point2d c0 = centroid(ep.truth[ep.window_begin].field_clean);
       const cv::Point2d c1 = centroid(ep.truth.back().field_clean);
       EXPECT_GT((c1 - c0).dot(ep.script.direction), 0.0) << "the deformation travels with the contact";
@@ -204,6 +217,7 @@ TEST(SimPhysics, RollingMovesTheContactPatchAlongTheDirection) {
     }
   }
   EXPECT_GE(checked, 30);
+  EXPECT_GE(centroids, 3);
 }
 
 TEST(SimPhysics, EveryClassOnTheHeldOutObjectsToo) {

@@ -4,6 +4,7 @@
 #include "tactile/cli/main.hpp"
 #include "tactile/core/log.hpp"
 #include "tactile/core/shutdown.hpp"
+#include "tactile/dds/validate.hpp"
 #include "tactile/services/camera.hpp"
 
 int main(int argc, char** argv) {
@@ -98,8 +99,9 @@ int main(int argc, char** argv) {
     uint64_t frame_bytes = 0;
     for (const auto& s : sources) {
       const int area = s.source->size().area();  // 0 if a device does not say before its first frame
-      const uint64_t channels = s.source->encoding() == "mono8" ? 1 : 3;
-      frame_bytes += static_cast<uint64_t>(area > 0 ? area : 640 * 480) * channels + 4096;  // + header, names
+      const int bpp = tactile::dds::bytes_per_pixel(s.source->encoding());
+      frame_bytes += static_cast<uint64_t>(area > 0 ? area : 640 * 480) * static_cast<uint64_t>(bpp > 0 ? bpp : 3) +
+                     4096;  // + header, names
     }
     po.shm_segment_bytes =
         tactile::dds::shm_segment_for(frame_bytes, tactile::dds::qos(tactile::dds::QosPreset::Sensor).depth);

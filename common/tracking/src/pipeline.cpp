@@ -40,15 +40,15 @@ void Pipeline::process(const cv::Mat& image, FrameResult& out) {
   }
   if (interpolator_version_ != tracker_.marker_set_version()) {
     const auto ref = tracker_.reference();
-    if (interpolator_version_ != 0 && ref.size() > interpolator_.markers()) {
-      // Markers adopted into the reference (appended): the weights extended, not rebuilt (extended() rebuilds
-      // itself if the reference is another one).
+    if (interpolator_version_ != 0 && reference_version_ == tracker_.reference_version()) {
+      // The same reference with markers adopted into it (appended): the weights extended, not rebuilt.
       interpolator_ = interpolator_.extended(ref);
     } else {
       if (!options_.grid) grid_ = GridSpec::inset(tracker_.image_size());
       interpolator_ = FieldInterpolator(ref, {}, *grid_, options_.interpolation);
     }
     interpolator_version_ = tracker_.marker_set_version();
+    reference_version_ = tracker_.reference_version();
     known_.assign(tracker_.reference().size(), 1);
   }
   // The field is the spline through the markers measured in this frame: tracked ones that agree with their

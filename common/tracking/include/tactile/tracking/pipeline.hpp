@@ -48,7 +48,8 @@ class Pipeline {
   PipelineOptions options_;
   MarkerTracker tracker_;
   FieldInterpolator interpolator_;
-  uint64_t interpolator_version_ = 0;
+  uint64_t interpolator_version_ = 0;  // the tracker's marker_set_version() the interpolator was made for
+  uint64_t reference_version_ = 0;     // and its reference_version()
   std::optional<GridSpec> grid_;
   std::vector<uint8_t> known_;  // markers the field is made from (tracked and consistent with their neighbours)
 };

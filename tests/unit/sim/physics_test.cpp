@@ -155,8 +155,11 @@ TEST(SimPhysics, BreakingContactDecaysToTheNoiseFloor) {
 
 TEST(SimPhysics, StableFieldBarelyChangesOverTheWindow) {
   EpisodeGenerator gen(gt_config());
-  for (int k = 0; k < kEpisodes; ++k) {
+  int steady = 0;
+  for (int k = 0; k < 2 * kEpisodes && steady < kEpisodes; ++k) {
     const Episode ep = gen.generate(EventClass::Stable, 600 + k);
+    if (ep.script.regrip_gain != 1.0) continue;  // RegripChangesTheNormalLoadWithoutSlip
+    ++steady;
     SCOPED_TRACE(ep.script.description);
     const Field& a = ep.truth[ep.window_begin].field_clean;
     const Field& b = ep.truth.back().field_clean;
@@ -166,6 +169,37 @@ TEST(SimPhysics, StableFieldBarelyChangesOverTheWindow) {
     EXPECT_GT(test::mean_magnitude(b), 0.1) << "in contact";
     EXPECT_LT(change, 0.15 * test::mean_magnitude(b) + 0.02);
   }
+  EXPECT_GE(steady, kEpisodes / 2);
+}
+
+// A regrip in a stable window is a step of the normal load on a held object: the contact stays in stick where it
+// was, the load and the gel's compression follow the gain, and the tangential displacement does not travel.
+TEST(SimPhysics, RegripChangesTheNormalLoadWithoutSlip) {
+  EpisodeGenerator gen(gt_config());
+  int tighter = 0, looser = 0;
+  for (int k = 0; k < 4 * kEpisodes && tighter + looser < kEpisodes; ++k) {
+    const Episode ep = gen.generate(EventClass::Stable, 600 + k);
+    const double gain = ep.script.regrip_gain;
+    if (gain == 1.0) continue;
+    (gain > 1 ? tighter : looser)++;
+    SCOPED_TRACE(ep.script.description);
+    const auto& s0 = ep.truth[ep.window_begin].state;
+    const auto& s1 = ep.truth.back().state;
+    EXPECT_NE(ep.script.description.find("regrip"), std::string::npos);
+    EXPECT_NEAR(s1.normal_force_n / s0.normal_force_n, gain, 0.12 * gain) << "load follows the regrip";
+    EXPECT_NEAR(s1.center_x_mm, s0.center_x_mm, 0.35);
+    EXPECT_NEAR(s1.center_y_mm, s0.center_y_mm, 0.35);
+    for (size_t i = static_cast<size_t>(ep.window_begin); i < ep.truth.size(); ++i) {
+      EXPECT_EQ(ep.truth[i].state.slip_state, static_cast<uint8_t>(SlipState::Stick)) << "frame " << i;
+      EXPECT_EQ(ep.truth[i].state.event_class, static_cast<uint8_t>(EventClass::Stable)) << "frame " << i;
+    }
+    const double m0 = test::mean_magnitude(ep.truth[ep.window_begin].field_clean);
+    const double m1 = test::mean_magnitude(ep.truth.back().field_clean);
+    if (gain > 1.15) EXPECT_GT(m1, m0) << "a tighter grip compresses the gel more";
+    if (gain < 0.9) EXPECT_LT(m1, m0) << "a looser grip less";
+  }
+  EXPECT_GE(tighter, 2);
+  EXPECT_GE(looser, 1);
 }
 
 TEST(SimPhysics, RollingMovesTheContactPatchAlongTheDirection) {

@@ -43,6 +43,8 @@ struct Script {
   /// toward +y, clockwise on screen; 0 for classes without rotation); zero vector when not applicable.
   cv::Point2d direction{0, 0};
   int rotation_sign = 0;
+  /// Stable episodes with a regrip: the normal force at the window's end over that before the step (1 = none).
+  double regrip_gain = 1.0;
 };
 
 /// Draws the script of one episode of class label on object from seed (deterministic).

@@ -149,6 +149,70 @@ bool lattice_basis(const std::vector<cv::Point2f>& ref, float spacing, cv::Point
   b2 = median_point(bx, by);
   return true;
 }
+
+// Reference markers off their lattice site: the site is where the lattice of the marker's nearest neighbours
+// puts it (each neighbour's lattice offset, rounded in the basis b1, b2, and an affine map from lattice offsets to
+// the neighbours' positions, evaluated at offset 0: a locally pressed, sheared or distorted lattice is affine over
+// one or two spacings). A marker more than max_off px from its site is a scene spot taken for a marker that the
+// detector missed or suppressed (weaker, within half a spacing): it is replaced by the steady candidate nearest
+// the site if one lies within max_off of it, else dropped (the site is then a hole of the lattice, searched for
+// adoption). Returns the number changed.
+int snap_to_lattice(std::vector<cv::Point2f>& ref, const std::vector<cv::Point2f>& candidates, float spacing,
+                    float max_off) {
+  const size_t n = ref.size();
+  cv::Point2f b1, b2;
+  if (n < 8 || max_off <= 0 || !lattice_basis(ref, spacing, b1, b2)) return 0;
+  const float det = b1.x * b2.y - b1.y * b2.x;
+  if (std::abs(det) < 1e-3f * spacing * spacing) return 0;
+  std::vector<cv::Point2f> site(n);
+  std::vector<uint8_t> off(n, 0);
+  std::vector<std::pair<float, size_t>> d(n);
+  std::vector<float> xs, ys;
+  for (size_t i = 0; i < n; ++i) {
+    for (size_t j = 0; j < n; ++j) d[j] = {j == i ? 1e30f : dist(ref[i], ref[j]), j};
+    const size_t k = std::min<size_t>(8, n - 1);
+    std::partial_sort(d.begin(), d.begin() + static_cast<std::ptrdiff_t>(k), d.end());
+    xs.clear();
+    ys.clear();
+    for (size_t m = 0; m < k; ++m) {
+      if (d[m].first > 1.6f * spacing) break;
+      const cv::Point2f o = ref[d[m].second] - ref[i];
+      const float a = std::round((o.x * b2.y - o.y * b2.x) / det), b = std::round((b1.x * o.y - b1.y * o.x) / det);
+      if ((a == 0 && b == 0) || std::abs(a) > 1 || std::abs(b) > 1) continue;
+      const cv::Point2f p = ref[d[m].second] - a * b1 - b * b2;
+      xs.push_back(p.x);
+      ys.push_back(p.y);
+    }
+    if (xs.size() < 3) continue;
+    site[i] = median_point(xs, ys);
+    off[i] = dist(ref[i], site[i]) > max_off;
+  }
+  int changed = 0;
+  std::vector<cv::Point2f> out;
+  for (size_t i = 0; i < n; ++i) {
+    if (!off[i]) {
+      out.push_back(ref[i]);
+      continue;
+    }
+    ++changed;
+    float best = max_off;
+    const cv::Point2f* take = nullptr;
+    for (const auto& c : candidates) {
+      const float e = dist(c, site[i]);
+      if (e < best) {
+        best = e;
+        take = &c;
+      }
+    }
+    // Not a marker already in the reference (a spot between two markers has one of them as its site).
+    if (!take) continue;
+    bool taken = false;
+    for (size_t j = 0; j < n; ++j) taken = taken || (j != i && dist(ref[j], *take) < 0.5f * spacing);
+    if (!taken) out.push_back(*take);
+  }
+  ref = std::move(out);
+  return changed;
+}
 }  // namespace
 
 std::string_view status_name(TrackingStatus s) {
@@ -326,6 +390,8 @@ void MarkerTracker::finish_reference(const cv::Mat& grey) {
       if (hits >= 2) lattice.push_back(ref[i]);
     }
     ref = std::move(lattice);
+    // Scene spots taken for a marker the detector missed or suppressed, off the lattice's site for it.
+    snap_to_lattice(ref, mean, spacing, options_.lattice_fraction * spacing);
   }
   // A stable, human-friendly order: row bands of half a spacing, then x.
   const float band = std::max(1.f, 0.5f * spacing);

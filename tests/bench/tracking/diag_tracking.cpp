@@ -1,8 +1,8 @@
 // Diagnostic (run by hand: bin/diag_tracking [320|640] [episodes per class] [slip]): where the tracking
 // pipeline's errors come from on simulated episodes, against the simulator's ground truth. Environment:
 // DIAG_RENDER=clean|flat|worst, DIAG_NOISE=sigma change the rendering; DIAG_FIT, DIAG_POLISH, DIAG_MIN_NCC,
-// DIAG_GATE, DIAG_LOST, DIAG_SEARCH, DIAG_OUTLIER, DIAG_QUAD, DIAG_COMPLETE, DIAG_REFMOTION, DIAG_REFMISS
-// the detector's and tracker's options, DIAG_SMOOTH the interpolation's smoothing; DIAG_CLASS=name one event class; DIAG_TRACE=1 prints every frame's
+// DIAG_GATE, DIAG_LOST, DIAG_SEARCH, DIAG_OUTLIER, DIAG_QUAD, DIAG_COMPLETE, DIAG_LATTICE, DIAG_REFMOTION, DIAG_REFMISS
+// the detector's and tracker's options, DIAG_SMOOTH the interpolation's smoothing; DIAG_CLASS=name one event class, DIAG_SEED=s one episode; DIAG_TRACE=1 prints every frame's
 // status and counts.
 //  - reference: true visible markers missing from it, spurious reference markers;
 //  - tracked % of visible, broken down by why a visible marker was not tracked;
@@ -410,6 +410,8 @@ int main(int argc, char** argv) {
   for (int k = 0; k < per_class; ++k) {
     for (EventClass c : classes) {
       const uint64_t s = slip_only ? ++seed : 1000 * static_cast<uint64_t>(c) + static_cast<uint64_t>(k) + 1;
+      if (const char* v = std::getenv("DIAG_SEED"))  // one episode only, by seed
+        if (std::strtoull(v, nullptr, 10) != s) continue;
       const auto ep = gen.generate(c, s);
       PipelineOptions po;
       if (const char* v = std::getenv("DIAG_POLISH")) po.detector.polish = std::atoi(v) != 0;
@@ -423,6 +425,7 @@ int main(int argc, char** argv) {
       if (const char* v = std::getenv("DIAG_QUAD")) po.tracker.quadratic_fits = std::atoi(v) != 0;
       if (const char* v = std::getenv("DIAG_ADOPT")) po.tracker.adopt_markers = std::atoi(v) != 0;
       if (const char* v = std::getenv("DIAG_COMPLETE")) po.tracker.complete_lattice = std::atoi(v) != 0;
+      if (const char* v = std::getenv("DIAG_LATTICE")) po.tracker.lattice_fraction = static_cast<float>(std::atof(v));
       if (const char* v = std::getenv("DIAG_REFMOTION"))
         po.tracker.max_reference_motion = static_cast<float>(std::atof(v));
       if (const char* v = std::getenv("DIAG_REFMISS"))

@@ -47,6 +47,8 @@ TEST(SimRegression, AllClassesAt640Typical) {
     }
   }
   print("640x480 typical, 7 classes x 3", total);
+  // Seen 2026-12-21 with reference markers off their lattice site replaced or dropped (lattice_fraction 0.15):
+  // median 0.067 px, field RMSE 0.604 px, 93.03 % tracked, 0 swaps, 2 spurious reference markers (was 29).
   // Seen 2026-12-12 after the training set gained ceramic_tile and plastic_lid (48e9dab; the same seeds now draw
   // other objects, so these are other episodes, not a better tracker): median 0.067 px, field RMSE 0.611 px,
   // 92.99 % tracked, 0 swaps. On the previous 16 objects (the figures below): 1.046 px, 93.04 %, 2.
@@ -61,9 +63,9 @@ TEST(SimRegression, AllClassesAt640Typical) {
   EXPECT_LE(total.median_error(), 0.1);  // the target
   // Not reachable with this truth: the field of the true markers visible in each frame, perfectly tracked, is
   // 0.288 px from the field of all true markers on these episodes (diag_tracking 640 3, "floor").
-  EXPECT_LE(total.field_marker_rmse(), 0.65);
-  EXPECT_GE(total.tracked_fraction(), 0.925);
-  EXPECT_LE(total.swaps, 5);
+  EXPECT_LE(total.field_marker_rmse(), 0.62);
+  EXPECT_GE(total.tracked_fraction(), 0.928);
+  EXPECT_LE(total.swaps, 2);
 }
 
 TEST(SimRegression, TenThousandSlipFramesAt320) {
@@ -81,6 +83,10 @@ TEST(SimRegression, TenThousandSlipFramesAt320) {
     }
   }
   print("320x240 typical, slip classes", total);
+  // Seen 2026-12-21 with reference markers off their lattice site replaced or dropped (lattice_fraction 0.15; 57
+  // of the 84 swapped marker-frames were tracks of scene spots taken into the reference 0.2-0.3 spacings from a
+  // marker the detector had missed): median 0.062 px, field RMSE 0.300 px, 96.95 % tracked, 31 swaps, 34 spurious
+  // reference markers (was 535).
   // Seen 2026-12-12 after the training set gained ceramic_tile and plastic_lid (48e9dab; other episodes): median
   // 0.062 px, field RMSE 0.327 px, 96.85 % tracked, 84 swapped marker-frames (the new large slippery flats slide
   // fast across the gel). On the previous 16 objects (the figures below): 0.360 px, 96.78 %, 17.
@@ -93,10 +99,10 @@ TEST(SimRegression, TenThousandSlipFramesAt320) {
   // 0.063, 0.44, 95.7 %, 22; the correlation peak before it: 0.124, 0.50, 95.8 %, 32; the tracker before that:
   // 0.123, 0.55, 94.2 %, 426).
   EXPECT_GE(total.frames, 10'000);
-  EXPECT_LE(total.swaps, 90);
-  EXPECT_GE(total.tracked_fraction(), 0.963);
+  EXPECT_LE(total.swaps, 35);
+  EXPECT_GE(total.tracked_fraction(), 0.967);
   EXPECT_LE(total.median_error(), 0.1);  // the target
-  EXPECT_LE(total.field_marker_rmse(), 0.35);
+  EXPECT_LE(total.field_marker_rmse(), 0.31);
 }
 
 // A track that drifts onto a marker-sized dark dot of the scene behind an untouched gel inflates its

@@ -190,6 +190,50 @@ TEST(Tracker, ReferenceDropsMovingSceneSpotsAndKeepsMarkers) {
   EXPECT_NEAR(p.tracker().spacing(), 17.5f, 2.f);
 }
 
+// A static marker-sized spot of the scene a quarter spacing from the site of a marker the reference frames do not
+// show (beside dark clutter, in the simulator) is steady and on the lattice (neighbours about a spacing away), and
+// with no marker near it nothing suppresses it: it took the marker's place in the reference, and its track then
+// sat a third of a spacing off the marker, a swap once the gel moved (the 320x240 acceptance run's rotational slips).
+// Off the site its neighbours give it (TrackerOptions::lattice_fraction), it is dropped; the marker is adopted
+// into the site once it is seen.
+TEST(Tracker, ReferenceTakesNoSceneSpotOffTheLatticeSite) {
+  synth::Scene s({320, 240}, 6, false);
+  std::vector<uint8_t> hidden(s.reference.size(), 0);
+  hidden[62] = 1;
+  const cv::Point2f spot = s.reference[62] + cv::Point2f(4.f, 3.f);  // 5 px, 0.29 spacings
+  const auto frame = [&](int f, const std::vector<uint8_t>& h, bool with_spot = true) {
+    cv::Mat img = s.render(synth::none(), {f, -f}, 1.f, 0.6f, 2.f, 100 + f, h);
+    if (with_spot)
+      cv::circle(img, cv::Point(cvRound(spot.x * 16), cvRound(spot.y * 16)), cvRound(s.radius * 16), cv::Scalar(12), -1,
+               cv::LINE_AA, 4);
+    return img;
+  };
+  const auto has_spot = [&](const MarkerTracker& t) {
+    for (const auto& r : t.reference())
+      if (std::hypot(r.x - spot.x, r.y - spot.y) < 1.5f) return true;
+    return false;
+  };
+  for (float fraction : {0.f, 0.15f}) {
+    PipelineOptions po;
+    po.tracker.lattice_fraction = fraction;
+    Pipeline p(po);
+    for (int f = 0; f < 10; ++f) p.process(frame(f, hidden));
+    ASSERT_TRUE(p.tracker().has_reference());
+    if (fraction == 0.f) {
+      EXPECT_TRUE(has_spot(p.tracker())) << "the scene's spot should pass the other reference tests";
+      continue;
+    }
+    EXPECT_FALSE(has_spot(p.tracker())) << "the scene's spot is in the reference";
+    const auto m = match_reference(p.tracker(), s);
+    EXPECT_EQ(std::count(m.begin(), m.end(), -1), 0) << "spurious reference markers";
+    EXPECT_GE(p.tracker().reference().size(), 170u);
+    // The spot gone (the clutter moved off), the marker shown is adopted at its site.
+    for (int f = 10; f < 24; ++f) p.process(frame(f, {}, false));
+    const auto m2 = match_reference(p.tracker(), s, 0.5f);
+    EXPECT_NE(std::find(m2.begin(), m2.end(), 62), m2.end()) << "marker 62 not adopted";
+  }
+}
+
 namespace {
 struct RunStats {
   float median_error = 0, max_error = 0;

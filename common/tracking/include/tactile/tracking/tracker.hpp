@@ -6,7 +6,9 @@
 // reference_frames - 1 frames; a marker is kept if it was found in most of them and never moved more
 // than max_reference_motion px from its mean (the scene behind the clear gel moves, markers do not),
 // and if it is not closer than half the median marker spacing to a stronger marker, and if it sits on the
-// lattice (at least two other markers at 0.85..1.3 spacings; spots of the scene between markers do not).
+// lattice (at least two other markers at 0.85..1.3 spacings; spots of the scene between markers do not) and
+// on its site of the lattice (within lattice_fraction spacings of where its neighbours put it; else the steady
+// candidate at the site replaces it, or none).
 // The reference position is the mean over the frames.
 //
 // Tracking, per frame, reading only small windows around predictions:
@@ -87,6 +89,11 @@ struct TrackerOptions {
   /// candidate, search the first reference frame there (markers beside dark clutter that the full-frame
   /// detector's shape tests reject); what is found is tested like every candidate.
   bool complete_lattice = true;
+  /// A reference marker more than this fraction of the spacing from its lattice site (where its nearest
+  /// neighbours, one lattice step away, put it) is a scene spot taken for a marker that the detector missed or
+  /// suppressed as the weaker of the two: it is replaced by the steady candidate at the site, if there is one,
+  /// else dropped (the site is then a hole, searched for adoption). 0: off.
+  float lattice_fraction = 0.15f;
   /// Adopt markers missing from the reference later: the lattice's holes (markers beside dark clutter while
   /// the reference was taken, whose position the clutter sliding past biased) are searched while the gel
   /// around them is still; a marker found there steadily (its position minus its neighbours' displacement

@@ -834,32 +834,43 @@ void MarkerTracker::fill(const std::vector<cv::Point2f>& found, const std::vecto
 }
 
 MarkerTracker::Verdict MarkerTracker::verify_lost(const cv::Mat& grey, size_t i, cv::Point2f fit, bool still) {
-  // Track i is far off its neighbours' fit. Where the fit puts it, a marker that no neighbour holds: the track
-  // had left it (for scene clutter): moved there. Nothing there, on a pressed or sliding patch, with a step this
-  // frame that agrees with its neighbours' steps: a marker in a field steeper than the fit (a twist along an
-  // edge): kept. Otherwise lost.
+  // Track i is far off its neighbours' fit. Off a still patch, with a step this frame that agrees with its
+  // neighbours' steps, it moves with the gel: a marker in a field steeper than the fit (a twist along an edge), or
+  // clutter sliding with the scene about as fast. Where the fit puts it, a marker that no neighbour holds: the
+  // track had left it (for scene clutter): moved there; but a track that moves with the gel moves only if that
+  // blob is the better marker (higher correlation with the marker's disc than the track's own blob): in a steep
+  // twist the fit can be 6 px off and land on a dark spot of the scene. Otherwise kept if it moves with the gel,
+  // else lost.
+  bool smooth = false;
+  if (!still && options_.keep_step_fraction > 0) {
+    std::vector<cv::Point2f> pts, vals;
+    gather(options_.quadratic_fits ? wide_neighbours_[i] : neighbours_[i], tracked_, reference_, positions_,
+           previous_, pts, vals);
+    if (pts.size() >= 4) {
+      cv::Point2f step_fit;
+      local_fit_at(reference_[i], pts, vals, spacing_, step_fit);
+      smooth = dist(positions_[i] - previous_[i], step_fit) < options_.keep_step_fraction * spacing_;
+    }
+  }
   const float search = std::max(1.f, options_.search_fraction * spacing_);
   const auto d = detector_.refine(grey, fit, search, radius_);
-  const bool there = d && dist(d->position, fit) <= search;
-  if (there) {
+  if (d && dist(d->position, fit) <= search && dist(d->position, positions_[i]) > 0.25f * spacing_) {
+    bool free = true;  // not a neighbour's blob
     for (int j : wide_neighbours_[i]) {
       const auto uj = static_cast<size_t>(j);
-      if (tracked_[uj] && dist(positions_[uj], d->position) < 0.5f * spacing_) return Verdict::Lost;  // a neighbour's
+      if (tracked_[uj] && dist(positions_[uj], d->position) < 0.5f * spacing_) free = false;
     }
-    if (dist(d->position, positions_[i]) <= 0.25f * spacing_) return Verdict::Lost;  // the same blob
-    positions_[i] = d->position;
-    previous_[i] = d->position;
-    return Verdict::Refound;
+    if (free && smooth) {
+      const auto own = detector_.refine(grey, positions_[i], 1.f, radius_);
+      free = !own || d->score > own->score;
+    }
+    if (free) {
+      positions_[i] = d->position;
+      previous_[i] = d->position;
+      return Verdict::Refound;
+    }
   }
-  if (still || options_.keep_step_fraction <= 0) return Verdict::Lost;
-  std::vector<cv::Point2f> pts, vals;
-  gather(options_.quadratic_fits ? wide_neighbours_[i] : neighbours_[i], tracked_, reference_, positions_, previous_,
-         pts, vals);
-  if (pts.size() < 4) return Verdict::Lost;
-  cv::Point2f step_fit;
-  local_fit_at(reference_[i], pts, vals, spacing_, step_fit);
-  return dist(positions_[i] - previous_[i], step_fit) < options_.keep_step_fraction * spacing_ ? Verdict::Kept
-                                                                                                : Verdict::Lost;
+  return smooth ? Verdict::Kept : Verdict::Lost;
 }
 
 int MarkerTracker::check_consistency(const cv::Mat& grey) {

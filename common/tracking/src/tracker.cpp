@@ -833,6 +833,17 @@ void MarkerTracker::fill(const std::vector<cv::Point2f>& found, const std::vecto
   tracked_ = ok;
 }
 
+bool MarkerTracker::moves_with_gel(size_t i) const {
+  // Track i's step this frame within keep_step_fraction spacings of the fit of its tracked neighbours' steps.
+  std::vector<cv::Point2f> pts, vals;
+  gather(options_.quadratic_fits ? wide_neighbours_[i] : neighbours_[i], tracked_, reference_, positions_, previous_,
+         pts, vals);
+  if (pts.size() < 4) return false;
+  cv::Point2f step_fit;
+  local_fit_at(reference_[i], pts, vals, spacing_, step_fit);
+  return dist(positions_[i] - previous_[i], step_fit) < options_.keep_step_fraction * spacing_;
+}
+
 MarkerTracker::Verdict MarkerTracker::verify_lost(const cv::Mat& grey, size_t i, cv::Point2f fit, bool still) {
   // Track i is far off its neighbours' fit. Off a still patch, with a step this frame that agrees with its
   // neighbours' steps, it moves with the gel: a marker in a field steeper than the fit (a twist along an edge), or
@@ -841,17 +852,7 @@ MarkerTracker::Verdict MarkerTracker::verify_lost(const cv::Mat& grey, size_t i,
   // blob is the better marker (higher correlation with the marker's disc than the track's own blob): in a steep
   // twist the fit can be 6 px off and land on a dark spot of the scene. Otherwise kept if it moves with the gel,
   // else lost.
-  bool smooth = false;
-  if (!still && options_.keep_step_fraction > 0) {
-    std::vector<cv::Point2f> pts, vals;
-    gather(options_.quadratic_fits ? wide_neighbours_[i] : neighbours_[i], tracked_, reference_, positions_,
-           previous_, pts, vals);
-    if (pts.size() >= 4) {
-      cv::Point2f step_fit;
-      local_fit_at(reference_[i], pts, vals, spacing_, step_fit);
-      smooth = dist(positions_[i] - previous_[i], step_fit) < options_.keep_step_fraction * spacing_;
-    }
-  }
+  const bool smooth = !still && options_.keep_step_fraction > 0 && moves_with_gel(i);
   const float search = std::max(1.f, options_.search_fraction * spacing_);
   const auto d = detector_.refine(grey, fit, search, radius_);
   if (d && dist(d->position, fit) <= search && dist(d->position, positions_[i]) > 0.25f * spacing_) {
@@ -935,7 +936,17 @@ int MarkerTracker::check_consistency(const cv::Mat& grey) {
       mask[i] = 1;
       if (!local.empty()) spread = std::min(spread, median_of(local));
     }
-    if (resid[i] > std::max(floor, 3.f * spread)) {
+    // Far off the fit but excused by its neighbours' spread (a steep field, or the track itself inflating their
+    // residuals): if it does not move with the gel this frame (clutter sliding with the scene), a free marker
+    // where the fit puts it takes the track over; nothing else changes (lost only when not excused, as before).
+    const bool far = resid[i] > options_.lost_fraction * spacing_;
+    const bool excused = resid[i] <= std::max(floor, 3.f * spread);
+    if (excused && far && options_.verify_lost && options_.keep_step_fraction > 0 && !moves_with_gel(i) &&
+        verify_lost(grey, i, fit[i], still_around(i)) == Verdict::Refound) {
+      field_positions_[i] = positions_[i];
+      continue;
+    }
+    if (!excused) {
       field_positions_[i] = fit[i];
       ++outliers;
       // Far off its neighbours' fit: the track has left its marker (clutter of the scene, a neighbour):

@@ -104,8 +104,10 @@ struct TrackerOptions {
   /// Before a track is counted lost (lost_fraction), it is verified: a marker found where its neighbours' fit
   /// puts it, held by no neighbour, takes the track over (the track had left it); nothing there, on a patch that
   /// is not still, with a step this frame within keep_step_fraction spacings of its neighbours' steps' fit, the
-  /// track is kept (tracked and in the field: a field steeper than the fit, such as a twist along an edge).
-  /// Otherwise lost as before.
+  /// track is kept (tracked and in the field: a field steeper than the fit, such as a twist along an edge); a track
+  /// with such a step moves to a free marker at the fit only if it correlates better with the disc than its own
+  /// blob. Otherwise lost as before. A track as far off the fit but excused by its neighbours' spread whose step
+  /// disagrees with theirs is verified too (re-found only: otherwise it stays as it is).
   bool verify_lost = true;
   float keep_step_fraction = 0.05f;
 };
@@ -179,6 +181,7 @@ class MarkerTracker {
   int check_consistency(const cv::Mat& grey);
   enum class Verdict : uint8_t { Lost, Refound, Kept };
   Verdict verify_lost(const cv::Mat& grey, size_t i, cv::Point2f fit, bool still);
+  bool moves_with_gel(size_t i) const;
 
   TrackerOptions options_;
   MarkerDetector detector_;

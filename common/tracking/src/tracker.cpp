@@ -833,6 +833,21 @@ void MarkerTracker::fill(const std::vector<cv::Point2f>& found, const std::vecto
   tracked_ = ok;
 }
 
+bool MarkerTracker::surrounded(size_t i) const {
+  // Marker i at least half a spacing inside the box of its wide neighbours' reference positions.
+  float x0 = 1e30f, x1 = -1e30f, y0 = 1e30f, y1 = -1e30f;
+  for (int j : wide_neighbours_[i]) {
+    const cv::Point2f& p = reference_[static_cast<size_t>(j)];
+    x0 = std::min(x0, p.x);
+    x1 = std::max(x1, p.x);
+    y0 = std::min(y0, p.y);
+    y1 = std::max(y1, p.y);
+  }
+  const cv::Point2f c = reference_[i];
+  const float m = 0.5f * spacing_;
+  return c.x >= x0 + m && c.x <= x1 - m && c.y >= y0 + m && c.y <= y1 - m;
+}
+
 bool MarkerTracker::moves_with_gel(size_t i) const {
   // Track i's step this frame within keep_step_fraction spacings of the fit of its tracked neighbours' steps.
   std::vector<cv::Point2f> pts, vals;
@@ -937,12 +952,14 @@ int MarkerTracker::check_consistency(const cv::Mat& grey) {
       if (!local.empty()) spread = std::min(spread, median_of(local));
     }
     // Far off the fit but excused by its neighbours' spread (a steep field, or the track itself inflating their
-    // residuals): if it does not move with the gel this frame (clutter sliding with the scene), a free marker
-    // where the fit puts it takes the track over; nothing else changes (lost only when not excused, as before).
+    // residuals): if it does not move with the gel this frame (clutter sliding with the scene) and its neighbours
+    // surround it (not an extrapolated fit at the lattice's border, which a twist's release at the image edge put
+    // 9 px off a correct track), a free marker where the fit puts it takes the track over; nothing else changes
+    // (lost only when not excused, as before).
     const bool far = resid[i] > options_.lost_fraction * spacing_;
     const bool excused = resid[i] <= std::max(floor, 3.f * spread);
-    if (excused && far && options_.verify_lost && options_.keep_step_fraction > 0 && !moves_with_gel(i) &&
-        verify_lost(grey, i, fit[i], still_around(i)) == Verdict::Refound) {
+    if (excused && far && options_.verify_lost && options_.keep_step_fraction > 0 && surrounded(i) &&
+        !moves_with_gel(i) && verify_lost(grey, i, fit[i], still_around(i)) == Verdict::Refound) {
       field_positions_[i] = positions_[i];
       continue;
     }

@@ -83,6 +83,8 @@ TEST(SimRegression, TenThousandSlipFramesAt320) {
     }
   }
   print("320x240 typical, slip classes", total);
+  // Seen 2026-12-21 with that verification limited to tracks their neighbours surround: 0.062 px, 0.294 px,
+  // 96.95 %, 1 swap (seed 50072, a rolling episode's last frame; 640x480 unchanged).
   // Seen 2026-12-21 with tracks excused by their neighbours' spread verified when they do not move with the gel
   // (re-found only): median 0.062 px, field RMSE 0.294 px, 96.95 % tracked, 2 swaps (640x480 unchanged).
   // Seen 2026-12-21 with the lost-track verification preferring a track that moves with the gel over a worse blob
@@ -103,7 +105,7 @@ TEST(SimRegression, TenThousandSlipFramesAt320) {
   // 0.063, 0.44, 95.7 %, 22; the correlation peak before it: 0.124, 0.50, 95.8 %, 32; the tracker before that:
   // 0.123, 0.55, 94.2 %, 426).
   EXPECT_GE(total.frames, 10'000);
-  EXPECT_LE(total.swaps, 4);
+  EXPECT_LE(total.swaps, 3);
   EXPECT_GE(total.tracked_fraction(), 0.967);
   EXPECT_LE(total.median_error(), 0.1);  // the target
   EXPECT_LE(total.field_marker_rmse(), 0.30);
@@ -139,13 +141,14 @@ TEST(SimRegression, UntouchedGelDoesNotFollowTheScene) {
 // lost, moved onto a dark spot of the scene where its neighbours' fit put it (20 before the verification preferred
 // a track moving with the gel over a worse blob at the fit); seed 50092, a track sliding with scene clutter, 13 px
 // off its neighbours' fit but excused by their spread in the steep twist (15 before such tracks not moving with the
-// gel were verified too).
+// gel were verified too); seed 50005, a correct track at the image's left edge moved by that verification onto a
+// dark spot where the extrapolated fit of its neighbours put it (1, before it was limited to surrounded tracks).
 TEST(SimRegression, SlipEpisodesOnceSwappedKeepTheirIdentities) {
   sim::SimConfig cfg;
   cfg.sensor = sim::SensorModel::fv320();
   cfg.render.encoding = sim::Encoding::Mono8;
   sim::EpisodeGenerator gen(cfg);
-  for (uint64_t seed : {50065, 50053, 50092}) {
+  for (uint64_t seed : {50065, 50053, 50092, 50005}) {
     const auto ep = gen.generate(EventClass::RotationalSlip, seed);
     const auto s = eval::run_pipeline(ep, gen.options().lead_in_frames);
     std::printf("rotational slip seed %llu: swaps %ld, field RMSE %.3f px\n", static_cast<unsigned long long>(seed),

@@ -182,6 +182,7 @@ class MarkerTracker {
   enum class Verdict : uint8_t { Lost, Refound, Kept };
   Verdict verify_lost(const cv::Mat& grey, size_t i, cv::Point2f fit, bool still);
   bool moves_with_gel(size_t i) const;
+  bool surrounded(size_t i) const;
 
   TrackerOptions options_;
   MarkerDetector detector_;

@@ -579,9 +579,9 @@ void MarkerTracker::find_holes() {
 
 void MarkerTracker::adopt(const cv::Mat& grey) {
   // Markers missing from the reference, searched in the lattice's holes while the gel around them is still (its
-  // tracked neighbours moved less than still_px in median, so position - their displacement estimates the
+  // tracked neighbours moved less than adopt_still_px in median, so position - their displacement estimates the
   // marker's rest position closely); found steadily for reference_frames frames in a row, they join it.
-  const float still_px = 1.5f * static_cast<float>(image_size_.width) / 640.f;
+  const float still_px = options_.adopt_still_px * static_cast<float>(image_size_.width) / 640.f;
   const float search = std::max(1.f, 0.25f * spacing_);
   const float min_sep = 0.5f * spacing_;
   ++frame_;

@@ -424,6 +424,7 @@ int main(int argc, char** argv) {
       if (const char* v = std::getenv("DIAG_OUTLIER")) po.tracker.outlier_px = static_cast<float>(std::atof(v));
       if (const char* v = std::getenv("DIAG_QUAD")) po.tracker.quadratic_fits = std::atoi(v) != 0;
       if (const char* v = std::getenv("DIAG_ADOPT")) po.tracker.adopt_markers = std::atoi(v) != 0;
+      if (const char* v = std::getenv("DIAG_ADOPT_STILL")) po.tracker.adopt_still_px = static_cast<float>(std::atof(v));
       if (const char* v = std::getenv("DIAG_COMPLETE")) po.tracker.complete_lattice = std::atoi(v) != 0;
       if (const char* v = std::getenv("DIAG_LATTICE")) po.tracker.lattice_fraction = static_cast<float>(std::atof(v));
       if (const char* v = std::getenv("DIAG_REFMOTION"))

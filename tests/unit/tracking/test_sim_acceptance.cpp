@@ -47,6 +47,8 @@ TEST(SimRegression, AllClassesAt640Typical) {
     }
   }
   print("640x480 typical, 7 classes x 3", total);
+  // Seen 2026-12-21 with the adoption up to 2 px of neighbour displacement (adopt_still_px): median 0.066 px, field
+  // RMSE 0.600 px, 93.23 % tracked, 0 swaps.
   // Seen 2026-12-21 with reference markers off their lattice site replaced or dropped (lattice_fraction 0.15):
   // median 0.067 px, field RMSE 0.604 px, 93.03 % tracked, 0 swaps, 2 spurious reference markers (was 29).
   // Seen 2026-12-12 after the training set gained ceramic_tile and plastic_lid (48e9dab; the same seeds now draw
@@ -63,8 +65,8 @@ TEST(SimRegression, AllClassesAt640Typical) {
   EXPECT_LE(total.median_error(), 0.1);  // the target
   // Not reachable with this truth: the field of the true markers visible in each frame, perfectly tracked, is
   // 0.288 px from the field of all true markers on these episodes (diag_tracking 640 3, "floor").
-  EXPECT_LE(total.field_marker_rmse(), 0.62);
-  EXPECT_GE(total.tracked_fraction(), 0.928);
+  EXPECT_LE(total.field_marker_rmse(), 0.615);
+  EXPECT_GE(total.tracked_fraction(), 0.93);
   EXPECT_LE(total.swaps, 2);
 }
 
@@ -83,6 +85,7 @@ TEST(SimRegression, TenThousandSlipFramesAt320) {
     }
   }
   print("320x240 typical, slip classes", total);
+  // Seen 2026-12-21 with the adoption up to 2 px of neighbour displacement: 0.062 px, 0.294 px, 97.06 %, 1 swap.
   // Seen 2026-12-21 with that verification limited to tracks their neighbours surround: 0.062 px, 0.294 px,
   // 96.95 %, 1 swap (seed 50072, a rolling episode's last frame; 640x480 unchanged).
   // Seen 2026-12-21 with tracks excused by their neighbours' spread verified when they do not move with the gel
@@ -106,7 +109,7 @@ TEST(SimRegression, TenThousandSlipFramesAt320) {
   // 0.123, 0.55, 94.2 %, 426).
   EXPECT_GE(total.frames, 10'000);
   EXPECT_LE(total.swaps, 3);
-  EXPECT_GE(total.tracked_fraction(), 0.967);
+  EXPECT_GE(total.tracked_fraction(), 0.969);
   EXPECT_LE(total.median_error(), 0.1);  // the target
   EXPECT_LE(total.field_marker_rmse(), 0.30);
 }

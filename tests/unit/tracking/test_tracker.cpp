@@ -363,6 +363,29 @@ TEST(Tracker, AdoptsMarkersMissingFromTheReference) {
   EXPECT_LT(synth::rmse(r.field, truth), 0.3);
 }
 
+// The adoption also runs on a slightly displaced gel (neighbours moved less than adopt_still_px x width/640 from
+// their reference in median, 1 px at 320x240): the rest estimate subtracts their displacement. A gel shifted by
+// 0.85 px, uniformly: adopted with the default 2.0, not with the previous 1.5 (0.75 px).
+TEST(Tracker, AdoptsMarkersOnASlightlyDisplacedGel) {
+  synth::Scene s({320, 240}, 6, false);
+  std::vector<uint8_t> hidden(s.reference.size(), 0);
+  hidden[62] = 1;
+  const auto shift = [](cv::Point2f) { return cv::Point2f(0.85f, 0.f); };
+  for (float still : {1.5f, 2.0f}) {
+    PipelineOptions po;
+    po.tracker.adopt_still_px = still;
+    Pipeline p(po);
+    for (int f = 0; f < 10; ++f) p.process(s.render(synth::none(), {f, -f}, 1.f, 0.6f, 2.f, 100 + f, hidden));
+    ASSERT_TRUE(p.tracker().has_reference());
+    const size_t before = p.tracker().reference().size();
+    for (int f = 0; f < 14; ++f) p.process(s.render(shift, {10 + f, -10 - f}, 1.f, 0.6f, 2.f, 200 + f));
+    const auto m = match_reference(p.tracker(), s, 0.5f);
+    const bool adopted = std::find(m.begin(), m.end(), 62) != m.end();
+    EXPECT_EQ(adopted, still == 2.0f) << "adopt_still_px " << still;
+    EXPECT_EQ(p.tracker().reference().size(), before + (adopted ? 1 : 0));
+  }
+}
+
 TEST(Tracker, CoveredSensorThenRecovery) {
   synth::Scene s({320, 240}, 7, false);
   Pipeline p;

@@ -101,6 +101,9 @@ struct TrackerOptions {
   /// (appended; marker_set_version() increases, reference_version() does not: the markers already there keep
   /// their reference, so fields before and after stay comparable).
   bool adopt_markers = true;
+  /// The gel around a hole counts as still for the adoption while its tracked neighbours moved less than this
+  /// (px x width / 640, median) from their reference positions.
+  float adopt_still_px = 2.0f;
   /// Before a track is counted lost (lost_fraction), it is verified: a marker found where its neighbours' fit
   /// puts it, held by no neighbour, takes the track over (the track had left it); nothing there, on a patch that
   /// is not still, with a step this frame within keep_step_fraction spacings of its neighbours' steps' fit, the

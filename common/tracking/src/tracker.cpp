@@ -149,6 +149,70 @@ bool lattice_basis(const std::vector<cv::Point2f>& ref, float spacing, cv::Point
   b2 = median_point(bx, by);
   return true;
 }
+
+// Reference markers off their lattice site: the site is where the lattice of the marker's nearest neighbours
+// puts it (each neighbour's lattice offset, rounded in the basis b1, b2, and an affine map from lattice offsets to
+// the neighbours' positions, evaluated at offset 0: a locally pressed, sheared or distorted lattice is affine over
+// one or two spacings). A marker more than max_off px from its site is a scene spot taken for a marker that the
+// detector missed or suppressed (weaker, within half a spacing): it is replaced by the steady candidate nearest
+// the site if one lies within max_off of it, else dropped (the site is then a hole of the lattice, searched for
+// adoption). Returns the number changed.
+int snap_to_lattice(std::vector<cv::Point2f>& ref, const std::vector<cv::Point2f>& candidates, float spacing,
+                    float max_off) {
+  const size_t n = ref.size();
+  cv::Point2f b1, b2;
+  if (n < 8 || max_off <= 0 || !lattice_basis(ref, spacing, b1, b2)) return 0;
+  const float det = b1.x * b2.y - b1.y * b2.x;
+  if (std::abs(det) < 1e-3f * spacing * spacing) return 0;
+  std::vector<cv::Point2f> site(n);
+  std::vector<uint8_t> off(n, 0);
+  std::vector<std::pair<float, size_t>> d(n);
+  std::vector<float> xs, ys;
+  for (size_t i = 0; i < n; ++i) {
+    for (size_t j = 0; j < n; ++j) d[j] = {j == i ? 1e30f : dist(ref[i], ref[j]), j};
+    const size_t k = std::min<size_t>(8, n - 1);
+    std::partial_sort(d.begin(), d.begin() + static_cast<std::ptrdiff_t>(k), d.end());
+    xs.clear();
+    ys.clear();
+    for (size_t m = 0; m < k; ++m) {
+      if (d[m].first > 1.6f * spacing) break;
+      const cv::Point2f o = ref[d[m].second] - ref[i];
+      const float a = std::round((o.x * b2.y - o.y * b2.x) / det), b = std::round((b1.x * o.y - b1.y * o.x) / det);
+      if ((a == 0 && b == 0) || std::abs(a) > 1 || std::abs(b) > 1) continue;
+      const cv::Point2f p = ref[d[m].second] - a * b1 - b * b2;
+      xs.push_back(p.x);
+      ys.push_back(p.y);
+    }
+    if (xs.size() < 3) continue;
+    site[i] = median_point(xs, ys);
+    off[i] = dist(ref[i], site[i]) > max_off;
+  }
+  int changed = 0;
+  std::vector<cv::Point2f> out;
+  for (size_t i = 0; i < n; ++i) {
+    if (!off[i]) {
+      out.push_back(ref[i]);
+      continue;
+    }
+    ++changed;
+    float best = max_off;
+    const cv::Point2f* take = nullptr;
+    for (const auto& c : candidates) {
+      const float e = dist(c, site[i]);
+      if (e < best) {
+        best = e;
+        take = &c;
+      }
+    }
+    // Not a marker already in the reference (a spot between two markers has one of them as its site).
+    if (!take) continue;
+    bool taken = false;
+    for (size_t j = 0; j < n; ++j) taken = taken || (j != i && dist(ref[j], *take) < 0.5f * spacing);
+    if (!taken) out.push_back(*take);
+  }
+  ref = std::move(out);
+  return changed;
+}
 }  // namespace
 
 std::string_view status_name(TrackingStatus s) {
@@ -326,6 +390,8 @@ void MarkerTracker::finish_reference(const cv::Mat& grey) {
       if (hits >= 2) lattice.push_back(ref[i]);
     }
     ref = std::move(lattice);
+    // Scene spots taken for a marker the detector missed or suppressed, off the lattice's site for it.
+    snap_to_lattice(ref, mean, spacing, options_.lattice_fraction * spacing);
   }
   // A stable, human-friendly order: row bands of half a spacing, then x.
   const float band = std::max(1.f, 0.5f * spacing);
@@ -513,9 +579,9 @@ void MarkerTracker::find_holes() {
 
 void MarkerTracker::adopt(const cv::Mat& grey) {
   // Markers missing from the reference, searched in the lattice's holes while the gel around them is still (its
-  // tracked neighbours moved less than still_px in median, so position - their displacement estimates the
+  // tracked neighbours moved less than adopt_still_px in median, so position - their displacement estimates the
   // marker's rest position closely); found steadily for reference_frames frames in a row, they join it.
-  const float still_px = 1.5f * static_cast<float>(image_size_.width) / 640.f;
+  const float still_px = options_.adopt_still_px * static_cast<float>(image_size_.width) / 640.f;
   const float search = std::max(1.f, 0.25f * spacing_);
   const float min_sep = 0.5f * spacing_;
   ++frame_;
@@ -767,33 +833,60 @@ void MarkerTracker::fill(const std::vector<cv::Point2f>& found, const std::vecto
   tracked_ = ok;
 }
 
-MarkerTracker::Verdict MarkerTracker::verify_lost(const cv::Mat& grey, size_t i, cv::Point2f fit, bool still) {
-  // Track i is far off its neighbours' fit. Where the fit puts it, a marker that no neighbour holds: the track
-  // had left it (for scene clutter): moved there. Nothing there, on a pressed or sliding patch, with a step this
-  // frame that agrees with its neighbours' steps: a marker in a field steeper than the fit (a twist along an
-  // edge): kept. Otherwise lost.
-  const float search = std::max(1.f, options_.search_fraction * spacing_);
-  const auto d = detector_.refine(grey, fit, search, radius_);
-  const bool there = d && dist(d->position, fit) <= search;
-  if (there) {
-    for (int j : wide_neighbours_[i]) {
-      const auto uj = static_cast<size_t>(j);
-      if (tracked_[uj] && dist(positions_[uj], d->position) < 0.5f * spacing_) return Verdict::Lost;  // a neighbour's
-    }
-    if (dist(d->position, positions_[i]) <= 0.25f * spacing_) return Verdict::Lost;  // the same blob
-    positions_[i] = d->position;
-    previous_[i] = d->position;
-    return Verdict::Refound;
+bool MarkerTracker::surrounded(size_t i) const {
+  // Marker i at least half a spacing inside the box of its wide neighbours' reference positions.
+  float x0 = 1e30f, x1 = -1e30f, y0 = 1e30f, y1 = -1e30f;
+  for (int j : wide_neighbours_[i]) {
+    const cv::Point2f& p = reference_[static_cast<size_t>(j)];
+    x0 = std::min(x0, p.x);
+    x1 = std::max(x1, p.x);
+    y0 = std::min(y0, p.y);
+    y1 = std::max(y1, p.y);
   }
-  if (still || options_.keep_step_fraction <= 0) return Verdict::Lost;
+  const cv::Point2f c = reference_[i];
+  const float m = 0.5f * spacing_;
+  return c.x >= x0 + m && c.x <= x1 - m && c.y >= y0 + m && c.y <= y1 - m;
+}
+
+bool MarkerTracker::moves_with_gel(size_t i) const {
+  // Track i's step this frame within keep_step_fraction spacings of the fit of its tracked neighbours' steps.
   std::vector<cv::Point2f> pts, vals;
   gather(options_.quadratic_fits ? wide_neighbours_[i] : neighbours_[i], tracked_, reference_, positions_, previous_,
          pts, vals);
-  if (pts.size() < 4) return Verdict::Lost;
+  if (pts.size() < 4) return false;
   cv::Point2f step_fit;
   local_fit_at(reference_[i], pts, vals, spacing_, step_fit);
-  return dist(positions_[i] - previous_[i], step_fit) < options_.keep_step_fraction * spacing_ ? Verdict::Kept
-                                                                                                : Verdict::Lost;
+  return dist(positions_[i] - previous_[i], step_fit) < options_.keep_step_fraction * spacing_;
+}
+
+MarkerTracker::Verdict MarkerTracker::verify_lost(const cv::Mat& grey, size_t i, cv::Point2f fit, bool still) {
+  // Track i is far off its neighbours' fit. Off a still patch, with a step this frame that agrees with its
+  // neighbours' steps, it moves with the gel: a marker in a field steeper than the fit (a twist along an edge), or
+  // clutter sliding with the scene about as fast. Where the fit puts it, a marker that no neighbour holds: the
+  // track had left it (for scene clutter): moved there; but a track that moves with the gel moves only if that
+  // blob is the better marker (higher correlation with the marker's disc than the track's own blob): in a steep
+  // twist the fit can be 6 px off and land on a dark spot of the scene. Otherwise kept if it moves with the gel,
+  // else lost.
+  const bool smooth = !still && options_.keep_step_fraction > 0 && moves_with_gel(i);
+  const float search = std::max(1.f, options_.search_fraction * spacing_);
+  const auto d = detector_.refine(grey, fit, search, radius_);
+  if (d && dist(d->position, fit) <= search && dist(d->position, positions_[i]) > 0.25f * spacing_) {
+    bool free = true;  // not a neighbour's blob
+    for (int j : wide_neighbours_[i]) {
+      const auto uj = static_cast<size_t>(j);
+      if (tracked_[uj] && dist(positions_[uj], d->position) < 0.5f * spacing_) free = false;
+    }
+    if (free && smooth) {
+      const auto own = detector_.refine(grey, positions_[i], 1.f, radius_);
+      free = !own || d->score > own->score;
+    }
+    if (free) {
+      positions_[i] = d->position;
+      previous_[i] = d->position;
+      return Verdict::Refound;
+    }
+  }
+  return smooth ? Verdict::Kept : Verdict::Lost;
 }
 
 int MarkerTracker::check_consistency(const cv::Mat& grey) {
@@ -858,7 +951,19 @@ int MarkerTracker::check_consistency(const cv::Mat& grey) {
       mask[i] = 1;
       if (!local.empty()) spread = std::min(spread, median_of(local));
     }
-    if (resid[i] > std::max(floor, 3.f * spread)) {
+    // Far off the fit but excused by its neighbours' spread (a steep field, or the track itself inflating their
+    // residuals): if it does not move with the gel this frame (clutter sliding with the scene) and its neighbours
+    // surround it (not an extrapolated fit at the lattice's border, which a twist's release at the image edge put
+    // 9 px off a correct track), a free marker where the fit puts it takes the track over; nothing else changes
+    // (lost only when not excused, as before).
+    const bool far = resid[i] > options_.lost_fraction * spacing_;
+    const bool excused = resid[i] <= std::max(floor, 3.f * spread);
+    if (excused && far && options_.verify_lost && options_.keep_step_fraction > 0 && surrounded(i) &&
+        !moves_with_gel(i) && verify_lost(grey, i, fit[i], still_around(i)) == Verdict::Refound) {
+      field_positions_[i] = positions_[i];
+      continue;
+    }
+    if (!excused) {
       field_positions_[i] = fit[i];
       ++outliers;
       // Far off its neighbours' fit: the track has left its marker (clutter of the scene, a neighbour):

@@ -47,6 +47,10 @@ TEST(SimRegression, AllClassesAt640Typical) {
     }
   }
   print("640x480 typical, 7 classes x 3", total);
+  // Seen 2026-12-21 with the adoption up to 2 px of neighbour displacement (adopt_still_px): median 0.066 px, field
+  // RMSE 0.600 px, 93.23 % tracked, 0 swaps.
+  // Seen 2026-12-21 with reference markers off their lattice site replaced or dropped (lattice_fraction 0.15):
+  // median 0.067 px, field RMSE 0.604 px, 93.03 % tracked, 0 swaps, 2 spurious reference markers (was 29).
   // Seen 2026-12-12 after the training set gained ceramic_tile and plastic_lid (48e9dab; the same seeds now draw
   // other objects, so these are other episodes, not a better tracker): median 0.067 px, field RMSE 0.611 px,
   // 92.99 % tracked, 0 swaps. On the previous 16 objects (the figures below): 1.046 px, 93.04 %, 2.
@@ -61,9 +65,9 @@ TEST(SimRegression, AllClassesAt640Typical) {
   EXPECT_LE(total.median_error(), 0.1);  // the issue's target
   // Not reachable with this truth: the field of the true markers visible in each frame, perfectly tracked, is
   // 0.288 px from the field of all true markers on these episodes (diag_tracking 640 3, "floor").
-  EXPECT_LE(total.field_marker_rmse(), 0.65);
-  EXPECT_GE(total.tracked_fraction(), 0.925);
-  EXPECT_LE(total.swaps, 5);
+  EXPECT_LE(total.field_marker_rmse(), 0.615);
+  EXPECT_GE(total.tracked_fraction(), 0.93);
+  EXPECT_LE(total.swaps, 2);
 }
 
 TEST(SimRegression, TenThousandSlipFramesAt320) {
@@ -81,6 +85,17 @@ TEST(SimRegression, TenThousandSlipFramesAt320) {
     }
   }
   print("320x240 typical, slip classes", total);
+  // Seen 2026-12-21 with the adoption up to 2 px of neighbour displacement: 0.062 px, 0.294 px, 97.06 %, 1 swap.
+  // Seen 2026-12-21 with that verification limited to tracks their neighbours surround: 0.062 px, 0.294 px,
+  // 96.95 %, 1 swap (seed 50072, a rolling episode's last frame; 640x480 unchanged).
+  // Seen 2026-12-21 with tracks excused by their neighbours' spread verified when they do not move with the gel
+  // (re-found only): median 0.062 px, field RMSE 0.294 px, 96.95 % tracked, 2 swaps (640x480 unchanged).
+  // Seen 2026-12-21 with the lost-track verification preferring a track that moves with the gel over a worse blob
+  // at its neighbours' fit: median 0.062 px, field RMSE 0.298 px, 96.95 % tracked, 19 swaps (640x480 unchanged).
+  // Seen 2026-12-21 with reference markers off their lattice site replaced or dropped (lattice_fraction 0.15; 57
+  // of the 84 swapped marker-frames were tracks of scene spots taken into the reference 0.2-0.3 spacings from a
+  // marker the detector had missed): median 0.062 px, field RMSE 0.300 px, 96.95 % tracked, 31 swaps, 34 spurious
+  // reference markers (was 535).
   // Seen 2026-12-12 after the training set gained ceramic_tile and plastic_lid (48e9dab; other episodes): median
   // 0.062 px, field RMSE 0.327 px, 96.85 % tracked, 84 swapped marker-frames (the new large slippery flats slide
   // fast across the gel). On the previous 16 objects (the figures below): 0.360 px, 96.78 %, 17.
@@ -93,10 +108,10 @@ TEST(SimRegression, TenThousandSlipFramesAt320) {
   // 0.063, 0.44, 95.7 %, 22; the correlation peak before it: 0.124, 0.50, 95.8 %, 32; the tracker before that:
   // 0.123, 0.55, 94.2 %, 426).
   EXPECT_GE(total.frames, 10'000);
-  EXPECT_LE(total.swaps, 90);
-  EXPECT_GE(total.tracked_fraction(), 0.963);
+  EXPECT_LE(total.swaps, 3);
+  EXPECT_GE(total.tracked_fraction(), 0.969);
   EXPECT_LE(total.median_error(), 0.1);  // the issue's target
-  EXPECT_LE(total.field_marker_rmse(), 0.35);
+  EXPECT_LE(total.field_marker_rmse(), 0.30);
 }
 
 // A track that drifts onto a marker-sized dark dot of the scene behind an untouched gel inflates its
@@ -121,4 +136,26 @@ TEST(SimRegression, UntouchedGelDoesNotFollowTheScene) {
   std::printf("untouched gel, noncontact episode: largest tracked displacement %.2f px (before the still-patch test "
               "11.05 px; truth < 0.9 px)\n", worst);
   EXPECT_LT(worst, 7.f);
+}
+
+// Single episodes of the 320x240 slip run whose swaps were found and removed (docs/tracking.md, "The swaps of the
+// new episodes"): seed 50065, a scene spot beside a corner marker taken into the reference for it (40 swapped
+// marker-frames before TrackerOptions::lattice_fraction); seed 50053, a correct track in a steep twist, judged
+// lost, moved onto a dark spot of the scene where its neighbours' fit put it (20 before the verification preferred
+// a track moving with the gel over a worse blob at the fit); seed 50092, a track sliding with scene clutter, 13 px
+// off its neighbours' fit but excused by their spread in the steep twist (15 before such tracks not moving with the
+// gel were verified too); seed 50005, a correct track at the image's left edge moved by that verification onto a
+// dark spot where the extrapolated fit of its neighbours put it (1, before it was limited to surrounded tracks).
+TEST(SimRegression, SlipEpisodesOnceSwappedKeepTheirIdentities) {
+  sim::SimConfig cfg;
+  cfg.sensor = sim::SensorModel::fv320();
+  cfg.render.encoding = sim::Encoding::Mono8;
+  sim::EpisodeGenerator gen(cfg);
+  for (uint64_t seed : {50065, 50053, 50092, 50005}) {
+    const auto ep = gen.generate(EventClass::RotationalSlip, seed);
+    const auto s = eval::run_pipeline(ep, gen.options().lead_in_frames);
+    std::printf("rotational slip seed %llu: swaps %ld, field RMSE %.3f px\n", static_cast<unsigned long long>(seed),
+                s.swaps, s.field_marker_rmse());
+    EXPECT_EQ(s.swaps, 0) << "seed " << seed;
+  }
 }

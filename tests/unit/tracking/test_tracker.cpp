@@ -190,6 +190,50 @@ TEST(Tracker, ReferenceDropsMovingSceneSpotsAndKeepsMarkers) {
   EXPECT_NEAR(p.tracker().spacing(), 17.5f, 2.f);
 }
 
+// A static marker-sized spot of the scene a quarter spacing from the site of a marker the reference frames do not
+// show (beside dark clutter, in the simulator) is steady and on the lattice (neighbours about a spacing away), and
+// with no marker near it nothing suppresses it: it took the marker's place in the reference, and its track then
+// sat a third of a spacing off the marker, a swap once the gel moved (the 320x240 acceptance run's rotational slips).
+// Off the site its neighbours give it (TrackerOptions::lattice_fraction), it is dropped; the marker is adopted
+// into the site once it is seen.
+TEST(Tracker, ReferenceTakesNoSceneSpotOffTheLatticeSite) {
+  synth::Scene s({320, 240}, 6, false);
+  std::vector<uint8_t> hidden(s.reference.size(), 0);
+  hidden[62] = 1;
+  const cv::Point2f spot = s.reference[62] + cv::Point2f(4.f, 3.f);  // 5 px, 0.29 spacings
+  const auto frame = [&](int f, const std::vector<uint8_t>& h, bool with_spot = true) {
+    cv::Mat img = s.render(synth::none(), {f, -f}, 1.f, 0.6f, 2.f, 100 + f, h);
+    if (with_spot)
+      cv::circle(img, cv::Point(cvRound(spot.x * 16), cvRound(spot.y * 16)), cvRound(s.radius * 16), cv::Scalar(12), -1,
+               cv::LINE_AA, 4);
+    return img;
+  };
+  const auto has_spot = [&](const MarkerTracker& t) {
+    for (const auto& r : t.reference())
+      if (std::hypot(r.x - spot.x, r.y - spot.y) < 1.5f) return true;
+    return false;
+  };
+  for (float fraction : {0.f, 0.15f}) {
+    PipelineOptions po;
+    po.tracker.lattice_fraction = fraction;
+    Pipeline p(po);
+    for (int f = 0; f < 10; ++f) p.process(frame(f, hidden));
+    ASSERT_TRUE(p.tracker().has_reference());
+    if (fraction == 0.f) {
+      EXPECT_TRUE(has_spot(p.tracker())) << "the scene's spot should pass the other reference tests";
+      continue;
+    }
+    EXPECT_FALSE(has_spot(p.tracker())) << "the scene's spot is in the reference";
+    const auto m = match_reference(p.tracker(), s);
+    EXPECT_EQ(std::count(m.begin(), m.end(), -1), 0) << "spurious reference markers";
+    EXPECT_GE(p.tracker().reference().size(), 170u);
+    // The spot gone (the clutter moved off), the marker shown is adopted at its site.
+    for (int f = 10; f < 24; ++f) p.process(frame(f, {}, false));
+    const auto m2 = match_reference(p.tracker(), s, 0.5f);
+    EXPECT_NE(std::find(m2.begin(), m2.end(), 62), m2.end()) << "marker 62 not adopted";
+  }
+}
+
 namespace {
 struct RunStats {
   float median_error = 0, max_error = 0;
@@ -317,6 +361,29 @@ TEST(Tracker, AdoptsMarkersMissingFromTheReference) {
   }
   const auto truth = interpolate_field(s.reference, s.positions(motion), {}, *p.grid());
   EXPECT_LT(synth::rmse(r.field, truth), 0.3);
+}
+
+// The adoption also runs on a slightly displaced gel (neighbours moved less than adopt_still_px x width/640 from
+// their reference in median, 1 px at 320x240): the rest estimate subtracts their displacement. A gel shifted by
+// 0.85 px, uniformly: adopted with the default 2.0, not with the previous 1.5 (0.75 px).
+TEST(Tracker, AdoptsMarkersOnASlightlyDisplacedGel) {
+  synth::Scene s({320, 240}, 6, false);
+  std::vector<uint8_t> hidden(s.reference.size(), 0);
+  hidden[62] = 1;
+  const auto shift = [](cv::Point2f) { return cv::Point2f(0.85f, 0.f); };
+  for (float still : {1.5f, 2.0f}) {
+    PipelineOptions po;
+    po.tracker.adopt_still_px = still;
+    Pipeline p(po);
+    for (int f = 0; f < 10; ++f) p.process(s.render(synth::none(), {f, -f}, 1.f, 0.6f, 2.f, 100 + f, hidden));
+    ASSERT_TRUE(p.tracker().has_reference());
+    const size_t before = p.tracker().reference().size();
+    for (int f = 0; f < 14; ++f) p.process(s.render(shift, {10 + f, -10 - f}, 1.f, 0.6f, 2.f, 200 + f));
+    const auto m = match_reference(p.tracker(), s, 0.5f);
+    const bool adopted = std::find(m.begin(), m.end(), 62) != m.end();
+    EXPECT_EQ(adopted, still == 2.0f) << "adopt_still_px " << still;
+    EXPECT_EQ(p.tracker().reference().size(), before + (adopted ? 1 : 0));
+  }
 }
 
 TEST(Tracker, CoveredSensorThenRecovery) {

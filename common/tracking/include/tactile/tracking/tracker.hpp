@@ -6,7 +6,9 @@
 // reference_frames - 1 frames; a marker is kept if it was found in most of them and never moved more
 // than max_reference_motion px from its mean (the scene behind the clear gel moves, markers do not),
 // and if it is not closer than half the median marker spacing to a stronger marker, and if it sits on the
-// lattice (at least two other markers at 0.85..1.3 spacings; spots of the scene between markers do not).
+// lattice (at least two other markers at 0.85..1.3 spacings; spots of the scene between markers do not) and
+// on its site of the lattice (within lattice_fraction spacings of where its neighbours put it; else the steady
+// candidate at the site replaces it, or none).
 // The reference position is the mean over the frames.
 //
 // Tracking, per frame, reading only small windows around predictions:
@@ -87,6 +89,11 @@ struct TrackerOptions {
   /// candidate, search the first reference frame there (markers beside dark clutter that the full-frame
   /// detector's shape tests reject); what is found is tested like every candidate.
   bool complete_lattice = true;
+  /// A reference marker more than this fraction of the spacing from its lattice site (where its nearest
+  /// neighbours, one lattice step away, put it) is a scene spot taken for a marker that the detector missed or
+  /// suppressed as the weaker of the two: it is replaced by the steady candidate at the site, if there is one,
+  /// else dropped (the site is then a hole, searched for adoption). 0: off.
+  float lattice_fraction = 0.15f;
   /// Adopt markers missing from the reference later: the lattice's holes (markers beside dark clutter while
   /// the reference was taken, whose position the clutter sliding past biased) are searched while the gel
   /// around them is still; a marker found there steadily (its position minus its neighbours' displacement
@@ -94,11 +101,16 @@ struct TrackerOptions {
   /// (appended; marker_set_version() increases, reference_version() does not: the markers already there keep
   /// their reference, so fields before and after stay comparable).
   bool adopt_markers = true;
+  /// The gel around a hole counts as still for the adoption while its tracked neighbours moved less than this
+  /// (px x width / 640, median) from their reference positions.
+  float adopt_still_px = 2.0f;
   /// Before a track is counted lost (lost_fraction), it is verified: a marker found where its neighbours' fit
   /// puts it, held by no neighbour, takes the track over (the track had left it); nothing there, on a patch that
   /// is not still, with a step this frame within keep_step_fraction spacings of its neighbours' steps' fit, the
-  /// track is kept (tracked and in the field: a field steeper than the fit, such as a twist along an edge).
-  /// Otherwise lost as before.
+  /// track is kept (tracked and in the field: a field steeper than the fit, such as a twist along an edge); a track
+  /// with such a step moves to a free marker at the fit only if it correlates better with the disc than its own
+  /// blob. Otherwise lost as before. A track as far off the fit but excused by its neighbours' spread whose step
+  /// disagrees with theirs is verified too (re-found only: otherwise it stays as it is).
   bool verify_lost = true;
   float keep_step_fraction = 0.05f;
 };
@@ -172,6 +184,8 @@ class MarkerTracker {
   int check_consistency(const cv::Mat& grey);
   enum class Verdict : uint8_t { Lost, Refound, Kept };
   Verdict verify_lost(const cv::Mat& grey, size_t i, cv::Point2f fit, bool still);
+  bool moves_with_gel(size_t i) const;
+  bool surrounded(size_t i) const;
 
   TrackerOptions options_;
   MarkerDetector detector_;

@@ -4,7 +4,8 @@
 //   node check.js predicted FILE SENSOR HORIZONS ROWS COLS  PredictedFields lines
 //   node check.js forecast FILE SENSOR HORIZONS             ContactForecast lines
 //   node check.js diag FILE PROCESS SENSOR NAME=VALUE...    some Diagnostics line of PROCESS/SENSOR has these counters
-//                                                           (VALUE may be >=N), level=L, message~TEXT
+//                                                           (VALUE may be >=N; NAME may be A+B, their sum),
+//                                                           level=L, message~TEXT
 const fs = require('fs');
 const names = ['translational_slip', 'rotational_slip', 'rolling', 'stable', 'noncontact', 'making_contact',
                'breaking_contact'];
@@ -88,9 +89,11 @@ if (mode === 'events') {
     if (c.startsWith('level=')) return m.level === Number(c.slice(6));
     if (c.startsWith('message~')) return m.message.includes(c.slice(8));
     const [, k, op, v] = c.match(/^([^=>]+)(>=|=)(.*)$/) || fail(`bad condition ${c}`);
-    const ctr = m.counters.find((x) => x.name === k);
-    if (!ctr) return false;
-    return op === '>=' ? ctr.value >= Number(v) : ctr.value === Number(v);
+    // NAME or NAME+NAME2+...: the sum of those counters (all must be present).
+    const parts = k.split('+').map((n) => m.counters.find((x) => x.name === n));
+    if (parts.some((x) => !x)) return false;
+    const value = parts.reduce((a, x) => a + x.value, 0);
+    return op === '>=' ? value >= Number(v) : value === Number(v);
   });
   const hit = mine.find(ok);
   if (!hit) fail(`no Diagnostics of ${proc}/${sensor} with ${conds.join(' ')}; last: ${JSON.stringify(mine[mine.length - 1])}`);

@@ -41,8 +41,10 @@ classifier_events)
   # The same input on both sensors: the same events.
   diff <(sed 's/"sensor":"[a-z]*"//' "$tmp/left.jsonl") <(sed 's/"sensor":"[a-z]*"//' "$tmp/right.jsonl") > /dev/null ||
     fail "left and right events differ for the same fields"
+  # The fields are best effort (sensor QoS): on a saturated machine the transport can lose one, which the
+  # subscriber counts as `lost` (SAMPLE_LOST). Every field is accepted or counted lost, never dropped silently.
   for s in left right; do
-    check diag "$tmp/diag.jsonl" classifier $s window_accepted=60 windows=19 skipped_busy=0 inference_failed=0
+    check diag "$tmp/diag.jsonl" classifier $s window_accepted+lost=60 windows=19 skipped_busy=0 inference_failed=0
     check diag "$tmp/diag.jsonl" classifier $s level=0 "message~classifying:" "forward_count>=1"
   done
   ;;

@@ -168,7 +168,8 @@ Script make_script(EventClass label, const ObjectProps& object_in, const Episode
   // tightenings produce and which must read as stable, not as slip. Drawn last, so the other classes' episodes
   // do not change.
   const bool regrip = uni(rng, 0, 1) < 0.5;
-  const double regrip_gain = uni(rng, 0, 1) < 0.75 ? uni(rng, 1.2, 2.0) : uni(rng, 0.6, 0.85);
+  const double drawn_gain = uni(rng, 0, 1) < 0.75 ? uni(rng, 1.2, 2.0) : uni(rng, 0.6, 0.85);
+  const double regrip_gain = regrip ? drawn_gain : 1.0;  // 1: no regrip (the draws are made either way)
   const double regrip_at = uni(rng, 0.1, 0.75);
   const double regrip_len = uni(rng, 0.05, 0.2);
 
@@ -196,7 +197,7 @@ Script make_script(EventClass label, const ObjectProps& object_in, const Episode
       desc = std::string(event_name(label)) + " (" + o.name + (hover >= 0 ? fmt(" hovering %.0f mm away)", hover) : " absent)");
       break;
     case EventClass::Stable:
-      if (regrip) sc.regrip_gain = regrip_gain;
+      sc.regrip_gain = regrip_gain;
       if (regrip)
         desc += fmt(", regrip x%.2f", regrip_gain) + fmt(" at %.2f s", regrip_at) + fmt(" over %.2f s", regrip_len);
       break;
@@ -256,7 +257,7 @@ Script make_script(EventClass label, const ObjectProps& object_in, const Episode
       }
       case EventClass::Stable: {
         const cv::Point2d c = c0 + dir * (0.15 * std::sin(2 * kPi * 0.3 * t));
-        const double grip = regrip ? 1.0 + (regrip_gain - 1.0) * smoothstep((tw - regrip_at) / regrip_len) : 1.0;
+        const double grip = 1.0 + (regrip_gain - 1.0) * smoothstep((tw - regrip_at) / regrip_len);
         set_contact(s, force * grip * wob, c, stick_dir * (stick_frac * mu * force), 0.0, SlipState::Stick);
         cue.object_distance_mm = 0;
         break;

@@ -859,15 +859,14 @@ bool MarkerTracker::moves_with_gel(size_t i) const {
   return dist(positions_[i] - previous_[i], step_fit) < options_.keep_step_fraction * spacing_;
 }
 
-MarkerTracker::Verdict MarkerTracker::verify_lost(const cv::Mat& grey, size_t i, cv::Point2f fit, bool still) {
+MarkerTracker::Verdict MarkerTracker::verify_lost(const cv::Mat& grey, size_t i, cv::Point2f fit, bool smooth) {
   // Track i is far off its neighbours' fit. Off a still patch, with a step this frame that agrees with its
   // neighbours' steps, it moves with the gel: a marker in a field steeper than the fit (a twist along an edge), or
   // clutter sliding with the scene about as fast. Where the fit puts it, a marker that no neighbour holds: the
   // track had left it (for scene clutter): moved there; but a track that moves with the gel moves only if that
   // blob is the better marker (higher correlation with the marker's disc than the track's own blob): in a steep
   // twist the fit can be 6 px off and land on a dark spot of the scene. Otherwise kept if it moves with the gel,
-  // else lost.
-  const bool smooth = !still && options_.keep_step_fraction > 0 && moves_with_gel(i);
+  // else lost. smooth: off a still patch and moves_with_gel(i) (computed by the caller, which may know it).
   const float search = std::max(1.f, options_.search_fraction * spacing_);
   const auto d = detector_.refine(grey, fit, search, radius_);
   if (d && dist(d->position, fit) <= search && dist(d->position, positions_[i]) > 0.25f * spacing_) {
@@ -959,7 +958,7 @@ int MarkerTracker::check_consistency(const cv::Mat& grey) {
     const bool far = resid[i] > options_.lost_fraction * spacing_;
     const bool excused = resid[i] <= std::max(floor, 3.f * spread);
     if (excused && far && options_.verify_lost && options_.keep_step_fraction > 0 && surrounded(i) &&
-        !moves_with_gel(i) && verify_lost(grey, i, fit[i], still_around(i)) == Verdict::Refound) {
+        !moves_with_gel(i) && verify_lost(grey, i, fit[i], false) == Verdict::Refound) {
       field_positions_[i] = positions_[i];
       continue;
     }
@@ -970,7 +969,8 @@ int MarkerTracker::check_consistency(const cv::Mat& grey) {
       // it is lost, estimated from the fit, and searched again there next frame.
       if (resid[i] > options_.lost_fraction * spacing_) {
         if (options_.verify_lost) {
-          const Verdict v = verify_lost(grey, i, fit[i], still_around(i));
+          const bool smooth = options_.keep_step_fraction > 0 && !still_around(i) && moves_with_gel(i);
+          const Verdict v = verify_lost(grey, i, fit[i], smooth);
           if (v == Verdict::Refound) {
             field_positions_[i] = positions_[i];
             continue;

@@ -183,7 +183,7 @@ class MarkerTracker {
   void fill(const std::vector<cv::Point2f>& found, const std::vector<uint8_t>& ok);
   int check_consistency(const cv::Mat& grey);
   enum class Verdict : uint8_t { Lost, Refound, Kept };
-  Verdict verify_lost(const cv::Mat& grey, size_t i, cv::Point2f fit, bool still);
+  Verdict verify_lost(const cv::Mat& grey, size_t i, cv::Point2f fit, bool smooth);
   bool moves_with_gel(size_t i) const;
   bool surrounded(size_t i) const;
 

@@ -8,6 +8,8 @@
 #include <string>
 
 #include "tactile/core/error.hpp"
+#include "kernels.hpp"
+#include "small_solve.hpp"
 
 namespace tactile::tracking {
 
@@ -320,7 +322,7 @@ constexpr int kFitIterations = 2;
 constexpr float kFitMaxShift = 0.25f;
 constexpr float kRmin = 0.5f, kRmax = 1.6f;
 constexpr int kParams = 9;
-constexpr int kLanes = 4;  // SIMD width of the pixel loop
+constexpr size_t kLanes = detail::kColumnPad;  // padding of the pixel loop (a multiple of the SIMD widths)
 
 struct FitWindow {
   float radius = 0.f, sigma = 0.f;
@@ -367,35 +369,7 @@ constexpr float kZc = 3.2f;
 constexpr float kPhiPoly[7] = {1.276472695f,  -2.172826214f, 3.274451627f, -3.684072545f,
                                2.897197945f, -1.394679834f, 0.3028018924f};
 
-// Solves H x = rhs (H symmetric positive definite, lower triangle used) by Cholesky; false if H is not.
-template <int N>
-bool cholesky_solve(double (&H)[N][N], double (&x)[N]) {
-  for (int j = 0; j < N; ++j) {
-    double dj = H[j][j];
-    for (int q = 0; q < j; ++q) dj -= H[j][q] * H[j][q];
-    if (!(dj > 1e-9 * (1.0 + std::abs(H[j][j])))) return false;
-    dj = std::sqrt(dj);
-    H[j][j] = dj;
-    for (int i = j + 1; i < N; ++i) {
-      double v = H[i][j];
-      for (int q = 0; q < j; ++q) v -= H[i][q] * H[j][q];
-      H[i][j] = v / dj;
-    }
-  }
-  for (int i = 0; i < N; ++i) {
-    double v = x[i];
-    for (int q = 0; q < i; ++q) v -= H[i][q] * x[q];
-    x[i] = v / H[i][i];
-  }
-  for (int i = N - 1; i >= 0; --i) {
-    double v = x[i];
-    for (int q = i + 1; q < N; ++q) v -= H[q][i] * x[q];
-    x[i] = v / H[i][i];
-  }
-  for (int i = 0; i < N; ++i)
-    if (!std::isfinite(x[i])) return false;
-  return true;
-}
+using detail::cholesky_solve;
 
 // Entries of the normal equations: the lower triangle of [J r]^T [J r] (J: the Jacobian, r: the
 // residuals) row by row, without r^T r.
@@ -403,6 +377,7 @@ constexpr int kTri = (kParams + 1) * (kParams + 2) / 2 - 1;
 
 bool fit_disc(const cv::Mat& g, cv::Point2f start, float r0, float s, cv::Point2f& out, float& contrast_out) {
   const FitWindow& w = fit_window(r0, s);
+  const detail::Isa isa = detail::best_isa();
   const int cx = static_cast<int>(std::lround(start.x)), cy = static_cast<int>(std::lround(start.y));
   if (cx - w.half < 0 || cy - w.half < 0 || cx + w.half >= g.cols || cy + w.half >= g.rows) return false;
   const size_t n = w.n, np = w.padded;
@@ -535,30 +510,8 @@ bool fit_disc(const cv::Mat& g, cv::Point2f start, float r0, float s, cv::Point2
         v_store(col[9] + k0, sw * res);
       }
       abs_sum = v_reduce_sum(vabs);
-      // The products of the columns, four at a time.
-      int e = 0;
-      for (int i = 0; i <= kParams; ++i) {
-        const int last = i == kParams ? kParams - 1 : i;
-        for (int q = 0; q <= last; q += 4) {
-          v_float32x4 s0 = zero, s1 = zero, s2 = zero, s3 = zero;
-          const float* ci = col[i];
-          const float* c0 = col[q];
-          const float* c1 = col[std::min(q + 1, kParams)];
-          const float* c2 = col[std::min(q + 2, kParams)];
-          const float* c3 = col[std::min(q + 3, kParams)];
-          for (size_t k0 = 0; k0 < np; k0 += 4) {
-            const v_float32x4 x = v_load(ci + k0);
-            s0 = v_muladd(x, v_load(c0 + k0), s0);
-            s1 = v_muladd(x, v_load(c1 + k0), s1);
-            s2 = v_muladd(x, v_load(c2 + k0), s2);
-            s3 = v_muladd(x, v_load(c3 + k0), s3);
-          }
-          float sums[4];
-          v_store(sums, v_reduce_sum4(s0, s1, s2, s3));
-          for (int l = 0; l < 4 && q + l <= last; ++l) tri[e++] = sums[l];
-        }
-      }
     }
+    detail::normal_products(col, kParams, np, tri, isa);
 #else
     for (auto& v : tri) v = 0.f;
     for (size_t k = 0; k < np; ++k) {

@@ -228,10 +228,13 @@ void FieldInterpolator::apply_displacements(std::span<const cv::Point2f> displac
     std::fill(out.dy.begin(), out.dy.end(), 0.f);
     return;
   }
-  const Eigen::Matrix<float, Eigen::Dynamic, 2> f = weights_->w * d;
+  // Two dot products per cell over its row of weights (a matrix-vector product: the general matrix product
+  // would repack the weights every frame).
+  const auto& w = weights_->w;
   for (size_t g = 0; g < out.size(); ++g) {
-    out.dx[g] = f(static_cast<Eigen::Index>(g), 0);
-    out.dy[g] = f(static_cast<Eigen::Index>(g), 1);
+    const auto row = w.row(static_cast<Eigen::Index>(g));
+    out.dx[g] = row.dot(d.col(0));
+    out.dy[g] = row.dot(d.col(1));
   }
 }
 

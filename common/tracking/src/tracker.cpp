@@ -1,10 +1,10 @@
 #include "tactile/tracking/tracker.hpp"
 
-#include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
 #include <numeric>
 
+#include "small_solve.hpp"
 #include "tactile/core/error.hpp"
 
 namespace tactile::tracking {
@@ -89,21 +89,31 @@ bool local_fit_at(cv::Point2f centre, std::span<const cv::Point2f> pts, std::spa
   const float m = 0.5f * scale;
   if (centre.x < x0 + m || centre.x > x1 - m || centre.y < y0 + m || centre.y > y1 - m)
     return affine_at(centre, pts, vals, out);
-  Eigen::Matrix<double, 6, 6> ata = Eigen::Matrix<double, 6, 6>::Zero();
-  Eigen::Matrix<double, 6, 2> atb = Eigen::Matrix<double, 6, 2>::Zero();
+  // Normal equations of the quadratic 1, x, y, x^2, xy, y^2 (coordinates over the scale), both components.
+  double ata[6][6] = {}, atb[6][2] = {};
   const double inv = 1.0 / std::max(1e-3f, scale);
   for (size_t k = 0; k < pts.size(); ++k) {
     const double x = (pts[k].x - centre.x) * inv, y = (pts[k].y - centre.y) * inv;
-    Eigen::Matrix<double, 6, 1> a;
-    a << 1, x, y, x * x, x * y, y * y;
-    ata.noalias() += a * a.transpose();
-    atb.row(0) += a(0) * Eigen::RowVector2d(vals[k].x, vals[k].y);
-    for (int r = 1; r < 6; ++r) atb.row(r) += a(r) * Eigen::RowVector2d(vals[k].x, vals[k].y);
+    const double a[6] = {1, x, y, x * x, x * y, y * y};
+    const double u = vals[k].x, v = vals[k].y;
+    for (int r = 0; r < 6; ++r) {
+      for (int c = 0; c <= r; ++c) ata[r][c] += a[r] * a[c];
+      atb[r][0] += a[r] * u;
+      atb[r][1] += a[r] * v;
+    }
   }
-  const Eigen::LDLT<Eigen::Matrix<double, 6, 6>> ldlt(ata);
-  if (ldlt.info() != Eigen::Success || ldlt.rcond() < 1e-6) return affine_at(centre, pts, vals, out);
-  const Eigen::Matrix<double, 6, 2> c = ldlt.solve(atb);
-  out = {static_cast<float>(c(0, 0)), static_cast<float>(c(0, 1))};
+  for (int r = 0; r < 6; ++r)
+    for (int c = r + 1; c < 6; ++c) ata[r][c] = ata[c][r];
+  detail::Cholesky<6> chol;
+  if (!chol.factor(ata) || chol.rcond_1(ata) < 1e-6) return affine_at(centre, pts, vals, out);
+  double cu[6], cv[6];
+  for (int r = 0; r < 6; ++r) {
+    cu[r] = atb[r][0];
+    cv[r] = atb[r][1];
+  }
+  chol.solve(cu);
+  chol.solve(cv);
+  out = {static_cast<float>(cu[0]), static_cast<float>(cv[0])};
   return true;
 }
 // The found (ok) markers among nb: their reference positions and the vectors a[j] - b[j].

@@ -19,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "../../../common/tracking/src/kernels.hpp"
 #include "../../unit/tracking/sim_eval.hpp"
 #include "tactile/sim/episode.hpp"
 #include "tactile/tracking/pipeline.hpp"
@@ -269,8 +270,9 @@ int main(int argc, char** argv) {
     g_summary["ours/" + std::to_string(w)].score = score_ours(clip(w));
     g_summary["baseline/" + std::to_string(w)].score = score_baseline(clip(w));
   }
-  std::printf("\nframes/s from the thread's CPU time (one core)\n%-9s %-9s %10s %10s %12s %12s %10s %8s\n", "size",
-              "method", "frames/s", "med err px", "field RMSE", "tracked %", "swaps", "speedup");
+  std::printf("\nframes/s from the thread's CPU time (one core); disc-fit kernels: %s\n%-9s %-9s %10s %10s %12s %12s %10s %8s\n",
+              tracking::detail::isa_name(tracking::detail::best_isa()), "size", "method", "frames/s", "med err px",
+              "field RMSE", "tracked %", "swaps", "speedup");
   for (int w : {320, 640}) {
     const auto& o = g_summary["ours/" + std::to_string(w)];
     const auto& b = g_summary["baseline/" + std::to_string(w)];

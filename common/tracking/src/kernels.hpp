@@ -1,0 +1,27 @@
+// The detector's innermost loop with a run-time choice of instruction set: the portable version (OpenCV's
+// universal intrinsics, 4 lanes: SSE2 on x86-64, NEON on ARM) and, on x86-64 CPUs that have them, AVX2 + FMA
+// (8 lanes, fused multiply-add), picked once per process. The results agree to float rounding (the sums are
+// taken in another order). Private to tactile::tracking; tests/unit/tracking/test_kernels.cpp checks the two
+// against each other.
+#pragma once
+
+#include <cstddef>
+
+namespace tactile::tracking::detail {
+
+enum class Isa { Portable, Avx2 };
+
+/// The best instruction set this CPU runs (Avx2 needs AVX2 and FMA); TACTILE_SIMD=portable in the environment
+/// forces the portable one (for comparisons).
+Isa best_isa();
+const char* isa_name(Isa isa);
+
+/// Columns must be padded to this many floats (zeros in the padding).
+constexpr size_t kColumnPad = 8;
+
+/// Normal equations of a least-squares step from m + 1 columns of `np` floats each (np a multiple of
+/// kColumnPad): the first m are the weighted Jacobian's, the last the weighted residual. Writes the lower
+/// triangle of J^T J row by row (m (m + 1) / 2 entries) followed by J^T r (m entries).
+void normal_products(const float* const* columns, int m, size_t np, float* out, Isa isa);
+
+}  // namespace tactile::tracking::detail

@@ -194,6 +194,11 @@ struct DiscTemplate {
   std::vector<Row> rows;
   std::vector<int16_t> fixed;  // round(values x 2^kFixedBits)
   double fixed_mean = 0, fixed_norm = 1;
+  // The rows again as runs of 16 pixels for the SIMD sums (detail::masked_sums16): weights and masks per run
+  // (zero past the row's end), and how far the last row's runs read (to keep the reads inside the image).
+  std::vector<detail::Run16> runs;
+  std::vector<int16_t> run_weights, run_mask;
+  int last_dy = 0, last_end = 0;
 };
 constexpr int kFixedBits = 14;
 
@@ -233,6 +238,20 @@ const DiscTemplate& disc_template(float r) {
     if (t.rows.empty() || t.rows.back().dy != t.offsets[k].y) t.rows.push_back({t.offsets[k].y, t.offsets[k].x, 0, k});
     ++t.rows.back().len;
   }
+  for (const auto& row : t.rows) {
+    for (int c0 = 0; c0 < row.len; c0 += 16) {
+      t.runs.push_back({row.dy, row.x0 + c0});
+      for (int l = 0; l < 16; ++l) {
+        const bool in = c0 + l < row.len;
+        t.run_weights.push_back(in ? t.fixed[row.first + static_cast<size_t>(c0 + l)] : int16_t{0});
+        t.run_mask.push_back(in ? int16_t{-1} : int16_t{0});
+      }
+    }
+  }
+  t.last_dy = t.rows.back().dy;  // rows run down the image
+  for (const auto& run : t.runs) {
+    if (run.dy == t.last_dy) t.last_end = std::max(t.last_end, run.dx + 16);
+  }
   const double nn = static_cast<double>(t.fixed.size());
   t.fixed_mean = fs / nn;
   t.fixed_norm = std::sqrt(std::max(1e-12, fss - fs * fs / nn));
@@ -244,7 +263,12 @@ float ncc_at(const cv::Mat& g, const DiscTemplate& t, int cx, int cy) {
   // of the zero-mean template is sum T v - mean(T) sum v.
   int32_t si = 0, sii = 0, sti = 0;
   const int16_t* tq = t.fixed.data();
-  for (const auto& row : t.rows) {
+  const detail::Isa isa = detail::best_isa();
+  if (isa != detail::Isa::Portable && g.ptr<uint8_t>(cy + t.last_dy) + cx + t.last_end <= g.dataend) {
+    detail::masked_sums16(g.ptr<uint8_t>(cy) + cx, static_cast<std::ptrdiff_t>(g.step[0]), t.runs.data(), t.runs.size(),
+                          t.run_weights.data(), t.run_mask.data(), si, sii, sti, isa);
+  } else {
+    for (const auto& row : t.rows) {
     const uint8_t* p = g.ptr<uint8_t>(cy + row.dy) + cx + row.x0;
     const int16_t* q = tq + row.first;
     for (int x = 0; x < row.len; ++x) {
@@ -252,6 +276,7 @@ float ncc_at(const cv::Mat& g, const DiscTemplate& t, int cx, int cy) {
       si += v;
       sii += v * v;
       sti += static_cast<int32_t>(q[x]) * v;
+    }
     }
   }
   const double n = static_cast<double>(t.fixed.size());

@@ -78,6 +78,49 @@ __attribute__((target("avx2,fma"))) void dot4_avx2(const float* ci, const float*
 }
 #endif
 
+void masked_sums16_portable(const uint8_t* centre, std::ptrdiff_t step, const Run16* runs, size_t n,
+                            const int16_t* weights, const int16_t* mask, int32_t& s, int32_t& ss, int32_t& sw) {
+  s = ss = sw = 0;
+  for (size_t r = 0; r < n; ++r) {
+    const uint8_t* p = centre + runs[r].dy * step + runs[r].dx;
+    for (int l = 0; l < 16; ++l) {
+      if (!mask[16 * r + static_cast<size_t>(l)]) continue;
+      const int32_t v = p[l];
+      s += v;
+      ss += v * v;
+      sw += static_cast<int32_t>(weights[16 * r + static_cast<size_t>(l)]) * v;
+    }
+  }
+}
+
+#ifdef TACTILE_X86_DISPATCH
+__attribute__((target("avx2,fma"))) int32_t hsum_epi32(__m256i v) {
+  const __m128i a = _mm_add_epi32(_mm256_castsi256_si128(v), _mm256_extracti128_si256(v, 1));
+  const __m128i b = _mm_add_epi32(a, _mm_shuffle_epi32(a, _MM_SHUFFLE(1, 0, 3, 2)));
+  return _mm_cvtsi128_si32(_mm_add_epi32(b, _mm_shuffle_epi32(b, _MM_SHUFFLE(2, 3, 0, 1))));
+}
+
+__attribute__((target("avx2,fma"))) void masked_sums16_avx2(const uint8_t* centre, std::ptrdiff_t step,
+                                                             const Run16* runs, size_t n, const int16_t* weights,
+                                                             const int16_t* mask, int32_t& s, int32_t& ss,
+                                                             int32_t& sw) {
+  const __m256i ones = _mm256_set1_epi16(1);
+  __m256i vs = _mm256_setzero_si256(), vss = _mm256_setzero_si256(), vsw = _mm256_setzero_si256();
+  for (size_t r = 0; r < n; ++r) {
+    const uint8_t* p = centre + runs[r].dy * step + runs[r].dx;
+    const __m256i v = _mm256_and_si256(
+        _mm256_cvtepu8_epi16(_mm_loadu_si128(reinterpret_cast<const __m128i*>(p))),
+        _mm256_loadu_si256(reinterpret_cast<const __m256i*>(mask + 16 * r)));
+    vs = _mm256_add_epi32(vs, _mm256_madd_epi16(v, ones));
+    vss = _mm256_add_epi32(vss, _mm256_madd_epi16(v, v));
+    vsw = _mm256_add_epi32(vsw, _mm256_madd_epi16(v, _mm256_loadu_si256(reinterpret_cast<const __m256i*>(weights + 16 * r))));
+  }
+  s = hsum_epi32(vs);
+  ss = hsum_epi32(vss);
+  sw = hsum_epi32(vsw);
+}
+#endif
+
 Isa detect_isa() {
   if (const char* v = std::getenv("TACTILE_SIMD"); v && std::strcmp(v, "portable") == 0) return Isa::Portable;
 #ifdef TACTILE_X86_DISPATCH
@@ -106,6 +149,15 @@ void normal_products(const float* const* columns, int m, size_t np, float* out, 
 #endif
   (void)isa;
   with(dot4_portable);
+}
+
+void masked_sums16(const uint8_t* centre, std::ptrdiff_t step, const Run16* runs, size_t n, const int16_t* weights,
+                   const int16_t* mask, int32_t& s, int32_t& ss, int32_t& sw, Isa isa) {
+#ifdef TACTILE_X86_DISPATCH
+  if (isa == Isa::Avx2) return masked_sums16_avx2(centre, step, runs, n, weights, mask, s, ss, sw);
+#endif
+  (void)isa;
+  masked_sums16_portable(centre, step, runs, n, weights, mask, s, ss, sw);
 }
 
 }  // namespace tactile::tracking::detail

@@ -6,6 +6,7 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 
 namespace tactile::tracking::detail {
 
@@ -23,5 +24,16 @@ constexpr size_t kColumnPad = 8;
 /// kColumnPad): the first m are the weighted Jacobian's, the last the weighted residual. Writes the lower
 /// triangle of J^T J row by row (m (m + 1) / 2 entries) followed by J^T r (m entries).
 void normal_products(const float* const* columns, int m, size_t np, float* out, Isa isa);
+
+/// A run of 16 pixels of a template, dy rows and dx columns from its centre.
+struct Run16 {
+  int dy = 0, dx = 0;
+};
+
+/// Sums over a template's pixels laid out as runs of 16: s = sum v, ss = sum v^2, sw = sum w v (v: the image's
+/// pixels where mask is -1, w: the int16 weights, 0 where mask is 0), exact integer arithmetic (the two versions
+/// agree exactly). Reads 16 bytes at centre + dy step + dx per run: the caller keeps them inside the image.
+void masked_sums16(const uint8_t* centre, std::ptrdiff_t step, const Run16* runs, size_t n, const int16_t* weights,
+                   const int16_t* mask, int32_t& s, int32_t& ss, int32_t& sw, Isa isa);
 
 }  // namespace tactile::tracking::detail

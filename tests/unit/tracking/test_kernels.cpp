@@ -110,3 +110,43 @@ TEST(Kernels, CholeskyRejectsSingularAndIndefiniteMatrices) {
   ASSERT_TRUE(d.factor(near));
   EXPECT_LT(d.rcond_1(near), 1e-6);
 }
+
+TEST(Kernels, MaskedSumsAreExactInBothVersions) {
+  // A 40x40 image, runs of a 21-pixel-wide disc (two runs per row, the second partly masked), read about the centre.
+  std::mt19937 rng(3);
+  std::uniform_int_distribution<int> px(0, 255), wt(-16384, 16383);
+  std::vector<uint8_t> img(40 * 40);
+  for (auto& v : img) v = static_cast<uint8_t>(px(rng));
+  std::vector<Run16> runs;
+  std::vector<int16_t> w, mask;
+  int32_t s0 = 0, ss0 = 0, sw0 = 0;  // directly
+  for (int dy = -10; dy <= 10; ++dy) {
+    const int half = static_cast<int>(std::sqrt(100.0 - dy * dy));
+    for (int x0 = -half; x0 <= half; x0 += 16) {
+      runs.push_back({dy, x0});
+      for (int l = 0; l < 16; ++l) {
+        const bool in = x0 + l <= half;
+        const auto wl = static_cast<int16_t>(in ? wt(rng) : 0);
+        w.push_back(wl);
+        mask.push_back(in ? int16_t{-1} : int16_t{0});
+        if (!in) continue;
+        const int32_t v = img[static_cast<size_t>((20 + dy) * 40 + 20 + x0 + l)];
+        s0 += v;
+        ss0 += v * v;
+        sw0 += wl * v;
+      }
+    }
+  }
+  const uint8_t* centre = img.data() + 20 * 40 + 20;
+  int32_t s = 0, ss = 0, sw = 0;
+  masked_sums16(centre, 40, runs.data(), runs.size(), w.data(), mask.data(), s, ss, sw, Isa::Portable);
+  EXPECT_EQ(s, s0);
+  EXPECT_EQ(ss, ss0);
+  EXPECT_EQ(sw, sw0);
+  if (best_isa() != Isa::Avx2) GTEST_SKIP() << "this CPU has no AVX2 + FMA (or TACTILE_SIMD=portable)";
+  s = ss = sw = 0;
+  masked_sums16(centre, 40, runs.data(), runs.size(), w.data(), mask.data(), s, ss, sw, Isa::Avx2);
+  EXPECT_EQ(s, s0);
+  EXPECT_EQ(ss, ss0);
+  EXPECT_EQ(sw, sw0);
+}

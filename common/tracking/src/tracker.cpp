@@ -75,6 +75,9 @@ bool affine_at(cv::Point2f centre, std::span<const cv::Point2f> pts, std::span<c
 // Like affine_at, with a quadratic model when there are at least 9 points (the gel's deformation around a
 // contact, a twist core and its decay, is smooth but not affine over two marker spacings). scale: the
 // coordinates' typical size (the spacing), for conditioning.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+__attribute__((target_clones("arch=x86-64-v3", "default")))
+#endif
 bool local_fit_at(cv::Point2f centre, std::span<const cv::Point2f> pts, std::span<const cv::Point2f> vals, float scale,
                   cv::Point2f& out) {
   if (pts.size() < 9) return affine_at(centre, pts, vals, out);

@@ -400,6 +400,9 @@ using detail::cholesky_solve;
 // residuals) row by row, without r^T r.
 constexpr int kTri = (kParams + 1) * (kParams + 2) / 2 - 1;
 
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+__attribute__((target_clones("arch=x86-64-v3", "default")))  // see kernels.hpp
+#endif
 bool fit_disc(const cv::Mat& g, cv::Point2f start, float r0, float s, cv::Point2f& out, float& contrast_out) {
   const FitWindow& w = fit_window(r0, s);
   const detail::Isa isa = detail::best_isa();

@@ -2,7 +2,9 @@
 // universal intrinsics, 4 lanes: SSE2 on x86-64, NEON on ARM) and, on x86-64 CPUs that have them, AVX2 + FMA
 // (8 lanes, fused multiply-add), picked once per process. The results agree to float rounding (the sums are
 // taken in another order). Private to tactile::tracking; tests/unit/tracking/test_kernels.cpp checks the two
-// against each other.
+// against each other. Two more hot functions (the disc fit's pixel loop and the tracker's local quadratic fit)
+// are compiled twice with GCC's target_clones, default and x86-64-v3 (AVX2, FMA), the loader picking by CPU.
+// Both mechanisms stay out of non-x86 and non-GCC builds, which get the portable code.
 #pragma once
 
 #include <cstddef>

@@ -329,12 +329,29 @@ int main(int argc, char** argv) {
       };
       std::vector<Row> rows;
       std::vector<std::vector<std::vector<Field>>> outputs;  // per model, per window (first `strips` only)
-      // Two baselines after the models: the last frame copied, and the last frame-to-frame step extrapolated
-      // linearly (what a network must beat to have learnt more than a constant velocity).
+      // Three baselines after the models: the last frame copied, the last frame-to-frame step extrapolated
+      // linearly (what a network must beat to have learnt more than a constant velocity), and the mean of the
+      // last three frames held (how much of the copy's error is frame-to-frame noise that averaging removes).
+      constexpr size_t kBaselines = 3;
       const auto baseline = [&](size_t b, const std::vector<Field>& r) {
         const Field& last = r[static_cast<size_t>(n_in - 1)];
         std::vector<Field> out(H, last);
         if (b == 0) return out;
+        if (b == 2) {
+          const int k0 = std::max(0, n_in - 3);
+          const float w = 1.f / static_cast<float>(n_in - k0);
+          Field mean = last;
+          for (size_t c = 0; c < last.size(); ++c) {
+            float sx = 0, sy = 0;
+            for (int k = k0; k < n_in; ++k) {
+              sx += r[static_cast<size_t>(k)].dx[c];
+              sy += r[static_cast<size_t>(k)].dy[c];
+            }
+            mean.dx[c] = w * sx;
+            mean.dy[c] = w * sy;
+          }
+          return std::vector<Field>(H, mean);
+        }
         const Field& prev = r[static_cast<size_t>(n_in - 2)];
         for (int k = 0; k < H; ++k)
           for (size_t c = 0; c < last.size(); ++c) {
@@ -344,10 +361,11 @@ int main(int argc, char** argv) {
         return out;
       };
       if (n_in < 2) throw InvalidInput("predictor N_in " + std::to_string(n_in) + " < 2: no step to extrapolate");
-      for (size_t m = 0; m < preds.size() + 2; ++m) {
+      for (size_t m = 0; m < preds.size() + kBaselines; ++m) {
         Row row;
-        row.name = m < preds.size() ? preds[m].second->spec().arch
-                                    : (m == preds.size() ? "copy last frame" : "linear extrapolation");
+        static const char* const kBaselineNames[kBaselines] = {"copy last frame", "linear extrapolation",
+                                                               "mean of the last 3 frames"};
+        row.name = m < preds.size() ? preds[m].second->spec().arch : kBaselineNames[m - preds.size()];
         row.mse.assign(H, {});
         row.ssim.assign(H, {});
         std::vector<std::vector<Field>> keep;

@@ -14,7 +14,7 @@ fail() { echo "FAIL: $*"; for f in "$tmp"/*.log; do echo "== $f"; tail -15 "$f";
 r="$tmp/out/report.md"
 for s in "## Table 1: classification, validation split" "## Table 1: classification, held-out objects" \
          "## Table 2: prediction, validation split" "## Table 2: prediction, held-out objects" \
-         "Accuracy per object (held-out objects" "| linear extrapolation | MSE |" "| copy last frame | MSE |" \
+         "Accuracy per object (held-out objects" "| linear extrapolation | MSE |" "| copy last frame | MSE |" "| mean of the last 3 frames | MSE |" \
          "Frame-1 MSE per class (validation split"; do
   grep -qF "$s" "$r" || fail "report.md has no '$s'"
 done

@@ -147,14 +147,41 @@ cv::Mat curves_png(const Curve& c, const std::string& title, bool with_acc) {
     cv::putText(img, num("%.0f", e), {p.x - 5, p.y + 20}, cv::FONT_HERSHEY_SIMPLEX, 0.4, {0, 0, 0}, 1, cv::LINE_AA);
   }
   cv::putText(img, "epoch", {W / 2 - 20, H - 8}, cv::FONT_HERSHEY_SIMPLEX, 0.45, {0, 0, 0}, 1, cv::LINE_AA);
-  auto line = [&](const std::vector<double>& v, cv::Scalar col, const std::string& name, int slot) {
-    for (size_t i = 1; i < v.size(); ++i) cv::line(img, px(c.epoch[i - 1], v[i - 1]), px(c.epoch[i], v[i]), col, 2, cv::LINE_AA);
-    if (v.size() == 1) cv::circle(img, px(c.epoch[0], v[0]), 3, col, cv::FILLED);
-    cv::putText(img, name, {W - 340, T + 20 + 18 * slot}, cv::FONT_HERSHEY_SIMPLEX, 0.45, col, 1, cv::LINE_AA);
+  struct Series {
+    const std::vector<double>* v;
+    cv::Scalar col;
+    std::string name;
   };
-  line(c.train_loss, {200, 80, 0}, "train loss", 0);
-  line(c.val_loss, {0, 0, 220}, with_acc ? "validation loss" : "validation future MSE (normalised)", 1);
-  if (with_acc) line(c.val_acc, {0, 150, 0}, "validation accuracy", 2);
+  std::vector<Series> series = {{&c.train_loss, {200, 80, 0}, "train loss"},
+                                {&c.val_loss, {0, 0, 220}, with_acc ? "validation loss" : "validation future MSE (normalised)"}};
+  if (with_acc) series.push_back({&c.val_acc, {0, 150, 0}, "validation accuracy"});
+  for (const auto& sr : series) {
+    const auto& v = *sr.v;
+    for (size_t i = 1; i < v.size(); ++i) cv::line(img, px(c.epoch[i - 1], v[i - 1]), px(c.epoch[i], v[i]), sr.col, 2, cv::LINE_AA);
+    if (v.size() == 1) cv::circle(img, px(c.epoch[0], v[0]), 3, sr.col, cv::FILLED);
+  }
+  // The legend where the curves leave room: of three heights (top, middle, bottom of the plot), the one whose box
+  // the fewest curve points (sampled along each segment) fall into.
+  const int lx = W - 340, lh = 18 * static_cast<int>(series.size()) + 8;
+  const int candidates[3] = {T + 4, (T + H - B - lh) / 2, H - B - lh - 4};
+  int best_y = candidates[0];
+  long best_hits = -1;
+  for (int y0 : candidates) {
+    long hits = 0;
+    for (const auto& sr : series) {
+      const auto& v = *sr.v;
+      for (size_t i = 1; i < v.size(); ++i)
+        for (int k = 0; k <= 8; ++k) {
+          const cv::Point2d a = px(c.epoch[i - 1], v[i - 1]), b = px(c.epoch[i], v[i]);
+          const cv::Point2d q = a + (b - a) * (k / 8.0);
+          if (q.x >= lx - 5 && q.x <= W - R && q.y >= y0 && q.y <= y0 + lh) ++hits;
+        }
+    }
+    if (best_hits < 0 || hits < best_hits) best_hits = hits, best_y = y0;
+  }
+  for (size_t k = 0; k < series.size(); ++k)
+    cv::putText(img, series[k].name, {lx, best_y + 16 + 18 * static_cast<int>(k)}, cv::FONT_HERSHEY_SIMPLEX, 0.45,
+                series[k].col, 1, cv::LINE_AA);
   return img;
 }
 

@@ -136,6 +136,14 @@ int main(int argc, char** argv) {
     describe->add_option("--picture", describe_picture,
                          "with --fields: write the worst-tracked frame of each episode as PNG (SEED is appended to "
                          "the name: worst.png -> worst_<seed>.png)");
+    int describe_markers = 0;
+    describe->add_option("--markers", describe_markers,
+                         "with --fields: for the N window frames whose field is farthest from the field of the true "
+                         "markers, list the reference markers whose displacement is more than 1 px off their true "
+                         "marker's (or that stand for no marker): true marker, visible, the tracker's verdict "
+                         "(tracked, filled, replaced by the consistency check, lost, refound, kept), displacement, "
+                         "position and reference errors px, disc correlation at the tracked position, the "
+                         "neighbours' fit residual and spread px");
     describe_common.add(*describe);
 
     tactile::cli::parse(app, argc, argv);
@@ -169,9 +177,9 @@ int main(int argc, char** argv) {
             const std::filesystem::path base(describe_picture);
             pic = base.parent_path() / (base.stem().string() + "_" + std::to_string(s) + base.extension().string());
           }
-          simtool::print_tracked_fields(ep, pic);
-        } else if (!describe_picture.empty()) {
-          throw InvalidInput("describe: --picture needs --fields");
+          simtool::print_tracked_fields(ep, pic, describe_markers);
+        } else if (!describe_picture.empty() || describe_markers > 0) {
+          throw InvalidInput("describe: --picture and --markers need --fields");
         }
       }
     } else if (*list) {

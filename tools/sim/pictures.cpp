@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <numeric>
 #include <optional>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -10,6 +11,7 @@
 
 #include "tactile/core/error.hpp"
 #include "tactile/core/progress.hpp"
+#include "tactile/tracking/interpolate.hpp"
 #include "tactile/tracking/pipeline.hpp"
 #include "tactile/tracking/visualize.hpp"
 
@@ -169,64 +171,184 @@ int write_video(sim::EpisodeGenerator& gen, const std::vector<EventClass>& class
   return frames;
 }
 
-void print_tracked_fields(const sim::Episode& ep, const std::filesystem::path& picture) {
+namespace {
+
+struct Peak {
+  float norm = 0.f;  // largest vector, px
+  int row = 0, col = 0;
+};
+// The largest vector of a field, or of the difference a - b when b is given.
+Peak peak(const Field& a, const Field* b = nullptr) {
+  Peak p;
+  const int cols = std::max(a.cols, 1);
+  for (size_t c = 0; c < a.size(); ++c) {
+    const float v = b ? std::hypot(a.dx[c] - b->dx[c], a.dy[c] - b->dy[c]) : std::hypot(a.dx[c], a.dy[c]);
+    if (v > p.norm) p = {v, static_cast<int>(c) / cols, static_cast<int>(c) % cols};
+  }
+  return p;
+}
+
+double rms_difference(const Field& a, const Field& b) {
+  double se = 0;
+  const size_t n = std::min(a.size(), b.size());
+  for (size_t c = 0; c < n; ++c) {
+    const double ex = a.dx[c] - b.dx[c], ey = a.dy[c] - b.dy[c];
+    se += ex * ex + ey * ey;
+  }
+  return n ? std::sqrt(se / static_cast<double>(n)) : 0.0;
+}
+
+// The true marker each reference marker stands for: the nearest true rest position within 0.3 spacings (as the
+// acceptance tests match them), -1 for none (a scene spot taken for a marker).
+std::vector<int> match_reference(std::span<const cv::Point2f> reference, const sim::FrameTruth& t, float spacing) {
+  std::vector<int> match(reference.size(), -1);
+  for (size_t i = 0; i < reference.size(); ++i) {
+    float best = 0.3f * spacing;
+    for (size_t j = 0; j < t.marker_ref_px.size(); ++j) {
+      const cv::Point2f d = reference[i] - t.marker_ref_px[j];
+      if (std::hypot(d.x, d.y) < best) {
+        best = std::hypot(d.x, d.y);
+        match[i] = static_cast<int>(j);
+      }
+    }
+  }
+  return match;
+}
+
+// Per reference marker whose displacement (as the field uses it) is more than 1 px off its true marker's, or that
+// stands for no marker: its true marker, the tracker's verdict, the errors, the correlation of the disc at the
+// tracked position and the neighbours' fit residual; worst first, at most `rows`.
+void print_markers(const tracking::MarkerTracker& trk, const cv::Mat& image, const sim::FrameTruth& t, int rows) {
+  const auto ref = trk.reference();
+  const auto pos = trk.positions();
+  const auto fpos = trk.field_positions();
+  const auto trk_ok = trk.tracked();
+  const auto checks = trk.checks();
+  const auto match = match_reference(ref, t, trk.spacing());
+  const cv::Mat grey = tracking::to_grey(image);
+  struct Row {
+    size_t i;
+    float err;
+  };
+  std::vector<Row> bad;
+  for (size_t i = 0; i < ref.size(); ++i) {
+    if (match[i] < 0) {
+      bad.push_back({i, 1e9f});
+      continue;
+    }
+    const auto j = static_cast<size_t>(match[i]);
+    const cv::Point2f e = (fpos[i] - ref[i]) - (t.marker_px[j] - t.marker_ref_px[j]);
+    if (std::hypot(e.x, e.y) > 1.f) bad.push_back({i, std::hypot(e.x, e.y)});
+  }
+  std::sort(bad.begin(), bad.end(), [](const Row& a, const Row& b) { return a.err > b.err; });
+  std::printf("    markers off their true displacement by > 1 px (of %zu): %zu\n", ref.size(), bad.size());
+  if (bad.empty()) return;
+  std::printf("    %4s  %-15s %4s %3s  %-8s %-13s %-13s %8s %8s %8s %6s %6s %6s\n", "ref", "ref px", "true", "vis",
+              "check", "disp px", "true disp px", "disp err", "pos err", "ref err", "ncc", "resid", "spread");
+  for (size_t k = 0; k < bad.size() && static_cast<int>(k) < rows; ++k) {
+    const size_t i = bad[k].i;
+    const auto d = trk.detector().refine(grey, pos[i], 1.f, trk.marker_radius());
+    const tracking::MarkerCheckInfo c = i < checks.size() ? checks[i] : tracking::MarkerCheckInfo{};
+    const std::string check(i < checks.size() ? tracking::check_name(c.check) : (trk_ok[i] ? "tracked" : "filled"));
+    const auto xy = [](cv::Point2f p) {
+      char b[32];
+      std::snprintf(b, sizeof b, "(%.1f,%.1f)", static_cast<double>(p.x), static_cast<double>(p.y));
+      return std::string(b);
+    };
+    const std::string at = xy(ref[i]), disp = xy(fpos[i] - ref[i]);
+    if (match[i] < 0) {
+      std::printf("    %4zu  %-15s %4s %3s  %-8s %-13s %-13s %8s %8s %8s %6.2f %6.2f %6.2f\n", i, at.c_str(), "-", "-",
+                  check.c_str(), disp.c_str(), "-", "-", "-", "-", d ? static_cast<double>(d->score) : 0.0,
+                  static_cast<double>(c.residual), static_cast<double>(c.spread));
+      continue;
+    }
+    const auto j = static_cast<size_t>(match[i]);
+    const cv::Point2f pe = pos[i] - t.marker_px[j], re = ref[i] - t.marker_ref_px[j];
+    std::printf("    %4zu  %-15s %4zu %3d  %-8s %-13s %-13s %8.2f %8.2f %8.2f %6.2f %6.2f %6.2f\n", i, at.c_str(), j,
+                static_cast<int>(t.marker_visible[j]), check.c_str(), disp.c_str(),
+                xy(t.marker_px[j] - t.marker_ref_px[j]).c_str(), static_cast<double>(bad[k].err),
+                static_cast<double>(std::hypot(pe.x, pe.y)), static_cast<double>(std::hypot(re.x, re.y)),
+                d ? static_cast<double>(d->score) : 0.0, static_cast<double>(c.residual),
+                static_cast<double>(c.spread));
+  }
+}
+
+}  // namespace
+
+void print_tracked_fields(const sim::Episode& ep, const std::filesystem::path& picture, int markers) {
   if (ep.images.empty()) throw InvalidInput("print_tracked_fields: the episode has no images (rendering was off)");
   const auto truth = ep.window_fields();
-  tracking::Pipeline pipeline;
-  tracking::FrameResult r;
-  struct Peak {
-    float norm = 0.f;  // largest displacement, px
-    int row = 0, col = 0;
-  };
-  auto peak = [](const Field& f) {
-    Peak p;
-    for (size_t c = 0; c < f.size(); ++c) {
-      const float v = std::hypot(f.dx[c], f.dy[c]);
-      if (v > p.norm) p = {v, static_cast<int>(c) / std::max(f.cols, 1), static_cast<int>(c) % std::max(f.cols, 1)};
+  // Two passes over the episode (the pipeline is deterministic): the first finds the frames whose field is
+  // farthest from the true markers' field, the second prints them and, with markers > 0, the worst markers of the
+  // `markers` worst frames.
+  std::vector<double> marker_rms;
+  for (int pass = 0; pass < (markers > 0 ? 2 : 1); ++pass) {
+    std::vector<size_t> detail;  // window frames to detail (pass 1)
+    if (pass == 1) {
+      std::vector<size_t> order(marker_rms.size());
+      std::iota(order.begin(), order.end(), 0);
+      std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return marker_rms[a] > marker_rms[b]; });
+      order.resize(std::min(order.size(), static_cast<size_t>(markers)));
+      detail = order;
+      std::printf("  worst frames, by the field's RMS difference from the true markers' field:\n");
     }
-    return p;
-  };
-  std::printf("  frame  true max px  tracked max px (cell)  RMS diff px  tracked/filled/expected  status\n");
-  double worst = -1;
-  cv::Mat worst_picture;
-  for (size_t i = 0; i < ep.images.size(); ++i) {
-    pipeline.process(ep.images[i], r);
-    if (static_cast<int>(i) < ep.window_begin) continue;
-    const size_t k = i - static_cast<size_t>(ep.window_begin);
-    if (k >= truth.size()) break;
-    const Field& t = truth[k];
-    double se = 0;
-    const size_t n = std::min(t.size(), r.field.size());
-    for (size_t c = 0; c < n; ++c) {
-      const double ex = r.field.dx[c] - t.dx[c], ey = r.field.dy[c] - t.dy[c];
-      se += ex * ex + ey * ey;
+    tracking::Pipeline pipeline;
+    tracking::FrameResult r;
+    if (pass == 0) {
+      std::printf("  frame  true max px  markers' max px  tracked max px (cell)  RMS diff px  vs markers px  "
+                  "largest error px (cell)  tracked/filled/expected  status\n");
     }
-    const double rms = n ? std::sqrt(se / static_cast<double>(n)) : 0.0;
-    if (!picture.empty() && rms > worst) {
-      // The frame whose tracked field is farthest from the truth: markers (green tracked, red filled, a line
-      // from the reference; blue: the true positions) over the image.
-      worst = rms;
-      const cv::Mat& img = ep.images[i];
-      if (img.channels() == 1) cv::cvtColor(img, worst_picture, cv::COLOR_GRAY2BGR);
-      else worst_picture = img.clone();
+    double worst = -1;
+    cv::Mat worst_picture;
+    for (size_t i = 0; i < ep.images.size(); ++i) {
+      pipeline.process(ep.images[i], r);
+      if (static_cast<int>(i) < ep.window_begin) continue;
+      const size_t k = i - static_cast<size_t>(ep.window_begin);
+      if (k >= truth.size()) break;
+      const Field& t = truth[k];
       const auto& tr = ep.truth[i];
-      for (size_t m = 0; m < tr.marker_px.size(); ++m)
-        cv::circle(worst_picture, tr.marker_px[m], 5, tr.marker_visible[m] ? cv::Scalar(255, 0, 0) : cv::Scalar(255, 200, 0), 1,
-                   cv::LINE_AA);
-      const auto& trk = pipeline.tracker();
-      tracking::draw_markers(worst_picture, trk.positions(), trk.tracked(), trk.reference(), 3);
-      cv::putText(worst_picture, "window frame " + std::to_string(k) + ", field RMS diff " + std::to_string(rms) + " px",
-                  {8, 20}, cv::FONT_HERSHEY_SIMPLEX, 0.5, {0, 255, 255}, 1, cv::LINE_AA);
+      // The field of all true markers through the same interpolation (what a perfect tracker would produce;
+      // the simulator's field samples the physics between the markers too).
+      const Field tm = tracking::interpolate_field(tr.marker_ref_px, tr.marker_px, {},
+                                                   tracking::GridSpec::from_bounds(r.field.bounds, r.field.rows,
+                                                                                   r.field.cols));
+      const double rms = rms_difference(r.field, t), rms_m = rms_difference(r.field, tm);
+      if (pass == 1) {
+        if (std::find(detail.begin(), detail.end(), k) == detail.end()) continue;
+        const Peak e = peak(r.field, &tm);
+        std::printf("  window frame %zu: RMS vs markers %.3f px, largest error %.2f px at (%d,%d)\n", k, rms_m,
+                    static_cast<double>(e.norm), e.row, e.col);
+        print_markers(pipeline.tracker(), ep.images[i], tr, 16);
+        continue;
+      }
+      marker_rms.push_back(rms_m);
+      if (!picture.empty() && rms > worst) {
+        // The frame whose tracked field is farthest from the truth: markers (green tracked, red filled, a line
+        // from the reference; blue: the true positions) over the image.
+        worst = rms;
+        const cv::Mat& img = ep.images[i];
+        if (img.channels() == 1) cv::cvtColor(img, worst_picture, cv::COLOR_GRAY2BGR);
+        else worst_picture = img.clone();
+        for (size_t m = 0; m < tr.marker_px.size(); ++m)
+          cv::circle(worst_picture, tr.marker_px[m], 5, tr.marker_visible[m] ? cv::Scalar(255, 0, 0) : cv::Scalar(255, 200, 0), 1,
+                     cv::LINE_AA);
+        const auto& trk = pipeline.tracker();
+        tracking::draw_markers(worst_picture, trk.positions(), trk.tracked(), trk.reference(), 3);
+        cv::putText(worst_picture, "window frame " + std::to_string(k) + ", field RMS diff " + std::to_string(rms) + " px",
+                    {8, 20}, cv::FONT_HERSHEY_SIMPLEX, 0.5, {0, 255, 255}, 1, cv::LINE_AA);
+      }
+      const Peak tracked = peak(r.field), err = peak(r.field, &tm);
+      std::printf("  %5zu  %11.2f  %15.2f  %14.2f (%2d,%2d)  %11.3f  %13.3f  %15.2f (%2d,%2d)  %7d/%d/%d  %s%s%s\n", k,
+                  static_cast<double>(peak(t).norm), static_cast<double>(peak(tm).norm),
+                  static_cast<double>(tracked.norm), tracked.row, tracked.col, rms, rms_m,
+                  static_cast<double>(err.norm), err.row, err.col, r.stats.tracked, r.stats.filled, r.stats.expected,
+                  std::string(tracking::status_name(r.stats.status)).c_str(), r.stats.message.empty() ? "" : ": ",
+                  r.stats.message.c_str());
     }
-    const Peak tracked = peak(r.field);
-    std::printf("  %5zu  %11.2f  %14.2f (%2d,%2d)  %11.3f  %7d/%d/%d  %s%s%s\n", k, peak(t).norm, tracked.norm,
-                tracked.row, tracked.col, rms, r.stats.tracked, r.stats.filled, r.stats.expected,
-                std::string(tracking::status_name(r.stats.status)).c_str(), r.stats.message.empty() ? "" : ": ",
-                r.stats.message.c_str());
-  }
-  if (!picture.empty() && !worst_picture.empty()) {
-    if (!cv::imwrite(picture.string(), worst_picture)) throw IoError("cannot write " + picture.string());
-    std::printf("  worst frame: %s\n", picture.string().c_str());
+    if (pass == 0 && !picture.empty() && !worst_picture.empty()) {
+      if (!cv::imwrite(picture.string(), worst_picture)) throw IoError("cannot write " + picture.string());
+      std::printf("  worst frame: %s\n", picture.string().c_str());
+    }
   }
 }
 

@@ -39,7 +39,9 @@ int write_video(sim::EpisodeGenerator& gen, const std::vector<EventClass>& class
 /// Runs the run-time tracking pipeline over an episode's images (reference on the lead-in, as the dataset tool
 /// does) and prints per window frame: the largest true and tracked displacement, their RMS difference, the
 /// markers tracked / filled / expected and the tracker's status. If picture is given, writes the frame whose field
-/// is farthest from the truth there, with the tracked (green / red filled) and true (blue) markers.
-void print_tracked_fields(const sim::Episode& ep, const std::filesystem::path& picture = {});
+/// is farthest from the truth there, with the tracked (green / red filled) and true (blue) markers. markers > 0:
+/// then, for that many frames whose field is farthest from the true markers' field, the reference markers whose
+/// displacement is more than 1 px off their true marker's (or that are no marker), with the tracker's verdict.
+void print_tracked_fields(const sim::Episode& ep, const std::filesystem::path& picture = {}, int markers = 0);
 
 }  // namespace tactile::simtool

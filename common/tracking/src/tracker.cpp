@@ -244,6 +244,24 @@ std::string_view status_name(TrackingStatus s) {
   return "unknown";
 }
 
+std::string_view check_name(MarkerCheck c) {
+  switch (c) {
+    case MarkerCheck::Tracked:
+      return "tracked";
+    case MarkerCheck::Filled:
+      return "filled";
+    case MarkerCheck::Replaced:
+      return "replaced";
+    case MarkerCheck::Lost:
+      return "lost";
+    case MarkerCheck::Refound:
+      return "refound";
+    case MarkerCheck::Kept:
+      return "kept";
+  }
+  return "unknown";
+}
+
 MarkerTracker::MarkerTracker(TrackerOptions options, DetectorOptions detector)
     : options_(options), detector_(detector), auto_blur_(detector.blur_sigma <= 0) {
   if (options_.reference_frames < 1) {
@@ -476,6 +494,7 @@ void MarkerTracker::install_reference(std::vector<cv::Point2f> ref, bool holes) 
   previous_ = reference_;
   field_positions_ = reference_;
   tracked_.assign(reference_.size(), 1);
+  checks_.assign(reference_.size(), {});
   spacing_ = median_spacing(reference_);
   if (spacing_ <= 0) spacing_ = 8.f * radius_;
   build_neighbours();
@@ -646,6 +665,7 @@ void MarkerTracker::adopt(const cv::Mat& grey) {
     previous_.push_back(hole.last);
     field_positions_.push_back(hole.last);
     tracked_.push_back(1);
+    checks_.push_back({});
   }
   for (size_t k = ready.size(); k-- > 0;) holes_.erase(holes_.begin() + static_cast<std::ptrdiff_t>(ready[k]));
   add_neighbours(reference_.size() - ready.size());
@@ -905,6 +925,10 @@ int MarkerTracker::check_consistency(const cv::Mat& grey) {
   const size_t n = reference_.size();
   field_positions_ = positions_;
   lost_ = 0;
+  checks_.assign(n, {});
+  for (size_t i = 0; i < n; ++i) {
+    if (!tracked_[i]) checks_[i].check = MarkerCheck::Filled;
+  }
   if (options_.outlier_px <= 0) return 0;
   const float floor = options_.outlier_px * static_cast<float>(image_size_.width) / 640.f;
   std::vector<float> resid(n, 0.f);
@@ -968,16 +992,20 @@ int MarkerTracker::check_consistency(const cv::Mat& grey) {
     // surround it (not an extrapolated fit at the lattice's border, which a twist's release at the image edge put
     // 9 px off a correct track), a free marker where the fit puts it takes the track over; nothing else changes
     // (lost only when not excused, as before).
+    checks_[i].residual = resid[i];
+    checks_[i].spread = spread;
     const bool far = resid[i] > options_.lost_fraction * spacing_;
     const bool excused = resid[i] <= std::max(floor, 3.f * spread);
     if (excused && far && options_.verify_lost && options_.keep_step_fraction > 0 && surrounded(i) &&
         !moves_with_gel(i) && verify_lost(grey, i, fit[i], false) == Verdict::Refound) {
       field_positions_[i] = positions_[i];
+      checks_[i].check = MarkerCheck::Refound;
       continue;
     }
     if (!excused) {
       field_positions_[i] = fit[i];
       ++outliers;
+      checks_[i].check = MarkerCheck::Replaced;
       // Far off its neighbours' fit: the track has left its marker (clutter of the scene, a neighbour):
       // it is lost, estimated from the fit, and searched again there next frame.
       if (resid[i] > options_.lost_fraction * spacing_) {
@@ -986,14 +1014,17 @@ int MarkerTracker::check_consistency(const cv::Mat& grey) {
           const Verdict v = verify_lost(grey, i, fit[i], smooth);
           if (v == Verdict::Refound) {
             field_positions_[i] = positions_[i];
+            checks_[i].check = MarkerCheck::Refound;
             continue;
           }
           if (v == Verdict::Kept) {  // tracked, and measured: in the field as it is
             field_positions_[i] = positions_[i];
             --outliers;
+            checks_[i].check = MarkerCheck::Kept;
             continue;
           }
         }
+        checks_[i].check = MarkerCheck::Lost;
         tracked_[i] = 0;
         positions_[i] = fit[i];
         previous_[i] = fit[i];
@@ -1044,6 +1075,7 @@ void MarkerTracker::track(const cv::Mat& grey) {
     // Covered (or a scene that hides the markers): hold everything, search again next frame.
     previous_ = positions_;
     std::fill(tracked_.begin(), tracked_.end(), 0);
+    checks_.assign(n, {MarkerCheck::Filled, 0.f, 0.f});
     // field_positions_ kept as they were: the last field is held.
     stats_.status = TrackingStatus::Covered;
     stats_.tracked = count;

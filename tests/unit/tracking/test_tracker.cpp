@@ -308,7 +308,10 @@ TEST(Tracker, FillsOccludedMarkersAndRecoversThem) {
   for (int i : m) hidden_in_reference += (i >= 60 && i < 66);
   EXPECT_GE(r.stats.filled, hidden_in_reference);
   const auto tracked = p.tracker().tracked();
+  const auto checks = p.tracker().checks();  // the per-marker verdicts (diagnostics) agree with tracked()
+  ASSERT_EQ(checks.size(), tracked.size());
   for (size_t i = 0; i < m.size(); ++i) {
+    EXPECT_EQ(checks[i].check == MarkerCheck::Filled || checks[i].check == MarkerCheck::Lost, tracked[i] == 0) << i;
     if (m[i] >= 60 && m[i] < 66) {
       EXPECT_EQ(tracked[i], 0) << "hidden marker reported as tracked";
       const auto t = s.reference[static_cast<size_t>(m[i])] + motion(s.reference[static_cast<size_t>(m[i])]);

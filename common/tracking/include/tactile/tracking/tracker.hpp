@@ -126,6 +126,27 @@ struct TrackingStats {
   std::string message;      // why, for BadInput / Covered / Jump / NoReference
 };
 
+/// What the last frame's checks made of one reference marker (diagnostics; see MarkerTracker::checks()).
+enum class MarkerCheck : uint8_t {
+  Tracked = 0,   // found and consistent with its neighbours' fit
+  Filled = 1,    // not found (or dropped by the gate / one-to-one): estimated from its neighbours
+  Replaced = 2,  // found, but replaced by its neighbours' fit in the field (consistency check)
+  Lost = 3,      // found far off its neighbours' fit: counted lost, placed at the fit
+  Refound = 4,   // found far off the fit, moved to a free marker found at the fit (verify_lost)
+  Kept = 5,      // found far off the fit, kept as it is because it moves with the gel (verify_lost)
+};
+/// "tracked", "filled", "replaced", "lost", "refound", "kept".
+std::string_view check_name(MarkerCheck c);
+
+struct MarkerCheckInfo {
+  MarkerCheck check = MarkerCheck::Tracked;
+  /// Distance of the tracked position from its neighbours' fit, px (0 when there was no fit or it was filled).
+  float residual = 0.f;
+  /// The spread that excuses a residual: the median of its neighbours' residuals (with the still-patch
+  /// leave-out applied), px.
+  float spread = 0.f;
+};
+
 class MarkerTracker {
  public:
   explicit MarkerTracker(TrackerOptions options = {}, DetectorOptions detector = {});
@@ -154,6 +175,9 @@ class MarkerTracker {
   /// The positions the field is made from: positions() with inconsistent markers replaced (see
   /// TrackerOptions::outlier_px).
   std::span<const cv::Point2f> field_positions() const { return field_positions_; }
+  /// Per reference marker, what the last frame's consistency check made of it (for diagnostics:
+  /// tactile-sim describe --markers). Empty before the first tracked frame.
+  std::span<const MarkerCheckInfo> checks() const { return checks_; }
   float spacing() const { return spacing_; }
   float marker_radius() const { return radius_; }
   const TrackingStats& last_stats() const { return stats_; }
@@ -205,6 +229,7 @@ class MarkerTracker {
   // Tracking state.
   std::vector<cv::Point2f> reference_, positions_, previous_, field_positions_;
   std::vector<uint8_t> tracked_;
+  std::vector<MarkerCheckInfo> checks_;
   int lost_ = 0;                                   // tracks dropped by the consistency check in the last frame
   std::vector<std::vector<int>> neighbours_;       // the `neighbours` nearest reference markers
   std::vector<std::vector<int>> wide_neighbours_;  // twice as many (local quadratic fits)

@@ -492,6 +492,7 @@ void MarkerTracker::install_reference(std::vector<cv::Point2f> ref, bool holes) 
   reference_ = std::move(ref);
   positions_ = reference_;
   previous_ = reference_;
+  was_tracked_.assign(reference_.size(), 1);
   field_positions_ = reference_;
   tracked_.assign(reference_.size(), 1);
   checks_.assign(reference_.size(), {});
@@ -663,6 +664,7 @@ void MarkerTracker::adopt(const cv::Mat& grey) {
     reference_.push_back(hole.sum * (1.f / static_cast<float>(hole.hits)));
     positions_.push_back(hole.last);
     previous_.push_back(hole.last);
+    was_tracked_.push_back(0);  // no step measured yet
     field_positions_.push_back(hole.last);
     tracked_.push_back(1);
     checks_.push_back({});
@@ -862,6 +864,7 @@ void MarkerTracker::fill(const std::vector<cv::Point2f>& found, const std::vecto
     next[i] = reference_[i] + disp;
   }
   previous_ = positions_;
+  was_tracked_ = tracked_;
   positions_ = std::move(next);
   tracked_ = ok;
 }
@@ -883,8 +886,15 @@ bool MarkerTracker::surrounded(size_t i) const {
 
 bool MarkerTracker::moves_with_gel(size_t i) const {
   // Track i's step this frame within keep_step_fraction spacings of the fit of its tracked neighbours' steps.
+  // Only measured steps count: a marker filled (or counted lost and placed at its neighbours' fit) in the last
+  // frame has the error of that estimate as its "step" when found again, up to 10 px where the field is steeper
+  // than the fit (a thin edge pressed into the gel), and a few such neighbours made a correct, still track there
+  // look as if it left the gel.
+  if (!was_tracked_[i]) return false;
+  std::vector<uint8_t> stepped(tracked_.size());
+  for (size_t j = 0; j < stepped.size(); ++j) stepped[j] = tracked_[j] && was_tracked_[j];
   std::vector<cv::Point2f> pts, vals;
-  gather(options_.quadratic_fits ? wide_neighbours_[i] : neighbours_[i], tracked_, reference_, positions_, previous_,
+  gather(options_.quadratic_fits ? wide_neighbours_[i] : neighbours_[i], stepped, reference_, positions_, previous_,
          pts, vals);
   if (pts.size() < 4) return false;
   cv::Point2f step_fit;

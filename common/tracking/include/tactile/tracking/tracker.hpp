@@ -229,6 +229,7 @@ class MarkerTracker {
   // Tracking state.
   std::vector<cv::Point2f> reference_, positions_, previous_, field_positions_;
   std::vector<uint8_t> tracked_;
+  std::vector<uint8_t> was_tracked_;  // tracked_ of the frame before: positions_ - previous_ is a measured step
   std::vector<MarkerCheckInfo> checks_;
   int lost_ = 0;                                   // tracks dropped by the consistency check in the last frame
   std::vector<std::vector<int>> neighbours_;       // the `neighbours` nearest reference markers

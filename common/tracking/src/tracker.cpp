@@ -75,6 +75,7 @@ bool affine_at(cv::Point2f centre, std::span<const cv::Point2f> pts, std::span<c
 // Like affine_at, with a quadratic model when there are at least 9 points (the gel's deformation around a
 // contact, a twist core and its decay, is smooth but not affine over two marker spacings). scale: the
 // coordinates' typical size (the spacing), for conditioning.
+constexpr double kMaxQuadraticGain = 10.0;
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
 __attribute__((target_clones("arch=x86-64-v3", "default")))
 #endif
@@ -114,6 +115,14 @@ bool local_fit_at(cv::Point2f centre, std::span<const cv::Point2f> pts, std::spa
     cu[r] = atb[r][0];
     cv[r] = atb[r][1];
   }
+  // Determined by the points only if its value at the centre does not amplify their noise: the variance gain
+  // e0' (A'A)^-1 e0 is 0.3..1 for neighbours around a marker of the lattice (up to 3 seen; above 10 the affine fit
+  // is used), but hundreds when they lie in two columns or rows with the marker's own one missing (its column of
+  // markers untracked beside a thin edge pressed into the gel): x^2 is then fitted to the sub-pixel scatter of the
+  // columns, and steps below 1 px became a fit 7 px off at the marker (rcond still 1e-5, above the test above).
+  double e0[6] = {1, 0, 0, 0, 0, 0};
+  chol.solve(e0);
+  if (e0[0] > kMaxQuadraticGain) return affine_at(centre, pts, vals, out);
   chol.solve(cu);
   chol.solve(cv);
   out = {static_cast<float>(cu[0]), static_cast<float>(cv[0])};

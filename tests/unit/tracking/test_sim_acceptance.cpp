@@ -31,6 +31,17 @@ void print(const char* what, const eval::Score& s) {
       what, s.frames, s.median_error(), s.percentile_error(0.9), s.percentile_error(0.99), s.field_marker_rmse(),
       s.field_rmse(), s.field_clean_rmse(), 100.0 * s.tracked_fraction(), s.swaps, s.spurious_reference, s.bad_status);
 }
+
+// Runs a fresh pipeline over an episode and calls fn(field, truth) for every frame of the labelled window.
+template <typename Fn>
+void for_each_window_field(const sim::Episode& ep, Fn fn) {
+  Pipeline p;
+  FrameResult r;
+  for (size_t f = 0; f < ep.images.size(); ++f) {
+    p.process(ep.images[f], r);
+    if (static_cast<int>(f) >= ep.window_begin) fn(r.field, ep.truth[f]);
+  }
+}
 }  // namespace
 
 TEST(SimRegression, AllClassesAt640Typical) {
@@ -125,14 +136,10 @@ TEST(SimRegression, UntouchedGelDoesNotFollowTheScene) {
   sim::EpisodeGenerator gen(cfg);
   const auto ep = gen.generate(EventClass::Noncontact, 14415405970037625875ULL);
   ASSERT_NE(ep.script.description.find("absent"), std::string::npos) << ep.script.description;
-  Pipeline p;
-  FrameResult r;
   float worst = 0.f;
-  for (size_t f = 0; f < ep.images.size(); ++f) {
-    p.process(ep.images[f], r);
-    if (static_cast<int>(f) < ep.window_begin) continue;
-    for (size_t c = 0; c < r.field.size(); ++c) worst = std::max(worst, std::hypot(r.field.dx[c], r.field.dy[c]));
-  }
+  for_each_window_field(ep, [&](const Field& field, const sim::FrameTruth&) {
+    for (size_t c = 0; c < field.size(); ++c) worst = std::max(worst, std::hypot(field.dx[c], field.dy[c]));
+  });
   std::printf("untouched gel, noncontact episode: largest tracked displacement %.2f px (before the still-patch test "
               "11.05 px; truth < 0.9 px)\n", worst);
   EXPECT_LT(worst, 7.f);
@@ -157,5 +164,34 @@ TEST(SimRegression, SlipEpisodesOnceSwappedKeepTheirIdentities) {
     std::printf("rotational slip seed %llu: swaps %ld, field RMSE %.3f px\n", static_cast<unsigned long long>(seed),
                 s.swaps, s.field_marker_rmse());
     EXPECT_EQ(s.swaps, 0) << "seed " << seed;
+  }
+}
+
+// Stable contacts of thin-edge objects that the shipped classifier read as slip (docs/tracking.md, "Thin edges
+// pressed into the gel"): the largest error of the tracked field against the true markers' field over the
+// labelled window. Training objects, 640x480 typical bgr8, scene seed 1 (`tactile-sim describe -c stable SEED
+// --fields`). box_edge 2.1 N, seed 8448849753441664617: a correct track beside the edge, judged lost against a
+// quadratic fit of neighbours in two columns only (its own column untracked), was "re-found" on a checker corner
+// of the box 12 px off: one frame at 13.97 px (6.16 px after local fits dropped their ill-posed quadratics).
+TEST(SimRegression, ThinEdgeStableContactsHaveNoSpikes) {
+  sim::SimConfig cfg;
+  cfg.sensor = sim::SensorModel::fv640();
+  sim::EpisodeGenerator gen(cfg);
+  struct Case {
+    uint64_t seed;
+    float bound;  // px
+  };
+  for (const Case c : {Case{8448849753441664617ULL, 9.f}}) {
+    const auto ep = gen.generate(EventClass::Stable, c.seed);
+    float worst = 0.f;
+    for_each_window_field(ep, [&](const Field& field, const sim::FrameTruth& t) {
+      const Field truth = interpolate_field(t.marker_ref_px, t.marker_px, {},
+                                            GridSpec::from_bounds(field.bounds, field.rows, field.cols));
+      for (size_t g = 0; g < field.size(); ++g)
+        worst = std::max(worst, std::hypot(field.dx[g] - truth.dx[g], field.dy[g] - truth.dy[g]));
+    });
+    std::printf("stable seed %llu (%s): largest field error over the window %.2f px\n",
+                static_cast<unsigned long long>(c.seed), ep.script.description.c_str(), worst);
+    EXPECT_LT(worst, c.bound) << "seed " << c.seed;
   }
 }

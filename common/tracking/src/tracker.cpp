@@ -505,6 +505,9 @@ void MarkerTracker::install_reference(std::vector<cv::Point2f> ref, bool holes) 
   field_positions_ = reference_;
   tracked_.assign(reference_.size(), 1);
   checks_.assign(reference_.size(), {});
+  history_.clear();
+  run_.clear();
+  history_at_ = 0;
   spacing_ = median_spacing(reference_);
   if (spacing_ <= 0) spacing_ = 8.f * radius_;
   build_neighbours();
@@ -878,6 +881,42 @@ void MarkerTracker::fill(const std::vector<cv::Point2f>& found, const std::vecto
   tracked_ = ok;
 }
 
+void MarkerTracker::remember() {
+  // The last drift_frames frames' positions (a ring) and how many frames in a row each marker has been tracked.
+  const size_t n = reference_.size();
+  const auto k = static_cast<size_t>(std::max(0, options_.drift_frames));
+  if (k == 0) return;
+  if (history_.size() != k) history_.assign(k, {});
+  for (auto& h : history_) h.resize(n, positions_[0]);
+  run_.resize(n, 0);
+  for (size_t i = 0; i < n; ++i) run_[i] = tracked_[i] ? run_[i] + 1 : 0;
+  history_[history_at_] = positions_;
+  history_at_ = (history_at_ + 1) % k;
+}
+
+bool MarkerTracker::slides_over_still_gel(size_t i) const {
+  // A track that moved over the last drift_frames frames while its neighbours, tracked all along, stood (a stable
+  // contact, an untouched gel): its marker did not move, the track follows the scene (the tip of a dark stick of
+  // the scene sliding past a marker at 1 px per frame, too slow for the step test, 16 px off in 25 frames beside a
+  // thin edge, where the neighbours' fit residuals are large and excused it).
+  const auto k = static_cast<size_t>(std::max(0, options_.drift_frames));
+  if (k == 0 || history_.size() != k || i >= run_.size() || run_[i] < static_cast<int>(k)) return false;
+  const auto& then = history_[history_at_];  // the positions drift_frames frames ago
+  std::vector<float> xs, ys, moved;
+  for (int jj : neighbours_[i]) {
+    const auto j = static_cast<size_t>(jj);
+    if (j >= run_.size() || !tracked_[j] || run_[j] < static_cast<int>(k)) continue;
+    const cv::Point2f m = positions_[j] - then[j];
+    xs.push_back(m.x);
+    ys.push_back(m.y);
+    moved.push_back(std::hypot(m.x, m.y));
+  }
+  if (moved.size() < 3) return false;
+  const float still = options_.drift_still_px * static_cast<float>(image_size_.width) / 640.f;
+  if (median_of(moved) >= still) return false;
+  return dist(positions_[i] - then[i], median_point(xs, ys)) > options_.drift_fraction * spacing_;
+}
+
 bool MarkerTracker::surrounded(size_t i) const {
   // Marker i at least half a spacing inside the box of its wide neighbours' reference positions.
   float x0 = 1e30f, x1 = -1e30f, y0 = 1e30f, y1 = -1e30f;
@@ -1014,7 +1053,8 @@ int MarkerTracker::check_consistency(const cv::Mat& grey) {
     checks_[i].residual = resid[i];
     checks_[i].spread = spread;
     const bool far = resid[i] > options_.lost_fraction * spacing_;
-    const bool excused = resid[i] <= std::max(floor, 3.f * spread);
+    const bool slides = resid[i] > floor && slides_over_still_gel(i);
+    const bool excused = resid[i] <= std::max(floor, 3.f * spread) && !slides;
     if (excused && far && options_.verify_lost && options_.keep_step_fraction > 0 && surrounded(i) &&
         !moves_with_gel(i) && verify_lost(grey, i, fit[i], false) == Verdict::Refound) {
       field_positions_[i] = positions_[i];
@@ -1029,7 +1069,7 @@ int MarkerTracker::check_consistency(const cv::Mat& grey) {
       // it is lost, estimated from the fit, and searched again there next frame.
       if (resid[i] > options_.lost_fraction * spacing_) {
         if (options_.verify_lost) {
-          const bool smooth = options_.keep_step_fraction > 0 && !still_around(i) && moves_with_gel(i);
+          const bool smooth = options_.keep_step_fraction > 0 && !slides && !still_around(i) && moves_with_gel(i);
           const Verdict v = verify_lost(grey, i, fit[i], smooth);
           if (v == Verdict::Refound) {
             field_positions_[i] = positions_[i];
@@ -1094,6 +1134,7 @@ void MarkerTracker::track(const cv::Mat& grey) {
     // Covered (or a scene that hides the markers): hold everything, search again next frame.
     previous_ = positions_;
     std::fill(tracked_.begin(), tracked_.end(), 0);
+    remember();
     checks_.assign(n, {MarkerCheck::Filled, 0.f, 0.f});
     // field_positions_ kept as they were: the last field is held.
     stats_.status = TrackingStatus::Covered;
@@ -1119,6 +1160,7 @@ void MarkerTracker::track(const cv::Mat& grey) {
   stats_.tracked = count - lost_;
   stats_.filled = static_cast<int>(n) - stats_.tracked;
   if (status == TrackingStatus::Ok && !holes_.empty()) adopt(grey);
+  remember();
 }
 
 }  // namespace tactile::tracking

@@ -173,6 +173,10 @@ TEST(SimRegression, SlipEpisodesOnceSwappedKeepTheirIdentities) {
 // --fields`). box_edge 2.1 N, seed 8448849753441664617: a correct track beside the edge, judged lost against a
 // quadratic fit of neighbours in two columns only (its own column untracked), was "re-found" on a checker corner
 // of the box 12 px off: one frame at 13.97 px (6.16 px after local fits dropped their ill-posed quadratics).
+// box_edge 4.1 N, seed 506293082734775363: a track recovered onto the tip of a dark stick of the scene beside its
+// (hidden) marker slid with it at about 1 px per frame, excused by its neighbours' residuals in the steep field
+// beside the edge (8 px): 16.02 px in the last frame, 14.98 px since a track sliding over a still gel is not
+// excused (TrackerOptions::drift_frames; lost once, it is re-found on the same stick, so not far less).
 TEST(SimRegression, ThinEdgeStableContactsHaveNoSpikes) {
   sim::SimConfig cfg;
   cfg.sensor = sim::SensorModel::fv640();
@@ -181,7 +185,7 @@ TEST(SimRegression, ThinEdgeStableContactsHaveNoSpikes) {
     uint64_t seed;
     float bound;  // px
   };
-  for (const Case c : {Case{8448849753441664617ULL, 9.f}}) {
+  for (const Case c : {Case{8448849753441664617ULL, 9.f}, Case{506293082734775363ULL, 15.5f}}) {
     const auto ep = gen.generate(EventClass::Stable, c.seed);
     float worst = 0.f;
     for_each_window_field(ep, [&](const Field& field, const sim::FrameTruth& t) {

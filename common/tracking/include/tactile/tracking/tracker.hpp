@@ -25,7 +25,8 @@
 //     flagged; they are searched again next frame (recovery).
 //  7. consistency: markers whose displacement disagrees with their neighbours' fit are replaced by the fit
 //     in field_positions() (they stay tracked), and counted lost when far off (lost_fraction) unless verified
-//     (verify_lost: a marker found where the fit puts it takes the track over; a smooth step keeps it);
+//     (verify_lost: a marker found where the fit puts it takes the track over; a smooth step keeps it); a track
+//     that slid over the last drift_frames frames while its neighbours stood is never excused (drift_frames);
 //  8. adoption: the reference lattice's holes (markers missing from it) are searched while the gel around them
 //     is still; a marker found there steadily joins the reference (appended, see adopt_markers).
 // If fewer than half the markers are found the whole frame is searched and a global shift voted between
@@ -113,6 +114,12 @@ struct TrackerOptions {
   /// disagrees with theirs is verified too (re-found only: otherwise it stays as it is).
   bool verify_lost = true;
   float keep_step_fraction = 0.05f;
+  /// A track that moved more than drift_fraction spacings over the last drift_frames frames (tracked in all) while
+  /// its neighbours tracked as long moved less than drift_still_px (x width / 640, median) slides with the scene
+  /// over a still gel: never excused by its neighbours' spread (replaced in the field, lost when far). 0: off.
+  int drift_frames = 10;
+  float drift_still_px = 1.0f;
+  float drift_fraction = 0.2f;
 };
 
 struct TrackingStats {
@@ -210,6 +217,8 @@ class MarkerTracker {
   Verdict verify_lost(const cv::Mat& grey, size_t i, cv::Point2f fit, bool smooth);
   bool moves_with_gel(size_t i) const;
   bool surrounded(size_t i) const;
+  void remember();
+  bool slides_over_still_gel(size_t i) const;
 
   TrackerOptions options_;
   MarkerDetector detector_;
@@ -231,6 +240,9 @@ class MarkerTracker {
   std::vector<uint8_t> tracked_;
   std::vector<uint8_t> was_tracked_;  // tracked_ of the frame before: positions_ - previous_ is a measured step
   std::vector<MarkerCheckInfo> checks_;
+  std::vector<std::vector<cv::Point2f>> history_;  // positions_ of the last drift_frames frames (a ring)
+  size_t history_at_ = 0;                           // the oldest of them
+  std::vector<int> run_;                            // frames in a row each marker was tracked
   int lost_ = 0;                                   // tracks dropped by the consistency check in the last frame
   std::vector<std::vector<int>> neighbours_;       // the `neighbours` nearest reference markers
   std::vector<std::vector<int>> wide_neighbours_;  // twice as many (local quadratic fits)

@@ -267,6 +267,8 @@ std::string_view check_name(MarkerCheck c) {
       return "refound";
     case MarkerCheck::Kept:
       return "kept";
+    case MarkerCheck::Trusted:
+      return "trusted";
   }
   return "unknown";
 }
@@ -505,6 +507,7 @@ void MarkerTracker::install_reference(std::vector<cv::Point2f> ref, bool holes) 
   field_positions_ = reference_;
   tracked_.assign(reference_.size(), 1);
   checks_.assign(reference_.size(), {});
+  score_.assign(reference_.size(), 0.f);
   history_.clear();
   run_.clear();
   history_at_ = 0;
@@ -680,6 +683,7 @@ void MarkerTracker::adopt(const cv::Mat& grey) {
     field_positions_.push_back(hole.last);
     tracked_.push_back(1);
     checks_.push_back({});
+    score_.push_back(0.f);  // not measured in this frame's tracking: not trusted over its neighbours' fit
   }
   for (size_t k = ready.size(); k-- > 0;) holes_.erase(holes_.begin() + static_cast<std::ptrdiff_t>(ready[k]));
   add_neighbours(reference_.size() - ready.size());
@@ -708,7 +712,8 @@ void MarkerTracker::set_reference(std::span<const cv::Point2f> reference, cv::Si
 }
 
 int MarkerTracker::track_pass(const cv::Mat& grey, std::span<const cv::Point2f> predicted,
-                              std::vector<cv::Point2f>& found, std::vector<uint8_t>& ok) const {
+                              std::vector<cv::Point2f>& found, std::vector<uint8_t>& ok,
+                              std::vector<float>& score) const {
   const float search = std::max(1.f, options_.search_fraction * spacing_);
   int count = 0;
   for (size_t i = 0; i < predicted.size(); ++i) {
@@ -719,6 +724,7 @@ int MarkerTracker::track_pass(const cv::Mat& grey, std::span<const cv::Point2f> 
     auto d = detector_.refine(grey, predicted[i], search, radius_);
     if (d && dist(d->position, predicted[i]) <= search + radius_) {
       found[i] = d->position;
+      score[i] = d->score;
       ok[i] = 1;
       ++count;
     }
@@ -769,7 +775,7 @@ void MarkerTracker::one_to_one(std::span<const cv::Point2f> predicted, const std
 }
 
 int MarkerTracker::grow(const cv::Mat& grey, std::vector<cv::Point2f>& predicted, std::vector<cv::Point2f>& found,
-                        std::vector<uint8_t>& ok) const {
+                        std::vector<uint8_t>& ok, std::vector<float>& score) const {
   // Missed markers are searched again where their found neighbours' displacements put them (affine fit about
   // the marker: exact for a locally rotating, sliding or dilating gel), ring by ring from the found ones
   // inward, so a patch that moved too far for the constant-velocity prediction (the release of a twist, the
@@ -806,6 +812,7 @@ int MarkerTracker::grow(const cv::Mat& grey, std::vector<cv::Point2f>& predicted
       }
       if (claimed) continue;
       found[i] = d->position;
+      score[i] = d->score;
       ok[i] = 2;  // found this round: used as a neighbour from the next round on
       ++added;
     }
@@ -973,6 +980,7 @@ MarkerTracker::Verdict MarkerTracker::verify_lost(const cv::Mat& grey, size_t i,
     if (free) {
       positions_[i] = d->position;
       previous_[i] = d->position;
+      score_[i] = d->score;
       return Verdict::Refound;
     }
   }
@@ -1061,6 +1069,14 @@ int MarkerTracker::check_consistency(const cv::Mat& grey) {
       checks_[i].check = MarkerCheck::Refound;
       continue;
     }
+    if (!excused && !far && !slides && options_.trusted_ncc > 0 && score_[i] >= options_.trusted_ncc) {
+      // Off its neighbours' fit, but a clean disc where it was found: the marker is measured, the fit is what
+      // departs (beside a thin edge pressed into the gel the field changes by 7-12 px over one spacing, and correct
+      // tracks correlating at 0.9-1.0, 0.02-0.3 px from their markers, were left to the spline). Clutter that biases
+      // a marker lowers its correlation (0.6-0.7 seen for tracks 2 px off on a checkered box).
+      checks_[i].check = MarkerCheck::Trusted;
+      continue;
+    }
     if (!excused) {
       field_positions_[i] = fit[i];
       ++outliers;
@@ -1100,9 +1116,10 @@ void MarkerTracker::track(const cv::Mat& grey) {
   std::vector<cv::Point2f> predicted(n), found(n);
   for (size_t i = 0; i < n; ++i) predicted[i] = positions_[i] + (positions_[i] - previous_[i]);
   std::vector<uint8_t> ok(n, 0);
-  track_pass(grey, predicted, found, ok);
+  std::vector<float> score(n, 0.f);
+  track_pass(grey, predicted, found, ok, score);
   enforce_consistency(predicted, found, ok);
-  if (std::count(ok.begin(), ok.end(), 1) > 0) grow(grey, predicted, found, ok);
+  if (std::count(ok.begin(), ok.end(), 1) > 0) grow(grey, predicted, found, ok, score);
   one_to_one(predicted, found, ok);
   int count = static_cast<int>(std::count(ok.begin(), ok.end(), 1));
 
@@ -1114,14 +1131,16 @@ void MarkerTracker::track(const cv::Mat& grey) {
       std::vector<cv::Point2f> shifted(n), found2(n);
       for (size_t i = 0; i < n; ++i) shifted[i] = predicted[i] + shift;
       std::vector<uint8_t> ok2(n, 0);
-      track_pass(grey, shifted, found2, ok2);
+      std::vector<float> score2(n, 0.f);
+      track_pass(grey, shifted, found2, ok2, score2);
       enforce_consistency(shifted, found2, ok2);
-      if (std::count(ok2.begin(), ok2.end(), 1) > 0) grow(grey, shifted, found2, ok2);
+      if (std::count(ok2.begin(), ok2.end(), 1) > 0) grow(grey, shifted, found2, ok2, score2);
       one_to_one(shifted, found2, ok2);
       const int count2 = static_cast<int>(std::count(ok2.begin(), ok2.end(), 1));
       if (count2 > count) {
         found = std::move(found2);
         ok = std::move(ok2);
+        score = std::move(score2);
         count = count2;
         status = TrackingStatus::Jump;
         message = "marker set jumped by (" + std::to_string(shift.x) + ", " + std::to_string(shift.y) + ") px";
@@ -1153,6 +1172,7 @@ void MarkerTracker::track(const cv::Mat& grey) {
     message = "median marker step " + std::to_string(stats_.median_step) + " px";
   }
   fill(found, ok);
+  score_ = std::move(score);
   if (status == TrackingStatus::Jump) previous_ = positions_;  // a jump is no velocity to extrapolate
   stats_.outliers = check_consistency(grey);
   stats_.status = status;

@@ -58,6 +58,8 @@ TEST(SimRegression, AllClassesAt640Typical) {
     }
   }
   print("640x480 typical, 7 classes x 3", total);
+  // Seen 2026-12-21 with well-correlated tracks kept in the field off their neighbours' fit (trusted_ncc 0.9; the
+  // three changes before, for thin edges: 0.600 -> 0.599 px): median 0.066 px, field RMSE 0.559 px, 93.23 %, 0 swaps.
   // Seen 2026-12-21 with the adoption up to 2 px of neighbour displacement (adopt_still_px): median 0.066 px, field
   // RMSE 0.600 px, 93.23 % tracked, 0 swaps.
   // Seen 2026-12-21 with reference markers off their lattice site replaced or dropped (lattice_fraction 0.15):
@@ -76,7 +78,7 @@ TEST(SimRegression, AllClassesAt640Typical) {
   EXPECT_LE(total.median_error(), 0.1);  // the target
   // Not reachable with this truth: the field of the true markers visible in each frame, perfectly tracked, is
   // 0.288 px from the field of all true markers on these episodes (diag_tracking 640 3, "floor").
-  EXPECT_LE(total.field_marker_rmse(), 0.615);
+  EXPECT_LE(total.field_marker_rmse(), 0.575);
   EXPECT_GE(total.tracked_fraction(), 0.93);
   EXPECT_LE(total.swaps, 2);
 }
@@ -96,6 +98,8 @@ TEST(SimRegression, TenThousandSlipFramesAt320) {
     }
   }
   print("320x240 typical, slip classes", total);
+  // Seen 2026-12-21 with well-correlated tracks kept in the field off their neighbours' fit (trusted_ncc 0.9; the
+  // changes before, for thin edges: 0.294 -> 0.293 px): 0.062 px, 0.279 px, 97.06 %, 1 swap.
   // Seen 2026-12-21 with the adoption up to 2 px of neighbour displacement: 0.062 px, 0.294 px, 97.06 %, 1 swap.
   // Seen 2026-12-21 with that verification limited to tracks their neighbours surround: 0.062 px, 0.294 px,
   // 96.95 %, 1 swap (seed 50072, a rolling episode's last frame; 640x480 unchanged).
@@ -122,7 +126,7 @@ TEST(SimRegression, TenThousandSlipFramesAt320) {
   EXPECT_LE(total.swaps, 3);
   EXPECT_GE(total.tracked_fraction(), 0.969);
   EXPECT_LE(total.median_error(), 0.1);  // the target
-  EXPECT_LE(total.field_marker_rmse(), 0.30);
+  EXPECT_LE(total.field_marker_rmse(), 0.285);
 }
 
 // A track that drifts onto a marker-sized dark dot of the scene behind an untouched gel inflates its

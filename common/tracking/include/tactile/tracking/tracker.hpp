@@ -27,6 +27,7 @@
 //     in field_positions() (they stay tracked), and counted lost when far off (lost_fraction) unless verified
 //     (verify_lost: a marker found where the fit puts it takes the track over; a smooth step keeps it); a track
 //     that slid over the last drift_frames frames while its neighbours stood is never excused (drift_frames);
+//     one that correlates with the marker's disc at trusted_ncc or better stays in the field unless far off;
 //  8. adoption: the reference lattice's holes (markers missing from it) are searched while the gel around them
 //     is still; a marker found there steadily joins the reference (appended, see adopt_markers).
 // If fewer than half the markers are found the whole frame is searched and a global shift voted between
@@ -120,6 +121,11 @@ struct TrackerOptions {
   int drift_frames = 10;
   float drift_still_px = 1.0f;
   float drift_fraction = 0.2f;
+  /// A tracked marker that the consistency check would replace (off its neighbours' fit, but less than
+  /// lost_fraction spacings, and not sliding over a still gel) stays in the field when its disc correlation
+  /// (Detection::score) is at least this: a clean marker is measured better than the fit predicts it where the
+  /// field is steeper than the fit. 0: off (replaced as before).
+  float trusted_ncc = 0.9f;
 };
 
 struct TrackingStats {
@@ -141,8 +147,9 @@ enum class MarkerCheck : uint8_t {
   Lost = 3,      // found far off its neighbours' fit: counted lost, placed at the fit
   Refound = 4,   // found far off the fit, moved to a free marker found at the fit (verify_lost)
   Kept = 5,      // found far off the fit, kept as it is because it moves with the gel (verify_lost)
+  Trusted = 6,   // found off the fit (not far), kept in the field for its disc correlation (trusted_ncc)
 };
-/// "tracked", "filled", "replaced", "lost", "refound", "kept".
+/// "tracked", "filled", "replaced", "lost", "refound", "kept", "trusted".
 std::string_view check_name(MarkerCheck c);
 
 struct MarkerCheckInfo {
@@ -203,13 +210,13 @@ class MarkerTracker {
   std::vector<Detection> complete_lattice(const cv::Mat& grey, const std::vector<cv::Point2f>& candidates) const;
   void track(const cv::Mat& grey);
   int track_pass(const cv::Mat& grey, std::span<const cv::Point2f> predicted, std::vector<cv::Point2f>& found,
-                 std::vector<uint8_t>& ok) const;
+                 std::vector<uint8_t>& ok, std::vector<float>& score) const;
   void enforce_consistency(std::span<const cv::Point2f> predicted, std::vector<cv::Point2f>& found,
                            std::vector<uint8_t>& ok) const;
   void one_to_one(std::span<const cv::Point2f> predicted, const std::vector<cv::Point2f>& found,
                   std::vector<uint8_t>& ok) const;
   int grow(const cv::Mat& grey, std::vector<cv::Point2f>& predicted, std::vector<cv::Point2f>& found,
-           std::vector<uint8_t>& ok) const;
+           std::vector<uint8_t>& ok, std::vector<float>& score) const;
   bool vote_shift(const cv::Mat& grey, std::span<const cv::Point2f> predicted, cv::Point2f& shift) const;
   void fill(const std::vector<cv::Point2f>& found, const std::vector<uint8_t>& ok);
   int check_consistency(const cv::Mat& grey);
@@ -240,6 +247,7 @@ class MarkerTracker {
   std::vector<uint8_t> tracked_;
   std::vector<uint8_t> was_tracked_;  // tracked_ of the frame before: positions_ - previous_ is a measured step
   std::vector<MarkerCheckInfo> checks_;
+  std::vector<float> score_;  // disc correlation of each marker's detection in the last frame (0: not found)
   std::vector<std::vector<cv::Point2f>> history_;  // positions_ of the last drift_frames frames (a ring)
   size_t history_at_ = 0;                           // the oldest of them
   std::vector<int> run_;                            // frames in a row each marker was tracked

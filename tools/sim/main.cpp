@@ -141,9 +141,9 @@ int main(int argc, char** argv) {
                          "with --fields: for the N window frames whose field is farthest from the field of the true "
                          "markers, list the reference markers whose displacement is more than 1 px off their true "
                          "marker's (or that stand for no marker): true marker, visible, the tracker's verdict "
-                         "(tracked, filled, replaced by the consistency check, lost, refound, kept, trusted), displacement, "
-                         "position and reference errors px, disc correlation at the tracked position, the "
-                         "neighbours' fit residual and spread px");
+                         "(tracked, filled, replaced by the consistency check, lost, refound, kept, trusted), "
+                         "displacement, position and reference errors px, disc correlation at the tracked position, "
+                         "the neighbours' fit residual and spread px");
     describe_common.add(*describe);
 
     tactile::cli::parse(app, argc, argv);

@@ -295,8 +295,9 @@ void print_tracked_fields(const sim::Episode& ep, const std::filesystem::path& p
     tracking::Pipeline pipeline;
     tracking::FrameResult r;
     if (pass == 0) {
-      std::printf("  frame  true max px  markers' max px  tracked max px (cell)  RMS diff px  vs markers px  "
-                  "largest error px (cell)  tracked/filled/expected  status\n");
+      std::printf(
+          "  frame  true max px  markers' max px  tracked max px (cell)  RMS diff px  vs markers px  "
+          "largest error px (cell)  tracked/filled/expected  status\n");
     }
     double worst = -1;
     cv::Mat worst_picture;
@@ -309,9 +310,9 @@ void print_tracked_fields(const sim::Episode& ep, const std::filesystem::path& p
       const auto& tr = ep.truth[i];
       // The field of all true markers through the same interpolation (what a perfect tracker would produce;
       // the simulator's field samples the physics between the markers too).
-      const Field tm = tracking::interpolate_field(tr.marker_ref_px, tr.marker_px, {},
-                                                   tracking::GridSpec::from_bounds(r.field.bounds, r.field.rows,
-                                                                                   r.field.cols));
+      const Field tm =
+          tracking::interpolate_field(tr.marker_ref_px, tr.marker_px, {},
+                                      tracking::GridSpec::from_bounds(r.field.bounds, r.field.rows, r.field.cols));
       const double rms = rms_difference(r.field, t), rms_m = rms_difference(r.field, tm);
       if (pass == 1) {
         if (std::find(detail.begin(), detail.end(), k) == detail.end()) continue;
@@ -327,15 +328,18 @@ void print_tracked_fields(const sim::Episode& ep, const std::filesystem::path& p
         // from the reference; blue: the true positions) over the image.
         worst = rms;
         const cv::Mat& img = ep.images[i];
-        if (img.channels() == 1) cv::cvtColor(img, worst_picture, cv::COLOR_GRAY2BGR);
-        else worst_picture = img.clone();
+        if (img.channels() == 1)
+          cv::cvtColor(img, worst_picture, cv::COLOR_GRAY2BGR);
+        else
+          worst_picture = img.clone();
         for (size_t m = 0; m < tr.marker_px.size(); ++m)
-          cv::circle(worst_picture, tr.marker_px[m], 5, tr.marker_visible[m] ? cv::Scalar(255, 0, 0) : cv::Scalar(255, 200, 0), 1,
-                     cv::LINE_AA);
+          cv::circle(worst_picture, tr.marker_px[m], 5,
+                     tr.marker_visible[m] ? cv::Scalar(255, 0, 0) : cv::Scalar(255, 200, 0), 1, cv::LINE_AA);
         const auto& trk = pipeline.tracker();
         tracking::draw_markers(worst_picture, trk.positions(), trk.tracked(), trk.reference(), 3);
-        cv::putText(worst_picture, "window frame " + std::to_string(k) + ", field RMS diff " + std::to_string(rms) + " px",
-                    {8, 20}, cv::FONT_HERSHEY_SIMPLEX, 0.5, {0, 255, 255}, 1, cv::LINE_AA);
+        cv::putText(worst_picture,
+                    "window frame " + std::to_string(k) + ", field RMS diff " + std::to_string(rms) + " px", {8, 20},
+                    cv::FONT_HERSHEY_SIMPLEX, 0.5, {0, 255, 255}, 1, cv::LINE_AA);
       }
       const Peak tracked = peak(r.field), err = peak(r.field, &tm);
       std::printf("  %5zu  %11.2f  %15.2f  %14.2f (%2d,%2d)  %11.3f  %13.3f  %15.2f (%2d,%2d)  %7d/%d/%d  %s%s%s\n", k,

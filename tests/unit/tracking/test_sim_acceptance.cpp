@@ -59,7 +59,8 @@ TEST(SimRegression, AllClassesAt640Typical) {
   }
   print("640x480 typical, 7 classes x 3", total);
   // Seen 2026-12-21 with well-correlated tracks kept in the field off their neighbours' fit (trusted_ncc 0.9; the
-  // three changes before, for thin edges: 0.600 -> 0.599 px): median 0.066 px, field RMSE 0.559 px, 93.23 %, 0 swaps.
+  // three changes before, for thin edges: 0.600 -> 0.599 px): median 0.066 px, field RMSE 0.559 px, 93.23 %,
+  // 0 swaps.
   // Seen 2026-12-21 with the adoption up to 2 px of neighbour displacement (adopt_still_px): median 0.066 px, field
   // RMSE 0.600 px, 93.23 % tracked, 0 swaps.
   // Seen 2026-12-21 with reference markers off their lattice site replaced or dropped (lattice_fraction 0.15):

@@ -249,8 +249,8 @@ class MarkerTracker {
   std::vector<MarkerCheckInfo> checks_;
   std::vector<float> score_;  // disc correlation of each marker's detection in the last frame (0: not found)
   std::vector<std::vector<cv::Point2f>> history_;  // positions_ of the last drift_frames frames (a ring)
-  size_t history_at_ = 0;                           // the oldest of them
-  std::vector<int> run_;                            // frames in a row each marker was tracked
+  size_t history_at_ = 0;                          // the oldest of them
+  std::vector<int> run_;                           // frames in a row each marker was tracked
   int lost_ = 0;                                   // tracks dropped by the consistency check in the last frame
   std::vector<std::vector<int>> neighbours_;       // the `neighbours` nearest reference markers
   std::vector<std::vector<int>> wide_neighbours_;  // twice as many (local quadratic fits)

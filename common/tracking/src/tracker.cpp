@@ -909,6 +909,13 @@ bool MarkerTracker::slides_over_still_gel(size_t i) const {
   const auto k = static_cast<size_t>(std::max(0, options_.drift_frames));
   if (k == 0 || history_.size() != k || i >= run_.size() || run_[i] < static_cast<int>(k)) return false;
   const auto& then = history_[history_at_];  // the positions drift_frames frames ago
+  // The neighbours' median motion is under sqrt(2) x still when they stand (more than half of them move less than
+  // still, so does each component's median): a track that moved less than the threshold minus that cannot pass
+  // (most tracks; no neighbour is looked at then).
+  const float still = options_.drift_still_px * static_cast<float>(image_size_.width) / 640.f;
+  const float slide = options_.drift_fraction * spacing_;
+  const cv::Point2f own = positions_[i] - then[i];
+  if (std::hypot(own.x, own.y) <= slide - std::sqrt(2.f) * still) return false;
   std::vector<float> xs, ys, moved;
   for (int jj : neighbours_[i]) {
     const auto j = static_cast<size_t>(jj);
@@ -918,10 +925,8 @@ bool MarkerTracker::slides_over_still_gel(size_t i) const {
     ys.push_back(m.y);
     moved.push_back(std::hypot(m.x, m.y));
   }
-  if (moved.size() < 3) return false;
-  const float still = options_.drift_still_px * static_cast<float>(image_size_.width) / 640.f;
-  if (median_of(moved) >= still) return false;
-  return dist(positions_[i] - then[i], median_point(xs, ys)) > options_.drift_fraction * spacing_;
+  if (moved.size() < 3 || median_of(moved) >= still) return false;
+  return dist(own, median_point(xs, ys)) > slide;
 }
 
 bool MarkerTracker::surrounded(size_t i) const {

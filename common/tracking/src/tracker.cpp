@@ -120,9 +120,15 @@ bool local_fit_at(cv::Point2f centre, std::span<const cv::Point2f> pts, std::spa
   // is used), but hundreds when they lie in two columns or rows with the marker's own one missing (its column of
   // markers untracked beside a thin edge pressed into the gel): x^2 is then fitted to the sub-pixel scatter of the
   // columns, and steps below 1 px became a fit 7 px off at the marker (rcond still 1e-5, above the test above).
-  double e0[6] = {1, 0, 0, 0, 0, 0};
-  chol.solve(e0);
-  if (e0[0] > kMaxQuadraticGain) return affine_at(centre, pts, vals, out);
+  // (A'A)^-1 = L^-T L^-1, so the gain is |L^-1 e0|^2: one forward substitution.
+  double z[6], gain = 0;
+  for (int r = 0; r < 6; ++r) {
+    double v = r == 0 ? 1.0 : 0.0;
+    for (int q = 0; q < r; ++q) v -= chol.L[r][q] * z[q];
+    z[r] = v * chol.inv[r];
+    gain += z[r] * z[r];
+  }
+  if (gain > kMaxQuadraticGain) return affine_at(centre, pts, vals, out);
   chol.solve(cu);
   chol.solve(cv);
   out = {static_cast<float>(cu[0]), static_cast<float>(cv[0])};

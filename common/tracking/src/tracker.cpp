@@ -75,6 +75,7 @@ bool affine_at(cv::Point2f centre, std::span<const cv::Point2f> pts, std::span<c
 // Like affine_at, with a quadratic model when there are at least 9 points (the gel's deformation around a
 // contact, a twist core and its decay, is smooth but not affine over two marker spacings). scale: the
 // coordinates' typical size (the spacing), for conditioning.
+constexpr double kMaxQuadraticGain = 10.0;
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
 __attribute__((target_clones("arch=x86-64-v3", "default")))
 #endif
@@ -114,6 +115,20 @@ bool local_fit_at(cv::Point2f centre, std::span<const cv::Point2f> pts, std::spa
     cu[r] = atb[r][0];
     cv[r] = atb[r][1];
   }
+  // Determined by the points only if its value at the centre does not amplify their noise: the variance gain
+  // e0' (A'A)^-1 e0 is 0.3..1 for neighbours around a marker of the lattice (up to 3 seen; above 10 the affine fit
+  // is used), but hundreds when they lie in two columns or rows with the marker's own one missing (its column of
+  // markers untracked beside a thin edge pressed into the gel): x^2 is then fitted to the sub-pixel scatter of the
+  // columns, and steps below 1 px became a fit 7 px off at the marker (rcond still 1e-5, above the test above).
+  // (A'A)^-1 = L^-T L^-1, so the gain is |L^-1 e0|^2: one forward substitution.
+  double z[6], gain = 0;
+  for (int r = 0; r < 6; ++r) {
+    double v = r == 0 ? 1.0 : 0.0;
+    for (int q = 0; q < r; ++q) v -= chol.L[r][q] * z[q];
+    z[r] = v * chol.inv[r];
+    gain += z[r] * z[r];
+  }
+  if (gain > kMaxQuadraticGain) return affine_at(centre, pts, vals, out);
   chol.solve(cu);
   chol.solve(cv);
   out = {static_cast<float>(cu[0]), static_cast<float>(cv[0])};
@@ -240,6 +255,26 @@ std::string_view status_name(TrackingStatus s) {
       return "jump";
     case TrackingStatus::BadInput:
       return "bad_input";
+  }
+  return "unknown";
+}
+
+std::string_view check_name(MarkerCheck c) {
+  switch (c) {
+    case MarkerCheck::Tracked:
+      return "tracked";
+    case MarkerCheck::Filled:
+      return "filled";
+    case MarkerCheck::Replaced:
+      return "replaced";
+    case MarkerCheck::Lost:
+      return "lost";
+    case MarkerCheck::Refound:
+      return "refound";
+    case MarkerCheck::Kept:
+      return "kept";
+    case MarkerCheck::Trusted:
+      return "trusted";
   }
   return "unknown";
 }
@@ -474,8 +509,14 @@ void MarkerTracker::install_reference(std::vector<cv::Point2f> ref, bool holes) 
   reference_ = std::move(ref);
   positions_ = reference_;
   previous_ = reference_;
+  was_tracked_.assign(reference_.size(), 1);
   field_positions_ = reference_;
   tracked_.assign(reference_.size(), 1);
+  checks_.assign(reference_.size(), {});
+  score_.assign(reference_.size(), 0.f);
+  history_.clear();
+  run_.clear();
+  history_at_ = 0;
   spacing_ = median_spacing(reference_);
   if (spacing_ <= 0) spacing_ = 8.f * radius_;
   build_neighbours();
@@ -644,8 +685,11 @@ void MarkerTracker::adopt(const cv::Mat& grey) {
     reference_.push_back(hole.sum * (1.f / static_cast<float>(hole.hits)));
     positions_.push_back(hole.last);
     previous_.push_back(hole.last);
+    was_tracked_.push_back(0);  // no step measured yet
     field_positions_.push_back(hole.last);
     tracked_.push_back(1);
+    checks_.push_back({});
+    score_.push_back(0.f);  // not measured in this frame's tracking: not trusted over its neighbours' fit
   }
   for (size_t k = ready.size(); k-- > 0;) holes_.erase(holes_.begin() + static_cast<std::ptrdiff_t>(ready[k]));
   add_neighbours(reference_.size() - ready.size());
@@ -674,7 +718,8 @@ void MarkerTracker::set_reference(std::span<const cv::Point2f> reference, cv::Si
 }
 
 int MarkerTracker::track_pass(const cv::Mat& grey, std::span<const cv::Point2f> predicted,
-                              std::vector<cv::Point2f>& found, std::vector<uint8_t>& ok) const {
+                              std::vector<cv::Point2f>& found, std::vector<uint8_t>& ok,
+                              std::vector<float>& score) const {
   const float search = std::max(1.f, options_.search_fraction * spacing_);
   int count = 0;
   for (size_t i = 0; i < predicted.size(); ++i) {
@@ -685,6 +730,7 @@ int MarkerTracker::track_pass(const cv::Mat& grey, std::span<const cv::Point2f> 
     auto d = detector_.refine(grey, predicted[i], search, radius_);
     if (d && dist(d->position, predicted[i]) <= search + radius_) {
       found[i] = d->position;
+      score[i] = d->score;
       ok[i] = 1;
       ++count;
     }
@@ -735,7 +781,7 @@ void MarkerTracker::one_to_one(std::span<const cv::Point2f> predicted, const std
 }
 
 int MarkerTracker::grow(const cv::Mat& grey, std::vector<cv::Point2f>& predicted, std::vector<cv::Point2f>& found,
-                        std::vector<uint8_t>& ok) const {
+                        std::vector<uint8_t>& ok, std::vector<float>& score) const {
   // Missed markers are searched again where their found neighbours' displacements put them (affine fit about
   // the marker: exact for a locally rotating, sliding or dilating gel), ring by ring from the found ones
   // inward, so a patch that moved too far for the constant-velocity prediction (the release of a twist, the
@@ -772,6 +818,7 @@ int MarkerTracker::grow(const cv::Mat& grey, std::vector<cv::Point2f>& predicted
       }
       if (claimed) continue;
       found[i] = d->position;
+      score[i] = d->score;
       ok[i] = 2;  // found this round: used as a neighbour from the next round on
       ++added;
     }
@@ -842,8 +889,50 @@ void MarkerTracker::fill(const std::vector<cv::Point2f>& found, const std::vecto
     next[i] = reference_[i] + disp;
   }
   previous_ = positions_;
+  was_tracked_ = tracked_;
   positions_ = std::move(next);
   tracked_ = ok;
+}
+
+void MarkerTracker::remember() {
+  // The last drift_frames frames' positions (a ring) and how many frames in a row each marker has been tracked.
+  const size_t n = reference_.size();
+  const auto k = static_cast<size_t>(std::max(0, options_.drift_frames));
+  if (k == 0) return;
+  if (history_.size() != k) history_.assign(k, {});
+  for (auto& h : history_) h.resize(n, positions_[0]);
+  run_.resize(n, 0);
+  for (size_t i = 0; i < n; ++i) run_[i] = tracked_[i] ? run_[i] + 1 : 0;
+  history_[history_at_] = positions_;
+  history_at_ = (history_at_ + 1) % k;
+}
+
+bool MarkerTracker::slides_over_still_gel(size_t i) const {
+  // A track that moved over the last drift_frames frames while its neighbours, tracked all along, stood (a stable
+  // contact, an untouched gel): its marker did not move, the track follows the scene (the tip of a dark stick of
+  // the scene sliding past a marker at 1 px per frame, too slow for the step test, 16 px off in 25 frames beside a
+  // thin edge, where the neighbours' fit residuals are large and excused it).
+  const auto k = static_cast<size_t>(std::max(0, options_.drift_frames));
+  if (k == 0 || history_.size() != k || i >= run_.size() || run_[i] < static_cast<int>(k)) return false;
+  const auto& then = history_[history_at_];  // the positions drift_frames frames ago
+  // The neighbours' median motion is under sqrt(2) x still when they stand (more than half of them move less than
+  // still, so does each component's median): a track that moved less than the threshold minus that cannot pass
+  // (most tracks; no neighbour is looked at then).
+  const float still = options_.drift_still_px * static_cast<float>(image_size_.width) / 640.f;
+  const float slide = options_.drift_fraction * spacing_;
+  const cv::Point2f own = positions_[i] - then[i];
+  if (std::hypot(own.x, own.y) <= slide - std::sqrt(2.f) * still) return false;
+  std::vector<float> xs, ys, moved;
+  for (int jj : neighbours_[i]) {
+    const auto j = static_cast<size_t>(jj);
+    if (j >= run_.size() || !tracked_[j] || run_[j] < static_cast<int>(k)) continue;
+    const cv::Point2f m = positions_[j] - then[j];
+    xs.push_back(m.x);
+    ys.push_back(m.y);
+    moved.push_back(std::hypot(m.x, m.y));
+  }
+  if (moved.size() < 3 || median_of(moved) >= still) return false;
+  return dist(own, median_point(xs, ys)) > slide;
 }
 
 bool MarkerTracker::surrounded(size_t i) const {
@@ -863,8 +952,15 @@ bool MarkerTracker::surrounded(size_t i) const {
 
 bool MarkerTracker::moves_with_gel(size_t i) const {
   // Track i's step this frame within keep_step_fraction spacings of the fit of its tracked neighbours' steps.
+  // Only measured steps count: a marker filled (or counted lost and placed at its neighbours' fit) in the last
+  // frame has the error of that estimate as its "step" when found again, up to 10 px where the field is steeper
+  // than the fit (a thin edge pressed into the gel), and a few such neighbours made a correct, still track there
+  // look as if it left the gel.
+  if (!was_tracked_[i]) return false;
+  std::vector<uint8_t> stepped(tracked_.size());
+  for (size_t j = 0; j < stepped.size(); ++j) stepped[j] = tracked_[j] && was_tracked_[j];
   std::vector<cv::Point2f> pts, vals;
-  gather(options_.quadratic_fits ? wide_neighbours_[i] : neighbours_[i], tracked_, reference_, positions_, previous_,
+  gather(options_.quadratic_fits ? wide_neighbours_[i] : neighbours_[i], stepped, reference_, positions_, previous_,
          pts, vals);
   if (pts.size() < 4) return false;
   cv::Point2f step_fit;
@@ -895,6 +991,7 @@ MarkerTracker::Verdict MarkerTracker::verify_lost(const cv::Mat& grey, size_t i,
     if (free) {
       positions_[i] = d->position;
       previous_[i] = d->position;
+      score_[i] = d->score;
       return Verdict::Refound;
     }
   }
@@ -905,6 +1002,10 @@ int MarkerTracker::check_consistency(const cv::Mat& grey) {
   const size_t n = reference_.size();
   field_positions_ = positions_;
   lost_ = 0;
+  checks_.assign(n, {});
+  for (size_t i = 0; i < n; ++i) {
+    if (!tracked_[i]) checks_[i].check = MarkerCheck::Filled;
+  }
   if (options_.outlier_px <= 0) return 0;
   const float floor = options_.outlier_px * static_cast<float>(image_size_.width) / 640.f;
   std::vector<float> resid(n, 0.f);
@@ -968,32 +1069,48 @@ int MarkerTracker::check_consistency(const cv::Mat& grey) {
     // surround it (not an extrapolated fit at the lattice's border, which a twist's release at the image edge put
     // 9 px off a correct track), a free marker where the fit puts it takes the track over; nothing else changes
     // (lost only when not excused, as before).
+    checks_[i].residual = resid[i];
+    checks_[i].spread = spread;
     const bool far = resid[i] > options_.lost_fraction * spacing_;
-    const bool excused = resid[i] <= std::max(floor, 3.f * spread);
+    const bool slides = resid[i] > floor && slides_over_still_gel(i);
+    const bool excused = resid[i] <= std::max(floor, 3.f * spread) && !slides;
     if (excused && far && options_.verify_lost && options_.keep_step_fraction > 0 && surrounded(i) &&
         !moves_with_gel(i) && verify_lost(grey, i, fit[i], false) == Verdict::Refound) {
       field_positions_[i] = positions_[i];
+      checks_[i].check = MarkerCheck::Refound;
+      continue;
+    }
+    if (!excused && !far && !slides && options_.trusted_ncc > 0 && score_[i] >= options_.trusted_ncc) {
+      // Off its neighbours' fit, but a clean disc where it was found: the marker is measured, the fit is what
+      // departs (beside a thin edge pressed into the gel the field changes by 7-12 px over one spacing, and correct
+      // tracks correlating at 0.9-1.0, 0.02-0.3 px from their markers, were left to the spline). Clutter that biases
+      // a marker lowers its correlation (0.6-0.7 seen for tracks 2 px off on a checkered box).
+      checks_[i].check = MarkerCheck::Trusted;
       continue;
     }
     if (!excused) {
       field_positions_[i] = fit[i];
       ++outliers;
+      checks_[i].check = MarkerCheck::Replaced;
       // Far off its neighbours' fit: the track has left its marker (clutter of the scene, a neighbour):
       // it is lost, estimated from the fit, and searched again there next frame.
       if (resid[i] > options_.lost_fraction * spacing_) {
         if (options_.verify_lost) {
-          const bool smooth = options_.keep_step_fraction > 0 && !still_around(i) && moves_with_gel(i);
+          const bool smooth = options_.keep_step_fraction > 0 && !slides && !still_around(i) && moves_with_gel(i);
           const Verdict v = verify_lost(grey, i, fit[i], smooth);
           if (v == Verdict::Refound) {
             field_positions_[i] = positions_[i];
+            checks_[i].check = MarkerCheck::Refound;
             continue;
           }
           if (v == Verdict::Kept) {  // tracked, and measured: in the field as it is
             field_positions_[i] = positions_[i];
             --outliers;
+            checks_[i].check = MarkerCheck::Kept;
             continue;
           }
         }
+        checks_[i].check = MarkerCheck::Lost;
         tracked_[i] = 0;
         positions_[i] = fit[i];
         previous_[i] = fit[i];
@@ -1010,9 +1127,10 @@ void MarkerTracker::track(const cv::Mat& grey) {
   std::vector<cv::Point2f> predicted(n), found(n);
   for (size_t i = 0; i < n; ++i) predicted[i] = positions_[i] + (positions_[i] - previous_[i]);
   std::vector<uint8_t> ok(n, 0);
-  track_pass(grey, predicted, found, ok);
+  std::vector<float> score(n, 0.f);
+  track_pass(grey, predicted, found, ok, score);
   enforce_consistency(predicted, found, ok);
-  if (std::count(ok.begin(), ok.end(), 1) > 0) grow(grey, predicted, found, ok);
+  if (std::count(ok.begin(), ok.end(), 1) > 0) grow(grey, predicted, found, ok, score);
   one_to_one(predicted, found, ok);
   int count = static_cast<int>(std::count(ok.begin(), ok.end(), 1));
 
@@ -1024,14 +1142,16 @@ void MarkerTracker::track(const cv::Mat& grey) {
       std::vector<cv::Point2f> shifted(n), found2(n);
       for (size_t i = 0; i < n; ++i) shifted[i] = predicted[i] + shift;
       std::vector<uint8_t> ok2(n, 0);
-      track_pass(grey, shifted, found2, ok2);
+      std::vector<float> score2(n, 0.f);
+      track_pass(grey, shifted, found2, ok2, score2);
       enforce_consistency(shifted, found2, ok2);
-      if (std::count(ok2.begin(), ok2.end(), 1) > 0) grow(grey, shifted, found2, ok2);
+      if (std::count(ok2.begin(), ok2.end(), 1) > 0) grow(grey, shifted, found2, ok2, score2);
       one_to_one(shifted, found2, ok2);
       const int count2 = static_cast<int>(std::count(ok2.begin(), ok2.end(), 1));
       if (count2 > count) {
         found = std::move(found2);
         ok = std::move(ok2);
+        score = std::move(score2);
         count = count2;
         status = TrackingStatus::Jump;
         message = "marker set jumped by (" + std::to_string(shift.x) + ", " + std::to_string(shift.y) + ") px";
@@ -1044,6 +1164,8 @@ void MarkerTracker::track(const cv::Mat& grey) {
     // Covered (or a scene that hides the markers): hold everything, search again next frame.
     previous_ = positions_;
     std::fill(tracked_.begin(), tracked_.end(), 0);
+    remember();
+    checks_.assign(n, {MarkerCheck::Filled, 0.f, 0.f});
     // field_positions_ kept as they were: the last field is held.
     stats_.status = TrackingStatus::Covered;
     stats_.tracked = count;
@@ -1061,6 +1183,7 @@ void MarkerTracker::track(const cv::Mat& grey) {
     message = "median marker step " + std::to_string(stats_.median_step) + " px";
   }
   fill(found, ok);
+  score_ = std::move(score);
   if (status == TrackingStatus::Jump) previous_ = positions_;  // a jump is no velocity to extrapolate
   stats_.outliers = check_consistency(grey);
   stats_.status = status;
@@ -1068,6 +1191,7 @@ void MarkerTracker::track(const cv::Mat& grey) {
   stats_.tracked = count - lost_;
   stats_.filled = static_cast<int>(n) - stats_.tracked;
   if (status == TrackingStatus::Ok && !holes_.empty()) adopt(grey);
+  remember();
 }
 
 }  // namespace tactile::tracking

@@ -25,7 +25,9 @@
 //     flagged; they are searched again next frame (recovery).
 //  7. consistency: markers whose displacement disagrees with their neighbours' fit are replaced by the fit
 //     in field_positions() (they stay tracked), and counted lost when far off (lost_fraction) unless verified
-//     (verify_lost: a marker found where the fit puts it takes the track over; a smooth step keeps it);
+//     (verify_lost: a marker found where the fit puts it takes the track over; a smooth step keeps it); a track
+//     that slid over the last drift_frames frames while its neighbours stood is never excused (drift_frames);
+//     one that correlates with the marker's disc at trusted_ncc or better stays in the field unless far off;
 //  8. adoption: the reference lattice's holes (markers missing from it) are searched while the gel around them
 //     is still; a marker found there steadily joins the reference (appended, see adopt_markers).
 // If fewer than half the markers are found the whole frame is searched and a global shift voted between
@@ -113,6 +115,17 @@ struct TrackerOptions {
   /// disagrees with theirs is verified too (re-found only: otherwise it stays as it is).
   bool verify_lost = true;
   float keep_step_fraction = 0.05f;
+  /// A track that moved more than drift_fraction spacings over the last drift_frames frames (tracked in all) while
+  /// its neighbours tracked as long moved less than drift_still_px (x width / 640, median) slides with the scene
+  /// over a still gel: never excused by its neighbours' spread (replaced in the field, lost when far). 0: off.
+  int drift_frames = 10;
+  float drift_still_px = 1.0f;
+  float drift_fraction = 0.2f;
+  /// A tracked marker that the consistency check would replace (off its neighbours' fit, but less than
+  /// lost_fraction spacings, and not sliding over a still gel) stays in the field when its disc correlation
+  /// (Detection::score) is at least this: a clean marker is measured better than the fit predicts it where the
+  /// field is steeper than the fit. 0: off (replaced as before).
+  float trusted_ncc = 0.9f;
 };
 
 struct TrackingStats {
@@ -124,6 +137,28 @@ struct TrackingStats {
   int reference_frames_left = 0;
   float median_step = 0.f;  // px, median motion of the found markers since the last frame
   std::string message;      // why, for BadInput / Covered / Jump / NoReference
+};
+
+/// What the last frame's checks made of one reference marker (diagnostics; see MarkerTracker::checks()).
+enum class MarkerCheck : uint8_t {
+  Tracked = 0,   // found and consistent with its neighbours' fit
+  Filled = 1,    // not found (or dropped by the gate / one-to-one): estimated from its neighbours
+  Replaced = 2,  // found, but replaced by its neighbours' fit in the field (consistency check)
+  Lost = 3,      // found far off its neighbours' fit: counted lost, placed at the fit
+  Refound = 4,   // found far off the fit, moved to a free marker found at the fit (verify_lost)
+  Kept = 5,      // found far off the fit, kept as it is because it moves with the gel (verify_lost)
+  Trusted = 6,   // found off the fit (not far), kept in the field for its disc correlation (trusted_ncc)
+};
+/// "tracked", "filled", "replaced", "lost", "refound", "kept", "trusted".
+std::string_view check_name(MarkerCheck c);
+
+struct MarkerCheckInfo {
+  MarkerCheck check = MarkerCheck::Tracked;
+  /// Distance of the tracked position from its neighbours' fit, px (0 when there was no fit or it was filled).
+  float residual = 0.f;
+  /// The spread that excuses a residual: the median of its neighbours' residuals (with the still-patch
+  /// leave-out applied), px.
+  float spread = 0.f;
 };
 
 class MarkerTracker {
@@ -154,6 +189,9 @@ class MarkerTracker {
   /// The positions the field is made from: positions() with inconsistent markers replaced (see
   /// TrackerOptions::outlier_px).
   std::span<const cv::Point2f> field_positions() const { return field_positions_; }
+  /// Per reference marker, what the last frame's consistency check made of it (for diagnostics:
+  /// tactile-sim describe --markers). Empty before the first tracked frame.
+  std::span<const MarkerCheckInfo> checks() const { return checks_; }
   float spacing() const { return spacing_; }
   float marker_radius() const { return radius_; }
   const TrackingStats& last_stats() const { return stats_; }
@@ -172,13 +210,13 @@ class MarkerTracker {
   std::vector<Detection> complete_lattice(const cv::Mat& grey, const std::vector<cv::Point2f>& candidates) const;
   void track(const cv::Mat& grey);
   int track_pass(const cv::Mat& grey, std::span<const cv::Point2f> predicted, std::vector<cv::Point2f>& found,
-                 std::vector<uint8_t>& ok) const;
+                 std::vector<uint8_t>& ok, std::vector<float>& score) const;
   void enforce_consistency(std::span<const cv::Point2f> predicted, std::vector<cv::Point2f>& found,
                            std::vector<uint8_t>& ok) const;
   void one_to_one(std::span<const cv::Point2f> predicted, const std::vector<cv::Point2f>& found,
                   std::vector<uint8_t>& ok) const;
   int grow(const cv::Mat& grey, std::vector<cv::Point2f>& predicted, std::vector<cv::Point2f>& found,
-           std::vector<uint8_t>& ok) const;
+           std::vector<uint8_t>& ok, std::vector<float>& score) const;
   bool vote_shift(const cv::Mat& grey, std::span<const cv::Point2f> predicted, cv::Point2f& shift) const;
   void fill(const std::vector<cv::Point2f>& found, const std::vector<uint8_t>& ok);
   int check_consistency(const cv::Mat& grey);
@@ -186,6 +224,8 @@ class MarkerTracker {
   Verdict verify_lost(const cv::Mat& grey, size_t i, cv::Point2f fit, bool smooth);
   bool moves_with_gel(size_t i) const;
   bool surrounded(size_t i) const;
+  void remember();
+  bool slides_over_still_gel(size_t i) const;
 
   TrackerOptions options_;
   MarkerDetector detector_;
@@ -205,6 +245,12 @@ class MarkerTracker {
   // Tracking state.
   std::vector<cv::Point2f> reference_, positions_, previous_, field_positions_;
   std::vector<uint8_t> tracked_;
+  std::vector<uint8_t> was_tracked_;  // tracked_ of the frame before: positions_ - previous_ is a measured step
+  std::vector<MarkerCheckInfo> checks_;
+  std::vector<float> score_;  // disc correlation of each marker's detection in the last frame (0: not found)
+  std::vector<std::vector<cv::Point2f>> history_;  // positions_ of the last drift_frames frames (a ring)
+  size_t history_at_ = 0;                          // the oldest of them
+  std::vector<int> run_;                           // frames in a row each marker was tracked
   int lost_ = 0;                                   // tracks dropped by the consistency check in the last frame
   std::vector<std::vector<int>> neighbours_;       // the `neighbours` nearest reference markers
   std::vector<std::vector<int>> wide_neighbours_;  // twice as many (local quadratic fits)

@@ -93,19 +93,33 @@ classifier_determinism)
   cmp -s "$tmp/run1.jsonl" "$tmp/run2.jsonl" || { diff "$tmp/run1.jsonl" "$tmp/run2.jsonl" | head; fail "two runs differ"; }
   cmp -s "$tmp/run1.jsonl" "$tmp/run3.jsonl" && fail "a different input gave identical events"
   echo "ok: two runs gave byte-identical events ($(wc -l < "$tmp/run1.jsonl") lines)"
-  # The predictor too: predicted fields and forecasts.
-  predict_once() {  # out-prefix
-    "$bin/tactile-predictor" -m "$M/pixelmotionnet.tnn" -c "$M/lstm.tnn" -s left > "$tmp/predictor.log" 2>&1 &
+  # The predictor too: predicted fields and forecasts. The fields are best effort (sensor QoS): on a saturated
+  # machine the transport can lose one more than the publisher drops, which the predictor counts as `lost` and
+  # which changes its window. The comparison needs two runs that lost nothing; a pair with a loss is run again
+  # (at most 3 pairs), so a real difference still fails.
+  predict_once() {  # out-prefix; returns 1 if the predictor counted a lost field
+    "$bin/tactile-predictor" -m "$M/pixelmotionnet.tnn" -c "$M/lstm.tnn" --diagnostics-period 200 -s left \
+      > "$tmp/predictor.log" 2>&1 &
     local pr=$!; pids+=($pr)
     echo_json tactile/left/forecast tactile_msgs/msg/ContactForecast 19 "$1.forecast.jsonl"; local e1=$!
     echo_json tactile/left/predicted tactile_msgs/msg/PredictedFields 19 "$1.predicted.jsonl"; local e2=$!
+    echo_json diagnostics $DIAG "" "$1.diag.jsonl"; local d=$!; pids+=($d)
     "$tbin/inference-field-pub" -s left -n 60 --drop 33 --settle 1 --linger 0.5 > "$tmp/pub.log" 2>&1 || fail "publisher"
     wait $e1 || fail "forecast echo (got $(wc -l < "$1.forecast.jsonl"))"
     wait $e2 || fail "predicted echo (got $(wc -l < "$1.predicted.jsonl"))"
+    sleep 0.4; kill $d 2>/dev/null; wait $d 2>/dev/null
     kill $pr; wait $pr 2>/dev/null
+    # The last Diagnostics of the run (the counters are cumulative) must say lost = 0.
+    node -e 'const m = require("fs").readFileSync(process.argv[1], "utf8").split("\n").filter(Boolean)
+      .map(JSON.parse).filter((d) => d.process === "predictor" && d.sensor === "left");
+      const c = m.length ? m[m.length - 1].counters.find((x) => x.name === "lost") : undefined;
+      process.exit(c && c.value === 0 ? 0 : 1);' "$1.diag.jsonl"
   }
-  predict_once "$tmp/p1"
-  predict_once "$tmp/p2"
+  for attempt in 1 2 3; do
+    predict_once "$tmp/p1" && predict_once "$tmp/p2" && break
+    echo "note: a predictor run lost a field (best effort); running the pair again"
+    [ $attempt = 3 ] && fail "the predictor lost fields in 3 pairs of runs"
+  done
   cmp -s "$tmp/p1.forecast.jsonl" "$tmp/p2.forecast.jsonl" || fail "two predictor runs gave different forecasts"
   cmp -s "$tmp/p1.predicted.jsonl" "$tmp/p2.predicted.jsonl" || fail "two predictor runs gave different predicted fields"
   echo "ok: two predictor runs gave byte-identical forecasts and predicted fields"

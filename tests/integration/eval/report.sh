@@ -35,9 +35,17 @@ expect=$(awk -F'|' '/^## Table 1/ { split($0, a, "("); n = a[2] + 0 }
 grep -qE '^12345: stable on ' "$tmp/describe.txt" || fail "describe: $(cat "$tmp/describe.txt")"
 "$bin/tactile-sim" describe -c stable 12345 --objects held_out --size 320x240 --fields --picture "$tmp/worst.png" \
   > "$tmp/fields.txt" 2> "$tmp/fields.log" || fail "describe --fields"
-[ "$(grep -cE '^ +[0-9]+ +[0-9.]+ +[0-9.]+ \( *[0-9]+, *[0-9]+\) +[0-9.]+ +[0-9]+/[0-9]+/[0-9]+ +ok' "$tmp/fields.txt")" -ge 25 ] ||
+# frame, true max, true markers' max, tracked max (cell), RMS diff, vs markers, largest error (cell), counts, status
+cell='\( *[0-9]+, *[0-9]+\)'
+[ "$(grep -cE "^ +[0-9]+ +[0-9.]+ +[0-9.]+ +[0-9.]+ $cell +[0-9.]+ +[0-9.]+ +[0-9.]+ $cell +[0-9]+/[0-9]+/[0-9]+ +ok" \
+    "$tmp/fields.txt")" -ge 25 ] ||
   fail "describe --fields: fewer than 25 tracked window frames: $(cat "$tmp/fields.txt")"
 [ -s "$tmp/worst_12345.png" ] || fail "no worst-frame picture"
+# --markers: per-marker verdicts of the worst frames (a row per marker off by > 1 px, with its check).
+"$bin/tactile-sim" describe -c stable 12345 --objects held_out --size 320x240 --fields --markers 2 \
+  > "$tmp/markers.txt" 2> "$tmp/markers.log" || fail "describe --markers"
+grep -qE '^ +[0-9]+ +\([0-9.]+,[0-9.]+\) +[0-9-]+ +[01] +(tracked|filled|replaced|lost|refound|kept|trusted) ' \
+  "$tmp/markers.txt" || fail "describe --markers: no marker rows: $(head -40 "$tmp/markers.txt")"
 if "$bin/tactile-sim" describe -c nothing 1 > "$tmp/bad.txt" 2>&1; then fail "a bad class was accepted"; fi
 grep -q "is not a class" "$tmp/bad.txt" || fail "bad class message: $(cat "$tmp/bad.txt")"
 if "$bin/tactile-sim" describe -c stable 1 --picture x.png > "$tmp/bad2.txt" 2>&1; then fail "--picture without --fields"; fi

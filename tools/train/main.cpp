@@ -38,6 +38,8 @@ int main(int argc, char** argv) {
   app.add_option("--max-train", cfg.max_train, "use at most this many training windows (0: all)");
   app.add_flag("--future-loss", cfg.future_loss, "predictors: train on the MSE of the future frames only");
   app.add_flag("--mirror", cfg.mirror, "augment: mirror training windows left-right / top-bottom at random");
+  app.add_flag("--phases", cfg.phases,
+               "augment: draw each training window from a random stride phase (phase p drops the newest p frames)");
   app.add_option("--seed", cfg.seed, "seed of initialisation, shuffling and dropout")->capture_default_str();
   app.add_option("--threads", cfg.threads, "torch threads (1 was fastest here, docs/training.md)")
       ->capture_default_str();

@@ -156,6 +156,45 @@ TEST(Train, MirrorAugmentationIsDeterministic) {
   EXPECT_TRUE(std::isfinite(a.history.back().train_loss));
 }
 
+TEST(Train, StridePhasesPickTheOtherFramesAndAreDeterministic) {
+  // Frame t of the episode holds the value t everywhere: the windows say which frames they took.
+  dataset::Sample s;
+  s.object = "ramp";
+  for (int t = 0; t < 30; ++t) {
+    Field f(2, 2);
+    std::fill(f.dx.begin(), f.dx.end(), static_cast<float>(t));
+    s.frames.push_back(f);
+  }
+  const std::vector<const dataset::Sample*> one{&s};
+  const auto first_of = [](const train::Windows& w, int64_t k) { return w.x[static_cast<size_t>(k * 2 * 4)]; };
+  const auto p0 = train::make_windows(one, 2, 15), p1 = train::make_windows(one, 2, 15, 1);
+  ASSERT_EQ(p0.t, 15);
+  EXPECT_EQ(first_of(p0, 0), 1.f);   // the paper's phase: 1, 3, ..., 29
+  EXPECT_EQ(first_of(p0, 14), 29.f);
+  EXPECT_EQ(first_of(p1, 0), 0.f);   // the other: 0, 2, ..., 28
+  EXPECT_EQ(first_of(p1, 14), 28.f);
+  try {
+    train::make_windows(one, 2, 16, 1);  // 29 frames at stride 2 give 15
+    ADD_FAILURE() << "a window longer than the phase allows was made";
+  } catch (const InvalidInput& e) {
+    EXPECT_NE(std::string(e.what()).find("phase 1"), std::string::npos) << e.what();
+  }
+
+  const auto data = synthetic(12, 7);
+  auto cfg = small("pixelmotionnet");
+  cfg.max_epochs = 2;
+  cfg.phases = true;
+  const auto a = train::train(data, cfg);
+  const auto b = train::train(data, cfg);
+  EXPECT_EQ(a.model.tensors.at("dec2.weight").data, b.model.tensors.at("dec2.weight").data);
+  EXPECT_EQ(a.model.spec.info.at("phases"), "2");
+  EXPECT_LT(a.history.back().val_loss, a.history.front().val_loss);
+  cfg.phases = false;
+  const auto c = train::train(data, cfg);
+  EXPECT_NE(a.model.tensors.at("dec2.weight").data, c.model.tensors.at("dec2.weight").data);
+  EXPECT_EQ(c.model.spec.info.at("phases"), "1");
+}
+
 TEST(Train, RefusesDatasetWithoutValidation) {
   auto data = synthetic(4, 4);
   for (auto& s : data.samples) s.split = dataset::Split::Train;

@@ -74,7 +74,7 @@ bool predictor_class(EventClass c) {
          c == EventClass::Noncontact;
 }
 
-Windows make_windows(const std::vector<const dataset::Sample*>& samples, int stride, int frames) {
+Windows make_windows(const std::vector<const dataset::Sample*>& samples, int stride, int frames, int drop_newest) {
   Windows w;
   if (samples.empty()) return w;
   const Field& f0 = samples.front()->frames.front();
@@ -84,11 +84,16 @@ Windows make_windows(const std::vector<const dataset::Sample*>& samples, int str
   const size_t per = f0.size();
   w.x.reserve(samples.size() * static_cast<size_t>(frames) * 2 * per);
   for (const auto* s : samples) {
-    const auto r = dataset::resample(s->frames, stride);
+    if (static_cast<int>(s->frames.size()) <= drop_newest)
+      throw InvalidInput("sample of object '" + s->object + "' has " + std::to_string(s->frames.size()) +
+                         " frames, too few for stride phase " + std::to_string(drop_newest));
+    const auto r = dataset::resample(std::span(s->frames).first(s->frames.size() - static_cast<size_t>(drop_newest)),
+                                     stride);
     if (static_cast<int>(r.size()) < frames)
       throw InvalidInput("sample of object '" + s->object + "' has " + std::to_string(r.size()) +
-                         " frames after resampling with stride " + std::to_string(stride) + ", needs " +
-                         std::to_string(frames));
+                         " frames after resampling with stride " + std::to_string(stride) +
+                         (drop_newest ? " at phase " + std::to_string(drop_newest) : std::string()) + ", needs " +
+                         std::to_string(frames) + (drop_newest ? " (--phases needs stride - 1 frames more)" : ""));
     for (size_t t = r.size() - static_cast<size_t>(frames); t < r.size(); ++t) {
       if (r[t].rows != w.rows || r[t].cols != w.cols)
         throw InvalidInput("sample of object '" + s->object + "' has a " + std::to_string(r[t].rows) + "x" +
@@ -175,7 +180,20 @@ TrainResult train(const dataset::Dataset& data, const TrainConfig& cfg_in) {
     auto sd = torch::tensor({spec.input.std[0], spec.input.std[1]}).reshape({1, 1, 2, 1, 1});
     return ((as_tensor(w) - mean) / sd).contiguous();
   };
-  const torch::Tensor xtrain = normed(tw), xval = normed(vw);
+  // Stride phases (TrainConfig::phases): the training windows of every phase, phase-major ({P * n, ...}); the
+  // normalisation stays the paper's phase's.
+  const int phases = cfg.phases ? cfg.stride : 1;
+  const int64_t n_train = static_cast<int64_t>(tw.n);
+  torch::Tensor xtrain = normed(tw);
+  if (phases > 1) {
+    std::vector<torch::Tensor> all{xtrain};
+    for (int p = 1; p < phases; ++p) {
+      Windows twp = make_windows(train_s, cfg.stride, frames, p);
+      all.push_back(normed(twp));
+    }
+    xtrain = torch::cat(all, 0);
+  }
+  const torch::Tensor xval = normed(vw);
   const torch::Tensor ytrain = torch::tensor(tw.y), yval = torch::tensor(vw.y);
 
   torch::manual_seed(cfg.seed);
@@ -257,22 +275,27 @@ TrainResult train(const dataset::Dataset& data, const TrainConfig& cfg_in) {
     const double lr = cfg.lr * std::pow(cfg.lr_decay, epoch - 1);
     set_lr(opt, lr);
     torch::manual_seed(cfg.seed * 1000003u + static_cast<uint64_t>(epoch));  // dropout masks
-    const auto order = shuffled(xtrain.size(0), cfg.seed * 7919u + static_cast<uint64_t>(epoch));
+    auto order = shuffled(n_train, cfg.seed * 7919u + static_cast<uint64_t>(epoch));
+    const auto order_y = torch::tensor(order);  // labels: one per episode, whatever the phase
+    if (phases > 1) {
+      std::mt19937_64 phase_rng(cfg.seed * 15485863u + static_cast<uint64_t>(epoch));
+      for (auto& i : order) i += n_train * static_cast<int64_t>(phase_rng() % static_cast<uint64_t>(phases));
+    }
     const auto order_t = torch::tensor(order);
     std::mt19937_64 mirror_rng(cfg.seed * 104729u + static_cast<uint64_t>(epoch));
     net->train();
     Loss L;
     int64_t seen = 0;
-    const int64_t nb = (xtrain.size(0) + cfg.batch - 1) / cfg.batch;
+    const int64_t nb = (n_train + cfg.batch - 1) / cfg.batch;
     std::optional<ProgressBar> bar;
     if (cfg.progress)
       bar.emplace("epoch " + std::to_string(epoch) + "/" + std::to_string(cfg.max_epochs) + " " + cfg.arch,
                   static_cast<uint64_t>(nb));
     for (int64_t b = 0; b < nb; ++b) {
-      const auto idx = order_t.slice(0, b * cfg.batch, std::min<int64_t>(xtrain.size(0), (b + 1) * cfg.batch));
+      const auto idx = order_t.slice(0, b * cfg.batch, std::min<int64_t>(n_train, (b + 1) * cfg.batch));
       const auto x = cfg.mirror ? mirrored(xtrain.index_select(0, idx), mirror_rng, spec.input.mean, spec.input.std)
                                 : xtrain.index_select(0, idx);
-      const auto y = ytrain.index_select(0, idx);
+      const auto y = ytrain.index_select(0, order_y.slice(0, b * cfg.batch, std::min<int64_t>(n_train, (b + 1) * cfg.batch)));
       opt.zero_grad();
       auto loss = batch_loss(x, y, cfg.future_loss, L);
       loss.backward();
@@ -355,6 +378,7 @@ TrainResult train(const dataset::Dataset& data, const TrainConfig& cfg_in) {
   info["batch"] = std::to_string(cfg.batch);
   info["threads"] = std::to_string(cfg.threads);
   info["mirror"] = cfg.mirror ? "1" : "0";
+  info["phases"] = std::to_string(phases);
   if (!classifier) info["future_loss"] = cfg.future_loss ? "1" : "0";
   info["history"] = history_csv(result.history);
   // Summed over the epochs of every run that contributed (a resumed run keeps the earlier epochs' times).

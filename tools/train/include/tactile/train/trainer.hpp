@@ -36,6 +36,11 @@ struct TrainConfig {
   /// (columns reversed and dX negated; rows reversed and dY negated). Every class maps onto itself under a
   /// mirror (a slip stays a slip, a rotation turns the other way), so this is 4x the data for free.
   bool mirror = false;
+  /// Augmentation: each training window is drawn at random from one of the `stride` resampling phases: phase p
+  /// drops the episode's newest p frames (30 Hz) before resampling, so at stride 2 an episode gives two distinct
+  /// windows, the second ending 33 ms earlier. Validation keeps the paper's phase (newest frame kept). Needs
+  /// stride - 1 more frames per episode than the windows read.
+  bool phases = false;
   /// Predictors: the training loss is the MSE of the `horizons` future frames only (the validation metric),
   /// not of every frame (the teacher-forced one-step predictions inside the history dominate that loss 9:5 and
   /// can improve while the fed-back rollout gets worse).
@@ -70,13 +75,14 @@ struct TrainResult {
 TrainResult train(const dataset::Dataset& data, const TrainConfig& config);
 
 /// The stride-resampled windows of one split as a tensor-ready float buffer [N, T, 2, rows, cols] (raw
-/// pixels, not normalised) and labels; T = frames counted back from the newest resampled frame.
+/// pixels, not normalised) and labels; T = frames counted back from the newest resampled frame. drop_newest > 0:
+/// resampled after dropping the episode's newest drop_newest frames (another stride phase, TrainConfig::phases).
 struct Windows {
   std::vector<float> x;
   std::vector<int64_t> y;
   int64_t n = 0, t = 0, rows = 0, cols = 0;
 };
-Windows make_windows(const std::vector<const dataset::Sample*>& samples, int stride, int frames);
+Windows make_windows(const std::vector<const dataset::Sample*>& samples, int stride, int frames, int drop_newest = 0);
 
 /// The learning history as text, one line per epoch "epoch,train_loss,train_acc,val_loss,val_acc,lr,seconds,cpu_seconds"
 /// (stored in the model's info["history"]; tactile-eval plots it).

@@ -218,6 +218,10 @@ int main(int argc, char** argv) {
   app.add_option("--errors", errors_path,
                  "write every misclassified window as CSV (model, split, object, seed, true, predicted, p); "
                  "`tactile sim describe -c TRUE SEED [--objects held_out]` tells what happens in it");
+  std::string window_mse_path;
+  app.add_option("--window-mse", window_mse_path,
+                 "predictors: write every window's MSE and SSIM at frames 1..5 per model and baseline as CSV (model, "
+                 "split, class, object, seed, mse_1..mse_5, ssim_1..ssim_5)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -243,6 +247,12 @@ int main(int argc, char** argv) {
     const std::vector<Split> splits = {{"validation split", dataset::Split::Validation, "validation"},
                                        {"held-out objects", dataset::Split::HeldOut, "held_out"}};
     std::unique_ptr<std::ofstream> errors;
+    std::unique_ptr<std::ofstream> window_mse;
+    if (!window_mse_path.empty()) {
+      window_mse = std::make_unique<std::ofstream>(window_mse_path);
+      if (!*window_mse) throw IoError("cannot write " + window_mse_path);
+      *window_mse << "model,split,class,object,seed,mse_1,mse_2,mse_3,mse_4,mse_5,ssim_1,ssim_2,ssim_3,ssim_4,ssim_5\n";
+    }
     if (!errors_path.empty()) {
       errors = std::make_unique<std::ofstream>(errors_path);
       if (!*errors) throw IoError("cannot write " + errors_path);
@@ -429,6 +439,15 @@ int main(int argc, char** argv) {
         }
         md << " |\n";
       }
+      if (window_mse)
+        for (const auto& row : rows)
+          for (size_t i = 0; i < windows.size(); ++i) {
+            *window_mse << row.name << "," << sp.tag << "," << event_name(windows[i]->label) << ","
+                        << windows[i]->object << "," << windows[i]->seed;
+            for (int k = 0; k < H; ++k) *window_mse << "," << num("%.6g", row.mse[static_cast<size_t>(k)][i]);
+            for (int k = 0; k < H; ++k) *window_mse << "," << num("%.6g", row.ssim[static_cast<size_t>(k)][i]);
+            *window_mse << "\n";
+          }
       md << "\nFrame-1 MSE per class (" << sp.name << ", px^2; where the error comes from):\n\n| Model |";
       const EventClass predictor_classes[] = {EventClass::TranslationalSlip, EventClass::RotationalSlip,
                                               EventClass::Stable, EventClass::Noncontact};

@@ -54,6 +54,14 @@ std::string shape_str(const std::vector<int64_t>& s) {
 
 bool ModelSpec::is_classifier() const { return arch == "lstm" || arch == "convlstm" || arch == "cnn_lstm"; }
 
+bool ModelSpec::flag(const std::string& key) const {
+  const auto it = hyper.find(key);
+  if (it == hyper.end() || it->second == 0) return false;
+  if (it->second != 1)
+    throw InvalidInput("model '" + arch + "': switch '" + key + "' = " + std::to_string(it->second) + " (0 or 1)");
+  return true;
+}
+
 int64_t ModelSpec::size(const std::string& key) const {
   const auto it = hyper.find(key);
   if (it == hyper.end()) throw InvalidInput("model '" + arch + "': hyperparameter '" + key + "' missing");

@@ -151,7 +151,8 @@ class PixelMotionNet final : public Predictor {
     if (spec_.input.rows % 2 != 0 || spec_.input.cols % 2 != 0)
       throw InvalidInput("model 'pixelmotionnet': grid " + std::to_string(spec_.input.rows) + "x" +
                          std::to_string(spec_.input.cols) + " must have even sides");
-    enc_ = Conv2d::load(f, "enc", 2, e, 3);
+    motion_input_ = spec_.flag("motion_input");
+    enc_ = Conv2d::load(f, "enc", motion_input_ ? 4 : 2, e, 3);
     cell_ = ConvLstmCell::load(f, "cell", e, h, 3);
     dec1_ = Conv2d::load(f, "dec1", h + e, d, 3);
     dec2_ = Conv2d::load(f, "dec2", d, 2, 3);
@@ -159,27 +160,36 @@ class PixelMotionNet final : public Predictor {
   std::vector<Field> predict(std::span<const Field> history, int horizons) const override {
     check_history(history, horizons, spec_.arch);
     auto xs = input_maps(history, spec_.input, history.size(), spec_.arch);
-    Maps h, c, y;
+    Maps h, c, y, prev;
     std::vector<Field> out;
     const size_t total = xs.size() + static_cast<size_t>(horizons) - 1;
     for (size_t t = 0; t < total; ++t) {
-      const Maps& x = t < xs.size() ? xs[t] : y;
-      y = step(x, h, c);
+      Maps x = t < xs.size() ? xs[t] : y;
+      y = step(x, prev, h, c);
+      prev = std::move(x);
       if (t + 1 >= xs.size()) out.push_back(to_field(y, spec_.input));
     }
     return out;
   }
 
  private:
-  // next = x + motion(x, state)
-  Maps step(const Maps& x, Maps& h, Maps& c) const {
-    const Maps e = detail::relu(enc_(x));
+  // next = x + motion(x, state); with motion_input the encoder also reads the step x - prev (0 at the first frame).
+  Maps step(const Maps& x, const Maps& prev, Maps& h, Maps& c) const {
+    Maps in_step;
+    if (motion_input_) {
+      Maps d = x;
+      if (prev.m.size() == x.m.size()) d.m -= prev.m;
+      else d.m.setZero();
+      in_step = detail::concat(x, d);
+    }
+    const Maps e = detail::relu(enc_(motion_input_ ? in_step : x));
     cell_.step(detail::maxpool2(e), h, c);
     const Maps d = detail::relu(dec1_(detail::concat(detail::upsample2(h), e)));
     Maps next = dec2_(d);
     next.m += x.m;
     return next;
   }
+  bool motion_input_ = false;
   Conv2d enc_;
   ConvLstmCell cell_;
   Conv2d dec1_, dec2_;

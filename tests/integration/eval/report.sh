@@ -10,7 +10,7 @@ fail() { echo "FAIL: $*"; for f in "$tmp"/*.log; do echo "== $f"; tail -15 "$f";
 "$bin/tactile-dataset" -o "$tmp/d.tds" --source truth --per-class 10 --held-out-per-class 3 -q > "$tmp/dataset.log" 2>&1 ||
   fail "tactile-dataset"
 "$bin/tactile-eval" -d "$tmp/d.tds" -c "$models/lstm.tnn" -p "$models/pixelmotionnet.tnn" -o "$tmp/out" \
-  --timing-runs 2 --errors "$tmp/errors.csv" > "$tmp/eval.log" 2>&1 || fail "tactile-eval"
+  --timing-runs 2 --errors "$tmp/errors.csv" --window-mse "$tmp/windows.csv" > "$tmp/eval.log" 2>&1 || fail "tactile-eval"
 r="$tmp/out/report.md"
 for s in "## Table 1: classification, validation split" "## Table 1: classification, held-out objects" \
          "## Table 2: prediction, validation split" "## Table 2: prediction, held-out objects" \
@@ -30,6 +30,15 @@ n_err=$(($(wc -l < "$tmp/errors.csv") - 1))
 expect=$(awk -F'|' '/^## Table 1/ { split($0, a, "("); n = a[2] + 0 }
   /^\| lstm \|/ && n { e += n - int($3 * n / 100 + 0.5); n = 0 } END { print e }' "$r")
 [ "$n_err" = "$expect" ] || fail "errors.csv lists $n_err windows, Table 1 implies $expect"
+# The per-window errors: one row per model and baseline and window; their mean is Table 2's.
+head -1 "$tmp/windows.csv" | grep -qx 'model,split,class,object,seed,mse_1,mse_2,mse_3,mse_4,mse_5,ssim_1,ssim_2,ssim_3,ssim_4,ssim_5' ||
+  fail "windows.csv header: $(head -1 "$tmp/windows.csv")"
+n_val=$(sed -n 's/^## Table 2: prediction, validation split (\([0-9]*\) windows.*/\1/p' "$r")
+[ "$(grep -c '^copy last frame,validation,' "$tmp/windows.csv")" = "$n_val" ] || fail "windows.csv: not $n_val copy-last rows"
+[ "$(grep -c '^pixelmotionnet,held_out,' "$tmp/windows.csv")" -gt 0 ] || fail "windows.csv: no held-out rows"
+mean=$(awk -F, '$1 == "pixelmotionnet" && $2 == "validation" { s += $6; n++ } END { printf "%.4f", s / n }' "$tmp/windows.csv")
+table=$(awk -F'|' '/^## Table 2: prediction, validation/ { on = 1 } on && /^\| pixelmotionnet \| MSE/ { split($4, a, " "); print a[1]; exit }' "$r")
+[ "$mean" = "$table" ] || fail "windows.csv frame-1 mean $mean, Table 2 says $table"
 # describe: the episode of a window, and its tracking.
 "$bin/tactile-sim" describe -c stable 12345 > "$tmp/describe.txt" 2> "$tmp/describe.log" || fail "describe"
 grep -qE '^12345: stable on ' "$tmp/describe.txt" || fail "describe: $(cat "$tmp/describe.txt")"

@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <random>
 
+#include "tactile/core/error.hpp"
 #include "tactile/dataset/csv.hpp"
 #include "tactile/dataset/dataset.hpp"
 #include "tactile/nn/nn.hpp"
@@ -52,9 +53,10 @@ struct Built {
   nn::ModelFile file;
 };
 
-Built build(const std::string& arch, uint64_t seed) {
+Built build(const std::string& arch, uint64_t seed, const std::map<std::string, int64_t>& hyper = {}) {
   torch::manual_seed(seed);
   auto spec = train::default_spec(arch);
+  for (const auto& [k, v] : hyper) spec.hyper[k] = v;
   spec.input.mean[0] = 0.05f;
   spec.input.mean[1] = -0.02f;
   spec.input.std[0] = 0.7f;
@@ -94,8 +96,9 @@ void check_classifier(const std::string& arch, std::span<const Field> window, ui
   EXPECT_GT(max_abs_diff(clf->logits(other), ref), 1e-6f) << arch;
 }
 
-void check_predictor(const std::string& arch, std::span<const Field> history, int horizons, uint64_t seed) {
-  auto [net, file] = build(arch, seed);
+void check_predictor(const std::string& arch, std::span<const Field> history, int horizons, uint64_t seed,
+                     const std::map<std::string, int64_t>& hyper = {}) {
+  auto [net, file] = build(arch, seed, hyper);
   auto pred = nn::make_predictor(file);
   torch::NoGradGuard ng;
   const auto& in = file.spec.input;
@@ -141,6 +144,28 @@ TEST(Parity, PredictorsOnRandomWindows) {
     check_predictor(a, random_window(rng, 10, 1.5f), 5, 3);
     check_predictor(a, random_window(rng, 1, 0.5f), 3, 4);  // a single history frame
   }
+  // PixelMotionNet whose encoder also reads the frame-to-frame step (`--hyper motion_input=1`).
+  check_predictor("pixelmotionnet", random_window(rng, 10, 1.5f), 5, 5, {{"motion_input", 1}});
+  check_predictor("pixelmotionnet", random_window(rng, 1, 0.5f), 3, 6, {{"motion_input", 1}});
+}
+
+TEST(Parity, MotionInputChangesThePredictionAndIsChecked) {
+  torch::set_num_threads(1);
+  std::mt19937 rng(3);
+  const auto w = random_window(rng, 10, 1.5f);
+  auto [net, file] = build("pixelmotionnet", 9, {{"motion_input", 1}});
+  EXPECT_EQ(file.tensors.at("enc.weight").shape[1], 4);  // x and x - prev
+  const auto pred = nn::make_predictor(file);
+  // The step input matters: the same last frame after a different history step predicts differently.
+  auto still = w;
+  still[8] = still[9];
+  const auto a = pred->predict(w, 1)[0].dx, b = pred->predict(still, 1)[0].dx;
+  float diff = 0.f;
+  for (size_t i = 0; i < a.size(); ++i) diff = std::max(diff, std::abs(a[i] - b[i]));
+  EXPECT_GT(diff, 1e-6f);
+  auto bad = file;
+  bad.spec.hyper["motion_input"] = 2;
+  EXPECT_THROW(nn::make_predictor(bad), InvalidInput);
 }
 
 TEST(Parity, AllModelsOnRealWindows) {

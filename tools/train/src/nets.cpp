@@ -142,14 +142,20 @@ class PixelMotionNetImpl final : public Predictor {
  public:
   explicit PixelMotionNetImpl(nn::ModelSpec s) : Predictor(std::move(s)) {
     const int64_t e = spec_.size("encoder"), h = spec_.size("hidden"), d = spec_.size("decoder");
-    enc = register_module("enc", make_conv(2, e, 3));
+    motion_input_ = spec_.flag("motion_input");
+    enc = register_module("enc", make_conv(motion_input_ ? 4 : 2, e, 3));
     cell = register_module("cell", ConvLstmCell(e, h, 3));
     dec1 = register_module("dec1", make_conv(h + e, d, 3));
     dec2 = register_module("dec2", make_conv(d, 2, 3));
   }
-  void reset() override { h_ = c_ = torch::Tensor(); }
+  void reset() override { h_ = c_ = prev_ = torch::Tensor(); }
   torch::Tensor step(const torch::Tensor& x) override {
-    auto e = torch::relu(enc->forward(x));
+    torch::Tensor in = x;
+    if (motion_input_) {  // the encoder also reads the step from the previous frame (0 at the first)
+      in = torch::cat({x, prev_.defined() ? x - prev_ : torch::zeros_like(x)}, 1);
+      prev_ = x;
+    }
+    auto e = torch::relu(enc->forward(in));
     cell->step(torch::max_pool2d(e, 2), h_, c_);
     auto d = torch::relu(dec1->forward(torch::cat({upsample2(h_), e}, 1)));
     return x + dec2->forward(d);  // the skip connection: current frame + predicted pixel motion
@@ -158,7 +164,8 @@ class PixelMotionNetImpl final : public Predictor {
   ConvLstmCell cell{nullptr};
 
  private:
-  torch::Tensor h_, c_;
+  bool motion_input_ = false;
+  torch::Tensor h_, c_, prev_;
 };
 
 class ConvLstmPredictorImpl final : public Predictor {

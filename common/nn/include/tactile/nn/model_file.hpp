@@ -39,6 +39,8 @@ struct ModelSpec {
   bool is_classifier() const;
   /// hyper.at(key) with a clear error naming the model and key if absent.
   int64_t size(const std::string& key) const;
+  /// A switch in hyper: absent or 0 is off, 1 on; any other value is an error naming the model and key.
+  bool flag(const std::string& key) const;
 };
 
 struct Tensor {

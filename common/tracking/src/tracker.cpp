@@ -634,7 +634,8 @@ void MarkerTracker::find_holes() {
 void MarkerTracker::adopt(const cv::Mat& grey) {
   // Markers missing from the reference, searched in the lattice's holes while the gel around them is still (its
   // tracked neighbours moved less than adopt_still_px in median, so position - their displacement estimates the
-  // marker's rest position closely); found steadily for reference_frames frames in a row, they join it.
+  // marker's rest position closely); found steadily for reference_frames frames in a row (or adopt_fast_frames
+  // within adopt_fast_px), they join it.
   const float still_px = options_.adopt_still_px * static_cast<float>(image_size_.width) / 640.f;
   const float search = std::max(1.f, 0.25f * spacing_);
   const float min_sep = 0.5f * spacing_;
@@ -673,11 +674,23 @@ void MarkerTracker::adopt(const cv::Mat& grey) {
     const cv::Point2f est = det->position - disp;
     if (hole.hits > 0 && dist(est, hole.sum * (1.f / static_cast<float>(hole.hits))) > options_.max_reference_motion)
       hole.hits = 0;
-    if (hole.hits == 0) hole.sum = {0, 0};
+    if (hole.hits == 0) {
+      hole.sum = {0, 0};
+      hole.run.clear();
+    }
     hole.sum += est;
+    hole.run.push_back(est);
     ++hole.hits;
     hole.last = det->position;
-    if (hole.hits >= options_.reference_frames) ready.push_back(h);
+    // Found steadily for reference_frames frames (within max_reference_motion of the running mean), or for
+    // adopt_fast_frames with every estimate within adopt_fast_px of their mean.
+    bool steady = hole.hits >= options_.reference_frames;
+    if (!steady && options_.adopt_fast_frames > 0 && hole.hits >= options_.adopt_fast_frames) {
+      const cv::Point2f mean = hole.sum * (1.f / static_cast<float>(hole.hits));
+      steady = true;
+      for (const auto& e : hole.run) steady = steady && dist(e, mean) <= options_.adopt_fast_px;
+    }
+    if (steady) ready.push_back(h);
   }
   if (ready.empty()) return;
   for (size_t h : ready) {

@@ -2,9 +2,9 @@
 // pipeline's errors come from on simulated episodes, against the simulator's ground truth. Environment:
 // DIAG_RENDER=clean|flat|worst, DIAG_NOISE=sigma change the rendering; DIAG_FIT, DIAG_POLISH, DIAG_MIN_NCC,
 // DIAG_GATE, DIAG_LOST, DIAG_SEARCH, DIAG_OUTLIER, DIAG_QUAD, DIAG_COMPLETE, DIAG_LATTICE, DIAG_KEEPSTEP, DIAG_ADOPT_STILL,
-// DIAG_REFMOTION, DIAG_REFMISS
+// DIAG_REFMOTION, DIAG_REFMISS, DIAG_ADOPT_FAST, DIAG_ADOPT_FAST_PX
 // the detector's and tracker's options, DIAG_SMOOTH the interpolation's smoothing; DIAG_CLASS=name one event class, DIAG_SEED=s one episode; DIAG_TRACE=1 prints every frame's
-// status and counts.
+// status and counts, DIAG_SPURIOUS=1 the reference markers (and adopted ones) that stand for no true marker.
 //  - reference: true visible markers missing from it, spurious reference markers;
 //  - tracked % of visible, broken down by why a visible marker was not tracked;
 //  - position error by condition (clutter around the dot, object behind it, seen fraction), bias vs noise;
@@ -426,6 +426,8 @@ int main(int argc, char** argv) {
       if (const char* v = std::getenv("DIAG_QUAD")) po.tracker.quadratic_fits = std::atoi(v) != 0;
       if (const char* v = std::getenv("DIAG_ADOPT")) po.tracker.adopt_markers = std::atoi(v) != 0;
       if (const char* v = std::getenv("DIAG_ADOPT_STILL")) po.tracker.adopt_still_px = static_cast<float>(std::atof(v));
+      if (const char* v = std::getenv("DIAG_ADOPT_FAST")) po.tracker.adopt_fast_frames = std::atoi(v);
+      if (const char* v = std::getenv("DIAG_ADOPT_FAST_PX")) po.tracker.adopt_fast_px = static_cast<float>(std::atof(v));
       if (const char* v = std::getenv("DIAG_COMPLETE")) po.tracker.complete_lattice = std::atoi(v) != 0;
       if (const char* v = std::getenv("DIAG_LATTICE")) po.tracker.lattice_fraction = static_cast<float>(std::atof(v));
       if (const char* v = std::getenv("DIAG_KEEPSTEP")) po.tracker.keep_step_fraction = static_cast<float>(std::atof(v));
@@ -458,6 +460,11 @@ int main(int argc, char** argv) {
         eval::score_frame(t, o, spacing, match, sc);
         if (first) {  // the reference, or markers adopted into it (appended)
           spurious += std::count(match.begin() + static_cast<std::ptrdiff_t>(cnt.size()), match.end(), -1);
+          if (std::getenv("DIAG_SPURIOUS"))  // which reference markers stand for no true marker (adopted: f > lead-in)
+            for (size_t i = cnt.size(); i < match.size(); ++i)
+              if (match[i] < 0)
+                std::printf("  spurious: seed %llu f %zu marker %zu at (%.1f, %.1f)\n", static_cast<unsigned long long>(s),
+                            f, i, ref[i].x, ref[i].y);
           mx.resize(ref.size(), 0);
           my.resize(ref.size(), 0);
           mxx.resize(ref.size(), 0);

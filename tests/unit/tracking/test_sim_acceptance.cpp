@@ -58,6 +58,9 @@ TEST(SimRegression, AllClassesAt640Typical) {
     }
   }
   print("640x480 typical, 7 classes x 3", total);
+  // Seen 2026-12-22 with markers of the lattice's holes adopted after 5 steady frames (adopt_fast_frames 5, their
+  // rest estimates within adopt_fast_px 0.5 px of their mean; 10 frames before): median 0.067 px, field RMSE
+  // 0.537 px, 94.53 % tracked, 0 swaps, 2 spurious reference markers.
   // Seen 2026-12-21 with well-correlated tracks kept in the field off their neighbours' fit (trusted_ncc 0.9; the
   // three changes before, for thin edges: 0.600 -> 0.599 px): median 0.066 px, field RMSE 0.559 px, 93.23 %,
   // 0 swaps.
@@ -79,9 +82,9 @@ TEST(SimRegression, AllClassesAt640Typical) {
   EXPECT_LE(total.median_error(), 0.1);  // the target
   // Not reachable with this truth: the field of the true markers visible in each frame, perfectly tracked, is
   // 0.288 px from the field of all true markers on these episodes (diag_tracking 640 3, "floor").
-  EXPECT_LE(total.field_marker_rmse(), 0.575);
-  EXPECT_GE(total.tracked_fraction(), 0.93);
-  EXPECT_LE(total.swaps, 2);
+  EXPECT_LE(total.field_marker_rmse(), 0.545);
+  EXPECT_GE(total.tracked_fraction(), 0.945);
+  EXPECT_LE(total.swaps, 0);
 }
 
 TEST(SimRegression, TenThousandSlipFramesAt320) {
@@ -99,6 +102,10 @@ TEST(SimRegression, TenThousandSlipFramesAt320) {
     }
   }
   print("320x240 typical, slip classes", total);
+  // Seen 2026-12-22 with markers of the lattice's holes adopted after 5 steady frames (adopt_fast_frames 5, within
+  // 0.5 px): 0.062 px, 0.275 px, 97.59 %, 1 swap, 35 spurious reference markers (was 34). Adopted after 5 frames
+  // with the 1 px test of the 10-frame adoption instead: 97.68 %, 37 swaps (seeds 50053, 50067: scene-biased spots
+  // 2-3 px from their marker, drifting 0.6-1 px over those frames, adopted and then left on the scene).
   // Seen 2026-12-21 with well-correlated tracks kept in the field off their neighbours' fit (trusted_ncc 0.9; the
   // changes before, for thin edges: 0.294 -> 0.293 px): 0.062 px, 0.279 px, 97.06 %, 1 swap.
   // Seen 2026-12-21 with the adoption up to 2 px of neighbour displacement: 0.062 px, 0.294 px, 97.06 %, 1 swap.
@@ -124,10 +131,10 @@ TEST(SimRegression, TenThousandSlipFramesAt320) {
   // 0.063, 0.44, 95.7 %, 22; the correlation peak before it: 0.124, 0.50, 95.8 %, 32; the tracker before that:
   // 0.123, 0.55, 94.2 %, 426).
   EXPECT_GE(total.frames, 10'000);
-  EXPECT_LE(total.swaps, 3);
-  EXPECT_GE(total.tracked_fraction(), 0.969);
+  EXPECT_LE(total.swaps, 1);
+  EXPECT_GE(total.tracked_fraction(), 0.975);
   EXPECT_LE(total.median_error(), 0.1);  // the target
-  EXPECT_LE(total.field_marker_rmse(), 0.285);
+  EXPECT_LE(total.field_marker_rmse(), 0.279);
 }
 
 // A track that drifts onto a marker-sized dark dot of the scene behind an untouched gel inflates its

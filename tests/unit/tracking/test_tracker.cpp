@@ -389,6 +389,40 @@ TEST(Tracker, AdoptsMarkersOnASlightlyDisplacedGel) {
   }
 }
 
+// A marker hidden while the reference was taken and then seen clearly is adopted after adopt_fast_frames (5) frames
+// when its rest estimates stay within adopt_fast_px (0.5 px) of their mean, not after reference_frames (10): each
+// frame earlier is a frame it is tracked. One whose estimates drift (a position biased by clutter sliding past it, or
+// a scene spot: 0.3 px per frame here) still waits for the 10-frame test, which it does not pass in 6 frames.
+TEST(Tracker, AdoptsASteadyMarkerAfterFiveFrames) {
+  synth::Scene s({320, 240}, 6, false);
+  std::vector<uint8_t> hidden(s.reference.size(), 0);
+  hidden[62] = 1;
+  const cv::Point2f at = s.reference[62];
+  for (float drift : {0.f, 0.3f}) {
+    for (int fast : {0, 5}) {
+      PipelineOptions po;
+      po.tracker.adopt_fast_frames = fast;
+      Pipeline p(po);
+      for (int f = 0; f < 10; ++f) p.process(s.render(synth::none(), {f, -f}, 1.f, 0.6f, 2.f, 100 + f, hidden));
+      ASSERT_TRUE(p.tracker().has_reference());
+      const size_t before = p.tracker().reference().size();
+      const auto m0 = match_reference(p.tracker(), s);
+      ASSERT_EQ(std::find(m0.begin(), m0.end(), 62), m0.end());
+      for (int f = 0; f < 6; ++f) {
+        const float dx = drift * static_cast<float>(f);
+        const auto motion = [at, dx](cv::Point2f q) {
+          return std::hypot(q.x - at.x, q.y - at.y) < 1.f ? cv::Point2f(dx, 0.f) : cv::Point2f(0.f, 0.f);
+        };
+        p.process(s.render(motion, {10 + f, -10 - f}, 1.f, 0.6f, 2.f, 200 + f));
+      }
+      const auto m = match_reference(p.tracker(), s, 0.5f);
+      const bool adopted = std::find(m.begin(), m.end(), 62) != m.end();
+      EXPECT_EQ(adopted, fast == 5 && drift == 0.f) << "adopt_fast_frames " << fast << ", drift " << drift;
+      EXPECT_EQ(p.tracker().reference().size(), before + (adopted ? 1 : 0)) << fast << " " << drift;
+    }
+  }
+}
+
 TEST(Tracker, CoveredSensorThenRecovery) {
   synth::Scene s({320, 240}, 7, false);
   Pipeline p;

@@ -29,7 +29,8 @@
 //     that slid over the last drift_frames frames while its neighbours stood is never excused (drift_frames);
 //     one that correlates with the marker's disc at trusted_ncc or better stays in the field unless far off;
 //  8. adoption: the reference lattice's holes (markers missing from it) are searched while the gel around them
-//     is still; a marker found there steadily joins the reference (appended, see adopt_markers).
+//     is still; a marker found there steadily joins the reference (appended, see adopt_markers), after
+//     adopt_fast_frames frames when its rest estimates agree within adopt_fast_px, else after reference_frames.
 // If fewer than half the markers are found the whole frame is searched and a global shift voted between
 // detections and predictions (status Jump when that recovers them); if fewer than covered_fraction are
 // found the sensor is taken as covered: positions are held and searched again next frame.
@@ -106,6 +107,11 @@ struct TrackerOptions {
   /// The gel around a hole counts as still for the adoption while its tracked neighbours moved less than this
   /// (px x width / 640, median) from their reference positions.
   float adopt_still_px = 2.0f;
+  /// A hole's marker found adopt_fast_frames frames in a row with all its rest estimates within adopt_fast_px
+  /// of their mean is adopted then, without waiting for reference_frames frames (a marker hidden by clutter while
+  /// the reference was taken, seen clearly after it). 0: off.
+  int adopt_fast_frames = 5;
+  float adopt_fast_px = 0.5f;
   /// Before a track is counted lost (lost_fraction), it is verified: a marker found where its neighbours' fit
   /// puts it, held by no neighbour, takes the track over (the track had left it); nothing there, on a patch that
   /// is not still, with a step this frame within keep_step_fraction spacings of its neighbours' steps' fit, the
@@ -262,6 +268,7 @@ class MarkerTracker {
     int misses = 0;        // still frames in a row not found
     cv::Point2f sum{0, 0};  // sum of its reference estimates (position - neighbours' displacement) over the hits
     cv::Point2f last{0, 0};
+    std::vector<cv::Point2f> run;  // the reference estimates of the current hits
   };
   std::vector<Hole> holes_;
   size_t frame_ = 0;  // adopt() calls, for searching long-missed holes every 4th frame

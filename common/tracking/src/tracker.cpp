@@ -185,6 +185,32 @@ bool lattice_basis(const std::vector<cv::Point2f>& ref, float spacing, cv::Point
 // detector missed or suppressed (weaker, within half a spacing): it is replaced by the steady candidate nearest
 // the site if one lies within max_off of it, else dropped (the site is then a hole of the lattice, searched for
 // adoption). Returns the number changed.
+// The lattice site of a point p: the median of where its nearest markers of ref (up to 8, within 1.6 spacings, one
+// lattice step away in the basis b1, b2; skip: an index of ref to leave out, p's own) put it. false if fewer than 3.
+bool lattice_site(const std::vector<cv::Point2f>& ref, cv::Point2f p, size_t skip, cv::Point2f b1, cv::Point2f b2,
+                  float spacing, cv::Point2f& site) {
+  const size_t n = ref.size();
+  const float det = b1.x * b2.y - b1.y * b2.x;
+  if (n < 4 || std::abs(det) < 1e-3f * spacing * spacing) return false;
+  std::vector<std::pair<float, size_t>> d(n);
+  for (size_t j = 0; j < n; ++j) d[j] = {j == skip ? 1e30f : dist(p, ref[j]), j};
+  const size_t k = std::min<size_t>(8, n - 1);
+  std::partial_sort(d.begin(), d.begin() + static_cast<std::ptrdiff_t>(k), d.end());
+  std::vector<float> xs, ys;
+  for (size_t m = 0; m < k; ++m) {
+    if (d[m].first > 1.6f * spacing) break;
+    const cv::Point2f o = ref[d[m].second] - p;
+    const float a = std::round((o.x * b2.y - o.y * b2.x) / det), b = std::round((b1.x * o.y - b1.y * o.x) / det);
+    if ((a == 0 && b == 0) || std::abs(a) > 1 || std::abs(b) > 1) continue;
+    const cv::Point2f q = ref[d[m].second] - a * b1 - b * b2;
+    xs.push_back(q.x);
+    ys.push_back(q.y);
+  }
+  if (xs.size() < 3) return false;
+  site = median_point(xs, ys);
+  return true;
+}
+
 int snap_to_lattice(std::vector<cv::Point2f>& ref, const std::vector<cv::Point2f>& candidates, float spacing,
                     float max_off) {
   const size_t n = ref.size();
@@ -194,26 +220,8 @@ int snap_to_lattice(std::vector<cv::Point2f>& ref, const std::vector<cv::Point2f
   if (std::abs(det) < 1e-3f * spacing * spacing) return 0;
   std::vector<cv::Point2f> site(n);
   std::vector<uint8_t> off(n, 0);
-  std::vector<std::pair<float, size_t>> d(n);
-  std::vector<float> xs, ys;
   for (size_t i = 0; i < n; ++i) {
-    for (size_t j = 0; j < n; ++j) d[j] = {j == i ? 1e30f : dist(ref[i], ref[j]), j};
-    const size_t k = std::min<size_t>(8, n - 1);
-    std::partial_sort(d.begin(), d.begin() + static_cast<std::ptrdiff_t>(k), d.end());
-    xs.clear();
-    ys.clear();
-    for (size_t m = 0; m < k; ++m) {
-      if (d[m].first > 1.6f * spacing) break;
-      const cv::Point2f o = ref[d[m].second] - ref[i];
-      const float a = std::round((o.x * b2.y - o.y * b2.x) / det), b = std::round((b1.x * o.y - b1.y * o.x) / det);
-      if ((a == 0 && b == 0) || std::abs(a) > 1 || std::abs(b) > 1) continue;
-      const cv::Point2f p = ref[d[m].second] - a * b1 - b * b2;
-      xs.push_back(p.x);
-      ys.push_back(p.y);
-    }
-    if (xs.size() < 3) continue;
-    site[i] = median_point(xs, ys);
-    off[i] = dist(ref[i], site[i]) > max_off;
+    if (lattice_site(ref, ref[i], i, b1, b2, spacing, site[i])) off[i] = dist(ref[i], site[i]) > max_off;
   }
   int changed = 0;
   std::vector<cv::Point2f> out;
@@ -607,6 +615,8 @@ void MarkerTracker::find_holes() {
   const size_t n = reference_.size();
   cv::Point2f b1, b2;
   if (n < 8 || !lattice_basis(reference_, spacing_, b1, b2)) return;
+  basis_[0] = b1;
+  basis_[1] = b2;
   const float margin = 2.5f * radius_;
   std::vector<cv::Point2f> all = reference_;
   for (int round = 0; round < 2; ++round) {
@@ -690,7 +700,18 @@ void MarkerTracker::adopt(const cv::Mat& grey) {
       steady = true;
       for (const auto& e : hole.run) steady = steady && dist(e, mean) <= options_.adopt_fast_px;
     }
-    if (steady) ready.push_back(h);
+    if (!steady) continue;
+    // Not a scene spot beside the site: the rest position on the lattice site its reference neighbours put it at
+    // (as the reference markers are, lattice_fraction), where they say.
+    cv::Point2f site;
+    const cv::Point2f rest = hole.sum * (1.f / static_cast<float>(hole.hits));
+    if (options_.lattice_fraction > 0 &&
+        lattice_site(reference_, rest, reference_.size(), basis_[0], basis_[1], spacing_, site) &&
+        dist(rest, site) > options_.lattice_fraction * spacing_) {
+      hole.hits = 0;
+      continue;
+    }
+    ready.push_back(h);
   }
   if (ready.empty()) return;
   for (size_t h : ready) {

@@ -4,7 +4,8 @@
 // DIAG_GATE, DIAG_LOST, DIAG_SEARCH, DIAG_OUTLIER, DIAG_QUAD, DIAG_COMPLETE, DIAG_LATTICE, DIAG_KEEPSTEP, DIAG_ADOPT_STILL,
 // DIAG_REFMOTION, DIAG_REFMISS, DIAG_ADOPT_FAST, DIAG_ADOPT_FAST_PX
 // the detector's and tracker's options, DIAG_SMOOTH the interpolation's smoothing; DIAG_CLASS=name one event class, DIAG_SEED=s one episode; DIAG_TRACE=1 prints every frame's
-// status and counts, DIAG_SPURIOUS=1 the reference markers (and adopted ones) that stand for no true marker.
+// status and counts, DIAG_SPURIOUS=1 the reference markers (and adopted ones) that stand for no true marker,
+// DIAG_OFF=px the tracked markers more than px off their true marker, per frame.
 //  - reference: true visible markers missing from it, spurious reference markers;
 //  - tracked % of visible, broken down by why a visible marker was not tracked;
 //  - position error by condition (clutter around the dot, object behind it, seen fraction), bias vs noise;
@@ -441,6 +442,7 @@ int main(int argc, char** argv) {
       eval::Score sc;
       std::vector<double> mx, my, mxx, myy;
       std::vector<int> cnt;
+      size_t first_count = 0;  // markers in the reference before any adoption
       EpisodeFields ef;
       for (size_t f = 0; f < ep.images.size(); ++f) {
         const double c0 = cpu_seconds();
@@ -458,6 +460,7 @@ int main(int argc, char** argv) {
         eval::Output o{ref, pos, trk, &r.field, r.stats.status == TrackingStatus::Ok};
         const bool first = match.size() != ref.size();
         eval::score_frame(t, o, spacing, match, sc);
+        if (first && cnt.empty()) first_count = ref.size();
         if (first) {  // the reference, or markers adopted into it (appended)
           spurious += std::count(match.begin() + static_cast<std::ptrdiff_t>(cnt.size()), match.end(), -1);
           if (std::getenv("DIAG_SPURIOUS"))  // which reference markers stand for no true marker (adopted: f > lead-in)
@@ -537,6 +540,17 @@ int main(int argc, char** argv) {
               ++cnt[ui];
             }
           }
+          if (const char* v = std::getenv("DIAG_OFF"))  // tracked markers more than this (px) off their true marker
+            if (tracked && e > std::atof(v))
+              std::printf("  off: seed %llu f %zu track %d (of %zu at the reference) at (%.1f, %.1f) true (%.1f, %.1f) "
+                          "error %.2f ref (%.1f, %.1f) true ref (%.1f, %.1f) check %s residual %.2f spread %.2f\n",
+                          static_cast<unsigned long long>(s), f, i, cnt.empty() ? ref.size() : first_count,
+                          pos[static_cast<size_t>(i)].x, pos[static_cast<size_t>(i)].y, t.marker_px[j].x,
+                          t.marker_px[j].y, e, ref[static_cast<size_t>(i)].x, ref[static_cast<size_t>(i)].y,
+                          t.marker_ref_px[j].x, t.marker_ref_px[j].y,
+                          std::string(check_name(p.tracker().checks()[static_cast<size_t>(i)].check)).c_str(),
+                          p.tracker().checks()[static_cast<size_t>(i)].residual,
+                          p.tracker().checks()[static_cast<size_t>(i)].spread);
           if (swapped) {
             ++swaps;
             if (std::getenv("DIAG_TRACE"))

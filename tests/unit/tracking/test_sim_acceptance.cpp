@@ -58,6 +58,8 @@ TEST(SimRegression, AllClassesAt640Typical) {
     }
   }
   print("640x480 typical, 7 classes x 3", total);
+  // Seen 2026-12-22 with adopted rest positions required on their lattice site (lattice_fraction, as the reference
+  // markers): median 0.067 px, field RMSE 0.536 px, 94.51 % tracked, 0 swaps, 2 spurious reference markers.
   // Seen 2026-12-22 with markers of the lattice's holes adopted after 5 steady frames (adopt_fast_frames 5, their
   // rest estimates within adopt_fast_px 0.5 px of their mean; 10 frames before): median 0.067 px, field RMSE
   // 0.537 px, 94.53 % tracked, 0 swaps, 2 spurious reference markers.
@@ -102,6 +104,8 @@ TEST(SimRegression, TenThousandSlipFramesAt320) {
     }
   }
   print("320x240 typical, slip classes", total);
+  // Seen 2026-12-22 with adopted rest positions required on their lattice site: 0.062 px, 0.274 px, 97.58 %, 1 swap,
+  // 32 spurious reference markers (scene spots 0.3-0.4 spacings from a marker's site no longer adopted).
   // Seen 2026-12-22 with markers of the lattice's holes adopted after 5 steady frames (adopt_fast_frames 5, within
   // 0.5 px): 0.062 px, 0.275 px, 97.59 %, 1 swap, 35 spurious reference markers (was 34). Adopted after 5 frames
   // with the 1 px test of the 10-frame adoption instead: 97.68 %, 37 swaps (seeds 50053, 50067: scene-biased spots

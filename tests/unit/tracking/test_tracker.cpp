@@ -200,7 +200,7 @@ TEST(Tracker, ReferenceTakesNoSceneSpotOffTheLatticeSite) {
   synth::Scene s({320, 240}, 6, false);
   std::vector<uint8_t> hidden(s.reference.size(), 0);
   hidden[62] = 1;
-  const cv::Point2f spot = s.reference[62] + cv::Point2f(4.f, 3.f);  // 5 px, 0.29 spacings
+  const cv::Point2f spot = s.reference[62] + cv::Point2f(4.f, 4.f);  // 5 px, 0.29 spacings
   const auto frame = [&](int f, const std::vector<uint8_t>& h, bool with_spot = true) {
     cv::Mat img = s.render(synth::none(), {f, -f}, 1.f, 0.6f, 2.f, 100 + f, h);
     if (with_spot)
@@ -420,6 +420,39 @@ TEST(Tracker, AdoptsASteadyMarkerAfterFiveFrames) {
       EXPECT_EQ(adopted, fast == 5 && drift == 0.f) << "adopt_fast_frames " << fast << ", drift " << drift;
       EXPECT_EQ(p.tracker().reference().size(), before + (adopted ? 1 : 0)) << fast << " " << drift;
     }
+  }
+}
+
+// A steady, marker-like spot of the scene in a hole of the lattice, 6 px (0.17 spacings) beside the site of the marker
+// hidden there (within the 0.2 spacings the hole's search accepts), is not adopted: the adopted rest position must
+// lie on its lattice site like the reference markers' (lattice_fraction, 0.15 spacings); with that off it is.
+TEST(Tracker, AdoptsNoSceneSpotBesideTheLatticeSite) {
+  synth::Scene s({640, 480}, 6, false);
+  std::vector<uint8_t> hidden(s.reference.size(), 0);
+  hidden[62] = 1;
+  // Marker 62: row 4, column 2 of the 15 x 12 lattice; its site without the scatter (synth::Scene).
+  const cv::Point2f site(319.5f + (2 - 7) * 41.f, 239.5f + (4 - 5.5f) * 35.f);
+  const cv::Point2f spot = site + cv::Point2f(6.f, 0.f);
+  const auto frame = [&](int f, bool with_spot) {
+    cv::Mat img = s.render(synth::none(), {f, -f}, 1.f, 0.6f, 2.f, 100 + f, hidden);
+    if (with_spot)  // a marker-sized dark disc, still (sub-pixel centre: 4 fractional bits)
+      cv::circle(img, cv::Point(cvRound(spot.x * 16), cvRound(spot.y * 16)), 6 * 16, cv::Scalar(20), -1, cv::LINE_AA, 4);
+    return img;
+  };
+  for (float lattice : {0.15f, 0.f}) {
+    PipelineOptions po;
+    po.tracker.lattice_fraction = lattice;
+    Pipeline p(po);
+    for (int f = 0; f < 10; ++f) p.process(frame(f, false));
+    ASSERT_TRUE(p.tracker().has_reference());
+    const size_t before = p.tracker().reference().size();
+    for (int f = 10; f < 24; ++f) p.process(frame(f, true));
+    const auto ref = p.tracker().reference();
+    bool spot_adopted = false;
+    for (size_t k = before; k < ref.size(); ++k)
+      spot_adopted = spot_adopted || std::hypot(ref[k].x - spot.x, ref[k].y - spot.y) < 2.f;
+    EXPECT_EQ(spot_adopted, lattice == 0.f) << "lattice_fraction " << lattice;
+    if (lattice > 0) EXPECT_EQ(ref.size(), before);
   }
 }
 

@@ -271,6 +271,7 @@ class MarkerTracker {
     std::vector<cv::Point2f> run;  // the reference estimates of the current hits
   };
   std::vector<Hole> holes_;
+  cv::Point2f basis_[2];  // the reference lattice's basis steps (find_holes)
   size_t frame_ = 0;  // adopt() calls, for searching long-missed holes every 4th frame
 };
 

@@ -178,13 +178,6 @@ bool lattice_basis(const std::vector<cv::Point2f>& ref, float spacing, cv::Point
   return true;
 }
 
-// Reference markers off their lattice site: the site is where the lattice of the marker's nearest neighbours
-// puts it (each neighbour's lattice offset, rounded in the basis b1, b2, and an affine map from lattice offsets to
-// the neighbours' positions, evaluated at offset 0: a locally pressed, sheared or distorted lattice is affine over
-// one or two spacings). A marker more than max_off px from its site is a scene spot taken for a marker that the
-// detector missed or suppressed (weaker, within half a spacing): it is replaced by the steady candidate nearest
-// the site if one lies within max_off of it, else dropped (the site is then a hole of the lattice, searched for
-// adoption). Returns the number changed.
 // The lattice site of a point p: the median of where its nearest markers of ref (up to 8, within 1.6 spacings, one
 // lattice step away in the basis b1, b2; skip: an index of ref to leave out, p's own) put it. false if fewer than 3.
 bool lattice_site(const std::vector<cv::Point2f>& ref, cv::Point2f p, size_t skip, cv::Point2f b1, cv::Point2f b2,
@@ -211,6 +204,13 @@ bool lattice_site(const std::vector<cv::Point2f>& ref, cv::Point2f p, size_t ski
   return true;
 }
 
+// Reference markers off their lattice site: the site is where the lattice of the marker's nearest neighbours
+// puts it (each neighbour's lattice offset, rounded in the basis b1, b2, and an affine map from lattice offsets to
+// the neighbours' positions, evaluated at offset 0: a locally pressed, sheared or distorted lattice is affine over
+// one or two spacings). A marker more than max_off px from its site is a scene spot taken for a marker that the
+// detector missed or suppressed (weaker, within half a spacing): it is replaced by the steady candidate nearest
+// the site if one lies within max_off of it, else dropped (the site is then a hole of the lattice, searched for
+// adoption). Returns the number changed.
 int snap_to_lattice(std::vector<cv::Point2f>& ref, const std::vector<cv::Point2f>& candidates, float spacing,
                     float max_off) {
   const size_t n = ref.size();
@@ -701,8 +701,8 @@ void MarkerTracker::adopt(const cv::Mat& grey) {
       for (const auto& e : hole.run) steady = steady && dist(e, mean) <= options_.adopt_fast_px;
     }
     if (!steady) continue;
-    // Not a scene spot beside the site: the rest position on the lattice site its reference neighbours put it at
-    // (as the reference markers are, lattice_fraction), where they say.
+    // Not a scene spot beside the site: the rest position must lie within lattice_fraction spacings of the lattice
+    // site its reference neighbours put it at (the reference markers' test, snap_to_lattice).
     cv::Point2f site;
     const cv::Point2f rest = hole.sum * (1.f / static_cast<float>(hole.hits));
     if (options_.lattice_fraction > 0 &&

@@ -200,7 +200,7 @@ TEST(Tracker, ReferenceTakesNoSceneSpotOffTheLatticeSite) {
   synth::Scene s({320, 240}, 6, false);
   std::vector<uint8_t> hidden(s.reference.size(), 0);
   hidden[62] = 1;
-  const cv::Point2f spot = s.reference[62] + cv::Point2f(4.f, 3.f);  // 5 px, 0.29 spacings
+  const cv::Point2f spot = s.reference[62] + cv::Point2f(4.f, 4.f);  // 5 px, 0.29 spacings
   const auto frame = [&](int f, const std::vector<uint8_t>& h, bool with_spot = true) {
     cv::Mat img = s.render(synth::none(), {f, -f}, 1.f, 0.6f, 2.f, 100 + f, h);
     if (with_spot)
@@ -386,6 +386,73 @@ TEST(Tracker, AdoptsMarkersOnASlightlyDisplacedGel) {
     const bool adopted = std::find(m.begin(), m.end(), 62) != m.end();
     EXPECT_EQ(adopted, still == 2.0f) << "adopt_still_px " << still;
     EXPECT_EQ(p.tracker().reference().size(), before + (adopted ? 1 : 0));
+  }
+}
+
+// A marker hidden while the reference was taken and then seen clearly is adopted after adopt_fast_frames (5) frames
+// when its rest estimates stay within adopt_fast_px (0.5 px) of their mean, not after reference_frames (10): each
+// frame earlier is a frame it is tracked. One whose estimates drift (a position biased by clutter sliding past it, or
+// a scene spot: 0.3 px per frame here) still waits for the 10-frame test, which it does not pass in 6 frames.
+TEST(Tracker, AdoptsASteadyMarkerAfterFiveFrames) {
+  synth::Scene s({320, 240}, 6, false);
+  std::vector<uint8_t> hidden(s.reference.size(), 0);
+  hidden[62] = 1;
+  const cv::Point2f at = s.reference[62];
+  for (float drift : {0.f, 0.3f}) {
+    for (int fast : {0, 5}) {
+      PipelineOptions po;
+      po.tracker.adopt_fast_frames = fast;
+      Pipeline p(po);
+      for (int f = 0; f < 10; ++f) p.process(s.render(synth::none(), {f, -f}, 1.f, 0.6f, 2.f, 100 + f, hidden));
+      ASSERT_TRUE(p.tracker().has_reference());
+      const size_t before = p.tracker().reference().size();
+      const auto m0 = match_reference(p.tracker(), s);
+      ASSERT_EQ(std::find(m0.begin(), m0.end(), 62), m0.end());
+      for (int f = 0; f < 6; ++f) {
+        const float dx = drift * static_cast<float>(f);
+        const auto motion = [at, dx](cv::Point2f q) {
+          return std::hypot(q.x - at.x, q.y - at.y) < 1.f ? cv::Point2f(dx, 0.f) : cv::Point2f(0.f, 0.f);
+        };
+        p.process(s.render(motion, {10 + f, -10 - f}, 1.f, 0.6f, 2.f, 200 + f));
+      }
+      const auto m = match_reference(p.tracker(), s, 0.5f);
+      const bool adopted = std::find(m.begin(), m.end(), 62) != m.end();
+      EXPECT_EQ(adopted, fast == 5 && drift == 0.f) << "adopt_fast_frames " << fast << ", drift " << drift;
+      EXPECT_EQ(p.tracker().reference().size(), before + (adopted ? 1 : 0)) << fast << " " << drift;
+    }
+  }
+}
+
+// A steady, marker-like spot of the scene in a hole of the lattice, 6 px (0.17 spacings) beside the site of the marker
+// hidden there (within the 0.2 spacings the hole's search accepts), is not adopted: the adopted rest position must
+// lie on its lattice site like the reference markers' (lattice_fraction, 0.15 spacings); with that off it is.
+TEST(Tracker, AdoptsNoSceneSpotBesideTheLatticeSite) {
+  synth::Scene s({640, 480}, 6, false);
+  std::vector<uint8_t> hidden(s.reference.size(), 0);
+  hidden[62] = 1;
+  // Marker 62: row 4, column 2 of the 15 x 12 lattice; its site without the scatter (synth::Scene).
+  const cv::Point2f site(319.5f + (2 - 7) * 41.f, 239.5f + (4 - 5.5f) * 35.f);
+  const cv::Point2f spot = site + cv::Point2f(6.f, 0.f);
+  const auto frame = [&](int f, bool with_spot) {
+    cv::Mat img = s.render(synth::none(), {f, -f}, 1.f, 0.6f, 2.f, 100 + f, hidden);
+    if (with_spot)  // a marker-sized dark disc, still (sub-pixel centre: 4 fractional bits)
+      cv::circle(img, cv::Point(cvRound(spot.x * 16), cvRound(spot.y * 16)), 6 * 16, cv::Scalar(20), -1, cv::LINE_AA, 4);
+    return img;
+  };
+  for (float lattice : {0.15f, 0.f}) {
+    PipelineOptions po;
+    po.tracker.lattice_fraction = lattice;
+    Pipeline p(po);
+    for (int f = 0; f < 10; ++f) p.process(frame(f, false));
+    ASSERT_TRUE(p.tracker().has_reference());
+    const size_t before = p.tracker().reference().size();
+    for (int f = 10; f < 24; ++f) p.process(frame(f, true));
+    const auto ref = p.tracker().reference();
+    bool spot_adopted = false;
+    for (size_t k = before; k < ref.size(); ++k)
+      spot_adopted = spot_adopted || std::hypot(ref[k].x - spot.x, ref[k].y - spot.y) < 2.f;
+    EXPECT_EQ(spot_adopted, lattice == 0.f) << "lattice_fraction " << lattice;
+    if (lattice > 0) EXPECT_EQ(ref.size(), before);
   }
 }
 

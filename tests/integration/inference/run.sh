@@ -77,18 +77,32 @@ classifier_faults)
   ;;
 classifier_determinism)
   # The same fields (with a missing one, so interpolation is exercised) give the same events on two runs; a
-  # different stream gives different events (so this check can fail).
-  run_once() {  # seed out
+  # different stream gives different events (so this check can fail). The fields are best effort (sensor QoS): on
+  # a saturated machine the transport can lose one more than the publisher drops, and the classifier then
+  # interpolates another gap. The comparison needs two runs whose classifier accepted every field sent (its last
+  # Diagnostics); a pair with a loss is run again (at most 3 pairs), so a real difference still fails.
+  run_once() {  # seed out; returns 1 if the classifier accepted fewer fields than were sent
     start_classifier -s left
     echo_json tactile/left/events $EV 19 "$2"; local e=$!
+    echo_json diagnostics $DIAG "" "$2.diag.jsonl"; local d=$!; pids+=($d)
     "$tbin/inference-field-pub" -s left -n 60 --seed "$1" --drop 33 --settle 1 --linger 0.5 > "$tmp/pub.log" 2>&1 ||
       fail "publisher"
     wait $e || fail "echo (got $(wc -l < "$2") events)"
+    sleep 0.4; kill $d 2>/dev/null; wait $d 2>/dev/null
     kill $clf; wait $clf 2>/dev/null
+    local sent; sent=$(sed -n 's/^sent \([0-9]*\) fields per sensor$/\1/p' "$tmp/pub.log")
+    [ -n "$sent" ] || fail "publisher log: $(cat "$tmp/pub.log")"
+    node -e 'const m = require("fs").readFileSync(process.argv[1], "utf8").split("\n").filter(Boolean)
+      .map(JSON.parse).filter((d) => d.process === "classifier" && d.sensor === "left");
+      const c = m.length ? m[m.length - 1].counters.find((x) => x.name === "window_accepted") : undefined;
+      process.exit(c && c.value === Number(process.argv[2]) ? 0 : 1);' "$2.diag.jsonl" "$sent"
   }
-  run_once 1 "$tmp/run1.jsonl"
-  run_once 1 "$tmp/run2.jsonl"
-  run_once 2 "$tmp/run3.jsonl"
+  for attempt in 1 2 3; do
+    run_once 1 "$tmp/run1.jsonl" && run_once 1 "$tmp/run2.jsonl" && break
+    echo "note: a classifier run lost a field (best effort); running the pair again"
+    [ $attempt = 3 ] && fail "the classifier lost fields in 3 pairs of runs"
+  done
+  run_once 2 "$tmp/run3.jsonl" || true  # a loss only makes it differ more
   check events "$tmp/run1.jsonl" left 19
   cmp -s "$tmp/run1.jsonl" "$tmp/run2.jsonl" || { diff "$tmp/run1.jsonl" "$tmp/run2.jsonl" | head; fail "two runs differ"; }
   cmp -s "$tmp/run1.jsonl" "$tmp/run3.jsonl" && fail "a different input gave identical events"

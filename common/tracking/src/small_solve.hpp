@@ -32,13 +32,18 @@ struct Cholesky {
     return true;
   }
 
-  // x <- H^-1 x.
-  void solve(double (&x)[N]) const {
+  // x <- L^-1 x (forward substitution).
+  void forward(double (&x)[N]) const {
     for (int i = 0; i < N; ++i) {
       double v = x[i];
       for (int q = 0; q < i; ++q) v -= L[i][q] * x[q];
       x[i] = v * inv[i];
     }
+  }
+
+  // x <- H^-1 x.
+  void solve(double (&x)[N]) const {
+    forward(x);
     for (int i = N - 1; i >= 0; --i) {
       double v = x[i];
       for (int q = i + 1; q < N; ++q) v -= L[q][i] * x[q];

@@ -121,13 +121,9 @@ bool local_fit_at(cv::Point2f centre, std::span<const cv::Point2f> pts, std::spa
   // markers untracked beside a thin edge pressed into the gel): x^2 is then fitted to the sub-pixel scatter of the
   // columns, and steps below 1 px became a fit 7 px off at the marker (rcond still 1e-5, above the test above).
   // (A'A)^-1 = L^-T L^-1, so the gain is |L^-1 e0|^2: one forward substitution.
-  double z[6], gain = 0;
-  for (int r = 0; r < 6; ++r) {
-    double v = r == 0 ? 1.0 : 0.0;
-    for (int q = 0; q < r; ++q) v -= chol.L[r][q] * z[q];
-    z[r] = v * chol.inv[r];
-    gain += z[r] * z[r];
-  }
+  double z[6] = {1, 0, 0, 0, 0, 0}, gain = 0;
+  chol.forward(z);
+  for (double v : z) gain += v * v;
   if (gain > kMaxQuadraticGain) return affine_at(centre, pts, vals, out);
   chol.solve(cu);
   chol.solve(cv);
@@ -641,6 +637,12 @@ void MarkerTracker::find_holes() {
   hole_neighbours();
 }
 
+cv::Point2f MarkerTracker::Hole::rest() const {
+  cv::Point2f sum{0, 0};
+  for (const auto& e : run) sum += e;
+  return sum * (1.f / static_cast<float>(run.size()));
+}
+
 void MarkerTracker::adopt(const cv::Mat& grey) {
   // Markers missing from the reference, searched in the lattice's holes while the gel around them is still (its
   // tracked neighbours moved less than adopt_still_px in median, so position - their displacement estimates the
@@ -659,7 +661,7 @@ void MarkerTracker::adopt(const cv::Mat& grey) {
     moved.clear();
     for (const auto& v : vals) moved.push_back(std::hypot(v.x, v.y));
     if (pts.size() < 3 || median_of(moved) >= still_px) {
-      hole.hits = 0;
+      hole.run.clear();
       continue;
     }
     // A hole not found in many still frames in a row (a marker hidden for long, or none) is searched every 4th.
@@ -667,7 +669,7 @@ void MarkerTracker::adopt(const cv::Mat& grey) {
     cv::Point2f disp;
     affine_at(hole.at, pts, vals, disp);
     const cv::Point2f expect = hole.at + disp;
-    const cv::Point2f from = hole.hits > 0 ? hole.last : expect;
+    const cv::Point2f from = hole.run.empty() ? expect : hole.last;
     auto det = detector_.refine(grey, from, search, radius_, true);
     bool ok = det && dist(det->position, expect) < 0.2f * spacing_;
     if (ok) {
@@ -676,39 +678,32 @@ void MarkerTracker::adopt(const cv::Mat& grey) {
       }
     }
     if (!ok) {
-      hole.hits = 0;
+      hole.run.clear();
       ++hole.misses;
       continue;
     }
     hole.misses = 0;
     const cv::Point2f est = det->position - disp;
-    if (hole.hits > 0 && dist(est, hole.sum * (1.f / static_cast<float>(hole.hits))) > options_.max_reference_motion)
-      hole.hits = 0;
-    if (hole.hits == 0) {
-      hole.sum = {0, 0};
-      hole.run.clear();
-    }
-    hole.sum += est;
+    if (!hole.run.empty() && dist(est, hole.rest()) > options_.max_reference_motion) hole.run.clear();
     hole.run.push_back(est);
-    ++hole.hits;
     hole.last = det->position;
     // Found steadily for reference_frames frames (within max_reference_motion of the running mean), or for
     // adopt_fast_frames with every estimate within adopt_fast_px of their mean.
-    bool steady = hole.hits >= options_.reference_frames;
-    if (!steady && options_.adopt_fast_frames > 0 && hole.hits >= options_.adopt_fast_frames) {
-      const cv::Point2f mean = hole.sum * (1.f / static_cast<float>(hole.hits));
+    const int hits = static_cast<int>(hole.run.size());
+    const cv::Point2f rest = hole.rest();
+    bool steady = hits >= options_.reference_frames;
+    if (!steady && options_.adopt_fast_frames > 0 && hits >= options_.adopt_fast_frames) {
       steady = true;
-      for (const auto& e : hole.run) steady = steady && dist(e, mean) <= options_.adopt_fast_px;
+      for (const auto& e : hole.run) steady = steady && dist(e, rest) <= options_.adopt_fast_px;
     }
     if (!steady) continue;
     // Not a scene spot beside the site: the rest position must lie within lattice_fraction spacings of the lattice
     // site its reference neighbours put it at (the reference markers' test, snap_to_lattice).
     cv::Point2f site;
-    const cv::Point2f rest = hole.sum * (1.f / static_cast<float>(hole.hits));
     if (options_.lattice_fraction > 0 &&
         lattice_site(reference_, rest, reference_.size(), basis_[0], basis_[1], spacing_, site) &&
         dist(rest, site) > options_.lattice_fraction * spacing_) {
-      hole.hits = 0;
+      hole.run.clear();
       continue;
     }
     ready.push_back(h);
@@ -716,7 +711,7 @@ void MarkerTracker::adopt(const cv::Mat& grey) {
   if (ready.empty()) return;
   for (size_t h : ready) {
     const Hole& hole = holes_[h];
-    reference_.push_back(hole.sum * (1.f / static_cast<float>(hole.hits)));
+    reference_.push_back(hole.rest());
     positions_.push_back(hole.last);
     previous_.push_back(hole.last);
     was_tracked_.push_back(0);  // no step measured yet

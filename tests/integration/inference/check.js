@@ -6,6 +6,8 @@
 //   node check.js diag FILE PROCESS SENSOR NAME=VALUE...    some Diagnostics line of PROCESS/SENSOR has these counters
 //                                                           (VALUE may be >=N; NAME may be A+B, their sum),
 //                                                           level=L, message~TEXT
+//   node check.js diag-last FILE PROCESS SENSOR NAME=VALUE... the last Diagnostics line of PROCESS/SENSOR has them
+//                                                           (the counters are cumulative: the run's totals)
 const fs = require('fs');
 const names = ['translational_slip', 'rotational_slip', 'rolling', 'stable', 'noncontact', 'making_contact',
                'breaking_contact'];
@@ -81,7 +83,7 @@ if (mode === 'events') {
     if (!/^pixelmotionnet@[0-9a-f]{8}\+lstm@[0-9a-f]{8}$/.test(m.model_name)) fail(`${w}: model_name ${m.model_name}`);
   });
   console.log(`ok: ${msgs.length} forecasts of ${horizons} horizons on ${sensor}`);
-} else if (mode === 'diag') {
+} else if (mode === 'diag' || mode === 'diag-last') {
   const [proc, sensor, ...conds] = args;
   const mine = msgs.filter((m) => m.process === proc && m.sensor === sensor);
   if (mine.length === 0) fail(`no Diagnostics of ${proc}/${sensor}`);
@@ -95,8 +97,12 @@ if (mode === 'events') {
     const value = parts.reduce((a, x) => a + x.value, 0);
     return op === '>=' ? value >= Number(v) : value === Number(v);
   });
-  const hit = mine.find(ok);
-  if (!hit) fail(`no Diagnostics of ${proc}/${sensor} with ${conds.join(' ')}; last: ${JSON.stringify(mine[mine.length - 1])}`);
+  const last = mine[mine.length - 1];
+  const hit = mode === 'diag' ? mine.find(ok) : ok(last) ? last : undefined;
+  if (!hit) {
+    fail(`${mode === 'diag' ? 'no' : 'the last'} Diagnostics of ${proc}/${sensor} ${mode === 'diag' ? 'with' : 'has not'} ` +
+         `${conds.join(' ')}; last: ${JSON.stringify(last)}`);
+  }
   console.log(`ok: diagnostics ${proc}/${sensor}: level ${hit.level} '${hit.message}'`);
 } else {
   fail(`unknown mode ${mode}`);

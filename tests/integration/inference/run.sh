@@ -92,10 +92,7 @@ classifier_determinism)
     kill $clf; wait $clf 2>/dev/null
     local sent; sent=$(sed -n 's/^sent \([0-9]*\) fields per sensor$/\1/p' "$tmp/pub.log")
     [ -n "$sent" ] || fail "publisher log: $(cat "$tmp/pub.log")"
-    node -e 'const m = require("fs").readFileSync(process.argv[1], "utf8").split("\n").filter(Boolean)
-      .map(JSON.parse).filter((d) => d.process === "classifier" && d.sensor === "left");
-      const c = m.length ? m[m.length - 1].counters.find((x) => x.name === "window_accepted") : undefined;
-      process.exit(c && c.value === Number(process.argv[2]) ? 0 : 1);' "$2.diag.jsonl" "$sent"
+    node "$src/check.js" diag-last "$2.diag.jsonl" classifier left "window_accepted=$sent" > /dev/null
   }
   for attempt in 1 2 3; do
     run_once 1 "$tmp/run1.jsonl" && run_once 1 "$tmp/run2.jsonl" && break
@@ -124,10 +121,7 @@ classifier_determinism)
     sleep 0.4; kill $d 2>/dev/null; wait $d 2>/dev/null
     kill $pr; wait $pr 2>/dev/null
     # The last Diagnostics of the run (the counters are cumulative) must say lost = 0.
-    node -e 'const m = require("fs").readFileSync(process.argv[1], "utf8").split("\n").filter(Boolean)
-      .map(JSON.parse).filter((d) => d.process === "predictor" && d.sensor === "left");
-      const c = m.length ? m[m.length - 1].counters.find((x) => x.name === "lost") : undefined;
-      process.exit(c && c.value === 0 ? 0 : 1);' "$1.diag.jsonl"
+    node "$src/check.js" diag-last "$1.diag.jsonl" predictor left lost=0 > /dev/null
   }
   for attempt in 1 2 3; do
     predict_once "$tmp/p1" && predict_once "$tmp/p2" && break

@@ -76,6 +76,22 @@ train::TrainConfig small(const std::string& arch) {
   return c;
 }
 
+// An augmentation switch (`flag`) on cfg: two runs with it on give the same weights `tensor` (deterministic), a
+// run with it off other ones (it acts). Returns the run with it on and the run with it off.
+std::pair<train::TrainResult, train::TrainResult> augmented_and_plain(const dataset::Dataset& data,
+                                                                      train::TrainConfig cfg,
+                                                                      bool train::TrainConfig::*flag,
+                                                                      const std::string& tensor) {
+  cfg.*flag = true;
+  auto a = train::train(data, cfg);
+  const auto b = train::train(data, cfg);
+  EXPECT_EQ(a.model.tensors.at(tensor).data, b.model.tensors.at(tensor).data);
+  cfg.*flag = false;
+  auto c = train::train(data, cfg);
+  EXPECT_NE(a.model.tensors.at(tensor).data, c.model.tensors.at(tensor).data);
+  return {std::move(a), std::move(c)};
+}
+
 }  // namespace
 
 TEST(Train, LstmLossFallsAndModelClassifies) {
@@ -145,14 +161,9 @@ TEST(Train, MirrorAugmentationIsDeterministic) {
   const auto data = synthetic(12, 6);
   auto cfg = small("lstm");
   cfg.max_epochs = 2;
-  cfg.mirror = true;
-  const auto a = train::train(data, cfg);
-  const auto b = train::train(data, cfg);
-  EXPECT_EQ(a.model.tensors.at("fc2.weight").data, b.model.tensors.at("fc2.weight").data);
+  const auto [a, c] = augmented_and_plain(data, cfg, &train::TrainConfig::mirror, "fc2.weight");
   EXPECT_EQ(a.model.spec.info.at("mirror"), "1");
-  cfg.mirror = false;
-  const auto c = train::train(data, cfg);
-  EXPECT_NE(a.model.tensors.at("fc2.weight").data, c.model.tensors.at("fc2.weight").data);
+  EXPECT_EQ(c.model.spec.info.at("mirror"), "0");
   EXPECT_TRUE(std::isfinite(a.history.back().train_loss));
 }
 
@@ -183,15 +194,9 @@ TEST(Train, StridePhasesPickTheOtherFramesAndAreDeterministic) {
   const auto data = synthetic(12, 7);
   auto cfg = small("pixelmotionnet");
   cfg.max_epochs = 2;
-  cfg.phases = true;
-  const auto a = train::train(data, cfg);
-  const auto b = train::train(data, cfg);
-  EXPECT_EQ(a.model.tensors.at("dec2.weight").data, b.model.tensors.at("dec2.weight").data);
+  const auto [a, c] = augmented_and_plain(data, cfg, &train::TrainConfig::phases, "dec2.weight");
   EXPECT_EQ(a.model.spec.info.at("phases"), "2");
   EXPECT_LT(a.history.back().val_loss, a.history.front().val_loss);
-  cfg.phases = false;
-  const auto c = train::train(data, cfg);
-  EXPECT_NE(a.model.tensors.at("dec2.weight").data, c.model.tensors.at("dec2.weight").data);
   EXPECT_EQ(c.model.spec.info.at("phases"), "1");
 }
 

@@ -41,6 +41,13 @@ float median(std::vector<float> v) {
 void take_reference(Pipeline& p, const synth::Scene& s, int frames = 10) {
   for (int f = 0; f < frames; ++f) p.process(s.render(synth::none(), {f, -f}, 1.f, 0.6f, 2.f, 100 + f));
 }
+// A still dark disc drawn into img (a scene spot the size of a marker), centre with sub-pixel precision (4
+// fractional bits).
+void draw_spot(cv::Mat& img, cv::Point2f centre, float radius, int grey) {
+  cv::circle(img, cv::Point(cvRound(centre.x * 16), cvRound(centre.y * 16)), cvRound(radius * 16), cv::Scalar(grey), -1,
+             cv::LINE_AA, 4);
+}
+
 }  // namespace
 
 TEST(Detector, FindsMarkersWithSubpixelCentres) {
@@ -203,9 +210,7 @@ TEST(Tracker, ReferenceTakesNoSceneSpotOffTheLatticeSite) {
   const cv::Point2f spot = s.reference[62] + cv::Point2f(4.f, 4.f);  // 5 px, 0.29 spacings
   const auto frame = [&](int f, const std::vector<uint8_t>& h, bool with_spot = true) {
     cv::Mat img = s.render(synth::none(), {f, -f}, 1.f, 0.6f, 2.f, 100 + f, h);
-    if (with_spot)
-      cv::circle(img, cv::Point(cvRound(spot.x * 16), cvRound(spot.y * 16)), cvRound(s.radius * 16), cv::Scalar(12), -1,
-               cv::LINE_AA, 4);
+    if (with_spot) draw_spot(img, spot, s.radius, 12);
     return img;
   };
   const auto has_spot = [&](const MarkerTracker& t) {
@@ -435,8 +440,7 @@ TEST(Tracker, AdoptsNoSceneSpotBesideTheLatticeSite) {
   const cv::Point2f spot = site + cv::Point2f(6.f, 0.f);
   const auto frame = [&](int f, bool with_spot) {
     cv::Mat img = s.render(synth::none(), {f, -f}, 1.f, 0.6f, 2.f, 100 + f, hidden);
-    if (with_spot)  // a marker-sized dark disc, still (sub-pixel centre: 4 fractional bits)
-      cv::circle(img, cv::Point(cvRound(spot.x * 16), cvRound(spot.y * 16)), 6 * 16, cv::Scalar(20), -1, cv::LINE_AA, 4);
+    if (with_spot) draw_spot(img, spot, 6.f, 20);  // marker-sized
     return img;
   };
   for (float lattice : {0.15f, 0.f}) {
@@ -452,7 +456,9 @@ TEST(Tracker, AdoptsNoSceneSpotBesideTheLatticeSite) {
     for (size_t k = before; k < ref.size(); ++k)
       spot_adopted = spot_adopted || std::hypot(ref[k].x - spot.x, ref[k].y - spot.y) < 2.f;
     EXPECT_EQ(spot_adopted, lattice == 0.f) << "lattice_fraction " << lattice;
-    if (lattice > 0) EXPECT_EQ(ref.size(), before);
+    if (lattice > 0) {
+      EXPECT_EQ(ref.size(), before);
+    }
   }
 }
 

@@ -180,8 +180,8 @@ TrainResult train(const dataset::Dataset& data, const TrainConfig& cfg_in) {
     auto sd = torch::tensor({spec.input.std[0], spec.input.std[1]}).reshape({1, 1, 2, 1, 1});
     return ((as_tensor(w) - mean) / sd).contiguous();
   };
-  // Stride phases (TrainConfig::phases): the training windows of every phase, phase-major ({P * n, ...}); the
-  // normalisation stays the paper's phase's.
+  // Stride phases (TrainConfig::phases): the training windows of every phase, phase-major ({P * n, ...}), and
+  // their labels (an episode's in every phase); the normalisation stays the paper's phase's.
   const int phases = cfg.phases ? cfg.stride : 1;
   const int64_t n_train = static_cast<int64_t>(tw.n);
   torch::Tensor xtrain = normed(tw);
@@ -194,7 +194,7 @@ TrainResult train(const dataset::Dataset& data, const TrainConfig& cfg_in) {
     xtrain = torch::cat(all, 0);
   }
   const torch::Tensor xval = normed(vw);
-  const torch::Tensor ytrain = torch::tensor(tw.y), yval = torch::tensor(vw.y);
+  const torch::Tensor ytrain = torch::tensor(tw.y).repeat({phases}), yval = torch::tensor(vw.y);
 
   torch::manual_seed(cfg.seed);
   auto net = make_net(spec);
@@ -276,7 +276,6 @@ TrainResult train(const dataset::Dataset& data, const TrainConfig& cfg_in) {
     set_lr(opt, lr);
     torch::manual_seed(cfg.seed * 1000003u + static_cast<uint64_t>(epoch));  // dropout masks
     auto order = shuffled(n_train, cfg.seed * 7919u + static_cast<uint64_t>(epoch));
-    const auto order_y = torch::tensor(order);  // labels: one per episode, whatever the phase
     if (phases > 1) {
       std::mt19937_64 phase_rng(cfg.seed * 15485863u + static_cast<uint64_t>(epoch));
       for (auto& i : order) i += n_train * static_cast<int64_t>(phase_rng() % static_cast<uint64_t>(phases));
@@ -295,7 +294,7 @@ TrainResult train(const dataset::Dataset& data, const TrainConfig& cfg_in) {
       const auto idx = order_t.slice(0, b * cfg.batch, std::min<int64_t>(n_train, (b + 1) * cfg.batch));
       const auto x = cfg.mirror ? mirrored(xtrain.index_select(0, idx), mirror_rng, spec.input.mean, spec.input.std)
                                 : xtrain.index_select(0, idx);
-      const auto y = ytrain.index_select(0, order_y.slice(0, b * cfg.batch, std::min<int64_t>(n_train, (b + 1) * cfg.batch)));
+      const auto y = ytrain.index_select(0, idx);
       opt.zero_grad();
       auto loss = batch_loss(x, y, cfg.future_loss, L);
       loss.backward();

@@ -264,11 +264,11 @@ class MarkerTracker {
   struct Hole {
     cv::Point2f at;        // the lattice's position for it, px (reference frame)
     std::vector<int> nb;   // the nearest reference markers
-    int hits = 0;          // frames in a row found steadily
     int misses = 0;        // still frames in a row not found
-    cv::Point2f sum{0, 0};  // sum of its reference estimates (position - neighbours' displacement) over the hits
     cv::Point2f last{0, 0};
-    std::vector<cv::Point2f> run;  // the reference estimates of the current hits
+    // Its reference estimates (position - neighbours' displacement) in the frames in a row it was found steadily.
+    std::vector<cv::Point2f> run;
+    cv::Point2f rest() const;  // their mean
   };
   std::vector<Hole> holes_;
   cv::Point2f basis_[2];  // the reference lattice's basis steps (find_holes)

@@ -858,6 +858,65 @@ int MarkerTracker::grow(const cv::Mat& grey, std::vector<cv::Point2f>& predicted
   return added_total;
 }
 
+int MarkerTracker::displaced_alike(size_t i, cv::Point2f at, std::span<const uint8_t> ok,
+                                   std::span<const cv::Point2f> pos) const {
+  // How many of marker i's found neighbours are displaced like marker i would be at `at` (within the search
+  // radius): one side of a two-sided field.
+  const float tol = std::max(1.f, options_.search_fraction * spacing_);
+  int alike = 0;
+  for (int k : neighbours_[i]) {
+    const auto uk = static_cast<size_t>(k);
+    if (ok[uk] && dist(at - reference_[i], pos[uk] - reference_[uk]) <= tol) ++alike;
+  }
+  return alike;
+}
+
+int MarkerTracker::from_neighbours(const cv::Mat& grey, std::vector<cv::Point2f>& found, std::vector<uint8_t>& ok,
+                                   std::vector<float>& score) const {
+  // Markers still missing after the growth are searched where each found neighbour's own displacement puts them
+  // (not the fit of all of them): across a crease the field is two-sided, e.g. a thin edge pressed into the gel
+  // pushes the two sides apart by +-7 px at 320x240, and a marker the edge passes over when it slides, rolls or
+  // twists flips from one side's displacement to the other's in a frame (a step of 0.7 spacings), which the
+  // constant-velocity prediction and the fit of neighbours straddling the crease both miss by half of it. Taken
+  // only as a clean disc (correlation >= neighbour_ncc) that no found neighbour holds.
+  const size_t n = reference_.size();
+  const float search = std::max(1.f, options_.search_fraction * spacing_);
+  const float min_sep = 0.5f * spacing_;
+  int added = 0;
+  std::vector<cv::Point2f> tried;
+  for (size_t i = 0; i < n; ++i) {
+    if (ok[i]) continue;
+    tried.clear();
+    std::optional<Detection> best;
+    for (int jj : neighbours_[i]) {
+      const auto j = static_cast<size_t>(jj);
+      if (!ok[j]) continue;
+      const cv::Point2f at = reference_[i] + (found[j] - reference_[j]);
+      bool again = false;
+      for (const auto& t : tried) again = again || dist(t, at) < 0.5f * search;
+      if (again) continue;
+      tried.push_back(at);
+      auto d = detector_.refine(grey, at, search, radius_);
+      if (!d || dist(d->position, at) > search || d->score < options_.neighbour_ncc) continue;
+      if (best && best->score >= d->score) continue;
+      bool claimed = false;
+      for (int k : wide_neighbours_[i]) {
+        const auto uk = static_cast<size_t>(k);
+        if (ok[uk] && dist(found[uk], d->position) < min_sep) claimed = true;
+      }
+      // One side of a crease: at least two found neighbours displaced like the candidate (a scene spot where a
+      // single neighbour's displacement lands is no side of the field).
+      if (!claimed && displaced_alike(i, d->position, ok, found) >= 2) best = d;
+    }
+    if (!best) continue;
+    found[i] = best->position;
+    score[i] = best->score;
+    ok[i] = 1;
+    ++added;
+  }
+  return added;
+}
+
 bool MarkerTracker::vote_shift(const cv::Mat& grey, std::span<const cv::Point2f> predicted, cv::Point2f& shift) const {
   const auto dets = detector_.detect(grey);
   if (dets.size() < static_cast<size_t>(options_.min_markers)) return false;
@@ -1103,6 +1162,14 @@ int MarkerTracker::check_consistency(const cv::Mat& grey) {
     const bool far = resid[i] > options_.lost_fraction * spacing_;
     const bool slides = resid[i] > floor && slides_over_still_gel(i);
     const bool excused = resid[i] <= std::max(floor, 3.f * spread) && !slides;
+    // Far off the fit of neighbours that straddle a crease, but displaced like those on one side of it, a clean disc:
+    // the marker crossed the crease (see from_neighbours); the fit, not the track, is wrong there.
+    const bool one_side = far && !slides && options_.neighbour_ncc > 0 && score_[i] >= options_.neighbour_ncc &&
+                          displaced_alike(i, positions_[i], tracked_, positions_) >= 2;
+    if (one_side) {
+      checks_[i].check = MarkerCheck::Kept;
+      continue;
+    }
     if (excused && far && options_.verify_lost && options_.keep_step_fraction > 0 && surrounded(i) &&
         !moves_with_gel(i) && verify_lost(grey, i, fit[i], false) == Verdict::Refound) {
       field_positions_[i] = positions_[i];
@@ -1160,6 +1227,7 @@ void MarkerTracker::track(const cv::Mat& grey) {
   track_pass(grey, predicted, found, ok, score);
   enforce_consistency(predicted, found, ok);
   if (std::count(ok.begin(), ok.end(), 1) > 0) grow(grey, predicted, found, ok, score);
+  if (options_.neighbour_ncc > 0) from_neighbours(grey, found, ok, score);
   one_to_one(predicted, found, ok);
   int count = static_cast<int>(std::count(ok.begin(), ok.end(), 1));
 

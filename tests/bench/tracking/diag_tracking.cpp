@@ -1,7 +1,7 @@
 // Diagnostic (run by hand: bin/diag_tracking [320|640] [episodes per class] [slip]): where the tracking
 // pipeline's errors come from on simulated episodes, against the simulator's ground truth. Environment:
 // DIAG_RENDER=clean|flat|worst, DIAG_NOISE=sigma change the rendering; DIAG_FIT, DIAG_POLISH, DIAG_MIN_NCC,
-// DIAG_GATE, DIAG_LOST, DIAG_SEARCH, DIAG_OUTLIER, DIAG_QUAD, DIAG_COMPLETE, DIAG_LATTICE, DIAG_KEEPSTEP, DIAG_ADOPT_STILL,
+// DIAG_GATE, DIAG_LOST, DIAG_SEARCH, DIAG_OUTLIER, DIAG_QUAD, DIAG_COMPLETE, DIAG_LATTICE, DIAG_KEEPSTEP, DIAG_NBNCC, DIAG_ADOPT_STILL,
 // DIAG_REFMOTION, DIAG_REFMISS, DIAG_ADOPT_FAST, DIAG_ADOPT_FAST_PX
 // the detector's and tracker's options, DIAG_SMOOTH the interpolation's smoothing; DIAG_CLASS=name one event class, DIAG_SEED=s one episode; DIAG_TRACE=1 prints every frame's
 // status and counts, DIAG_SPURIOUS=1 the reference markers (and adopted ones) that stand for no true marker,
@@ -432,6 +432,7 @@ int main(int argc, char** argv) {
       if (const char* v = std::getenv("DIAG_COMPLETE")) po.tracker.complete_lattice = std::atoi(v) != 0;
       if (const char* v = std::getenv("DIAG_LATTICE")) po.tracker.lattice_fraction = static_cast<float>(std::atof(v));
       if (const char* v = std::getenv("DIAG_KEEPSTEP")) po.tracker.keep_step_fraction = static_cast<float>(std::atof(v));
+      if (const char* v = std::getenv("DIAG_NBNCC")) po.tracker.neighbour_ncc = static_cast<float>(std::atof(v));
       if (const char* v = std::getenv("DIAG_REFMOTION"))
         po.tracker.max_reference_motion = static_cast<float>(std::atof(v));
       if (const char* v = std::getenv("DIAG_REFMISS"))

@@ -58,6 +58,9 @@ TEST(SimRegression, AllClassesAt640Typical) {
     }
   }
   print("640x480 typical, 7 classes x 3", total);
+  // Seen 2026-12-22 with markers that crossed a crease searched where their found neighbours' own displacements put
+  // them and kept when displaced like one side's (neighbour_ncc 0.9): median 0.067 px, field RMSE 0.505 px, 94.57 %
+  // tracked, 0 swaps.
   // Seen 2026-12-22 with adopted rest positions required on their lattice site (lattice_fraction, as the reference
   // markers): median 0.067 px, field RMSE 0.536 px, 94.51 % tracked, 0 swaps, 2 spurious reference markers.
   // Seen 2026-12-22 with markers of the lattice's holes adopted after 5 steady frames (adopt_fast_frames 5, their
@@ -84,7 +87,7 @@ TEST(SimRegression, AllClassesAt640Typical) {
   EXPECT_LE(total.median_error(), 0.1);  // the target
   // Not reachable with this truth: the field of the true markers visible in each frame, perfectly tracked, is
   // 0.288 px from the field of all true markers on these episodes (diag_tracking 640 3, "floor").
-  EXPECT_LE(total.field_marker_rmse(), 0.545);
+  EXPECT_LE(total.field_marker_rmse(), 0.515);
   EXPECT_GE(total.tracked_fraction(), 0.945);
   EXPECT_LE(total.swaps, 0);
 }
@@ -104,6 +107,10 @@ TEST(SimRegression, TenThousandSlipFramesAt320) {
     }
   }
   print("320x240 typical, slip classes", total);
+  // Seen 2026-12-22 with markers that crossed a crease (a thin edge or a cylinder pressed into the gel pushes its two
+  // sides apart; sliding, rolling or twisting it passes over markers, which flip sides in a frame) searched where
+  // their found neighbours' own displacements put them and kept when displaced like one side's (neighbour_ncc 0.9):
+  // 0.062 px, 0.229 px (the 0.25 met), 97.67 %, 1 swap (seed 50072, as before).
   // Seen 2026-12-22 with adopted rest positions required on their lattice site: 0.062 px, 0.274 px, 97.58 %, 1 swap,
   // 32 spurious reference markers (scene spots 0.3-0.4 spacings from a marker's site no longer adopted).
   // Seen 2026-12-22 with markers of the lattice's holes adopted after 5 steady frames (adopt_fast_frames 5, within
@@ -138,7 +145,7 @@ TEST(SimRegression, TenThousandSlipFramesAt320) {
   EXPECT_LE(total.swaps, 1);
   EXPECT_GE(total.tracked_fraction(), 0.975);
   EXPECT_LE(total.median_error(), 0.1);  // the target
-  EXPECT_LE(total.field_marker_rmse(), 0.279);
+  EXPECT_LE(total.field_marker_rmse(), 0.235);
 }
 
 // A track that drifts onto a marker-sized dark dot of the scene behind an untouched gel inflates its

@@ -545,3 +545,63 @@ TEST(Tracker, ReReferenceOnCommand) {
   for (float v : r.field.dx) maxd = std::max(maxd, std::abs(v));
   EXPECT_LT(maxd, 0.3f);
 }
+
+// A thin edge pressed into the gel along a vertical line pushes the two sides apart (+-a px); sliding across the gel
+// at 2 px per frame, it passes over a column of markers every 10 frames, and each flips from one side's displacement
+// to the other's in one frame (2a px, 0.7 spacings at a = 7, 320x240). The constant-velocity prediction and the fit
+// of neighbours straddling the crease both miss such a marker by about a; it is searched where its found neighbours'
+// own displacements put it and kept when displaced like those of one side (TrackerOptions::neighbour_ncc).
+TEST(Tracker, FollowsMarkersAcrossASlidingCrease) {
+  synth::Scene s({320, 240}, 6, false);
+  const auto crease = [](float x0, float a) {
+    return [=](cv::Point2f q) {
+      const float d = q.x - x0, ad = std::abs(d);
+      const float m = ad < 1.f ? ad : std::exp(-(ad - 1.f) / 60.f);
+      return cv::Point2f(std::copysign(a * m, d), 0.f);
+    };
+  };
+  struct Result {
+    int crossed = 0, followed = 0;
+    float worst = 0.f;
+  };
+  const auto run = [&](float neighbour_ncc) {
+    PipelineOptions po;
+    po.tracker.neighbour_ncc = neighbour_ncc;
+    Pipeline p(po);
+    // The edge is pressed first (the reference is the undeformed gel), then slides right by 40 px.
+    take_reference(p, s);
+    const auto m = match_reference(p.tracker(), s);
+    for (int f = 0; f <= 6; ++f) p.process(s.render(crease(131.f, 7.f * static_cast<float>(f) / 6.f), {}, 1.f, 0.6f, 2.f, 300 + f));
+    Result r;
+    for (int f = 1; f <= 20; ++f) {
+      const float x0 = 131.f + 2.f * static_cast<float>(f);
+      const auto motion = crease(x0, 7.f);
+      p.process(s.render(motion, {}, 1.f, 0.6f, 2.f, 400 + f));
+      for (size_t i = 0; i < m.size(); ++i) {
+        if (m[i] < 0 || !p.tracker().tracked()[i]) continue;
+        const auto t = s.reference[static_cast<size_t>(m[i])] + motion(s.reference[static_cast<size_t>(m[i])]);
+        r.worst = std::max(r.worst, std::hypot(p.tracker().positions()[i].x - t.x, p.tracker().positions()[i].y - t.y));
+      }
+    }
+    // The markers the edge passed over, at the end: tracked and on their marker.
+    const auto motion = crease(171.f, 7.f);
+    for (size_t i = 0; i < m.size(); ++i) {
+      if (m[i] < 0) continue;
+      const auto& ref = s.reference[static_cast<size_t>(m[i])];
+      if (ref.x < 131.f || ref.x > 171.f) continue;
+      ++r.crossed;
+      const auto t = ref + motion(ref);
+      if (p.tracker().tracked()[i] &&
+          std::hypot(p.tracker().positions()[i].x - t.x, p.tracker().positions()[i].y - t.y) < 1.f)
+        ++r.followed;
+    }
+    return r;
+  };
+  const Result on = run(0.9f), off = run(0.f);
+  std::printf("crossed %d: followed %d with neighbour_ncc 0.9, %d without; worst tracked error %.2f / %.2f px\n",
+              on.crossed, on.followed, off.followed, on.worst, off.worst);
+  ASSERT_GE(on.crossed, 20);
+  EXPECT_GE(on.followed, on.crossed - 1);
+  EXPECT_LT(on.worst, 0.5f * 17.f) << "a track left its marker";
+  EXPECT_LT(off.followed, on.followed);
+}

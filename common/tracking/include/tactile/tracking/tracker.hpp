@@ -19,6 +19,8 @@
 //  4. growth: markers not found are searched again where the affine fit of their found neighbours'
 //     displacements puts them, in rounds (the found ones help the next round), never on a blob a found
 //     neighbour holds (a patch that moved too far for step 1, e.g. the release of a twist);
+//  4b. markers still missing are searched where each found neighbour's own displacement puts them, and taken as a
+//     clean disc displaced like at least two neighbours (a two-sided field: a marker that crossed a crease);
 //  5. one-to-one: two markers ending closer than half the spacing (one blob) -> the one farther from its
 //     prediction is dropped for this frame;
 //  6. markers not found are filled from the affine fit of their found neighbours' displacements and
@@ -27,7 +29,9 @@
 //     in field_positions() (they stay tracked), and counted lost when far off (lost_fraction) unless verified
 //     (verify_lost: a marker found where the fit puts it takes the track over; a smooth step keeps it); a track
 //     that slid over the last drift_frames frames while its neighbours stood is never excused (drift_frames);
-//     one that correlates with the marker's disc at trusted_ncc or better stays in the field unless far off;
+//     one that correlates with the marker's disc at trusted_ncc or better stays in the field unless far off; one far
+//     off but displaced like at least two of its neighbours, correlating at neighbour_ncc, is kept (one side of a
+//     crease, where the fit straddles it);
 //  8. adoption: the reference lattice's holes (markers missing from it) are searched while the gel around them
 //     is still; a marker found there steadily joins the reference (appended, see adopt_markers), after
 //     adopt_fast_frames frames when its rest estimates agree within adopt_fast_px, else after reference_frames.
@@ -132,6 +136,12 @@ struct TrackerOptions {
   /// (Detection::score) is at least this: a clean marker is measured better than the fit predicts it where the
   /// field is steeper than the fit. 0: off (replaced as before).
   float trusted_ncc = 0.9f;
+  /// Markers still missing after the growth are searched where each found neighbour's displacement puts them (a
+  /// two-sided field: the crease of a thin edge pressed into the gel, which a marker crosses when the edge moves);
+  /// taken when the disc correlates at least this and at least two found neighbours are displaced like it (within
+  /// search_fraction spacings). A track far off its neighbours' fit but displaced like two of them, correlating at
+  /// least this, is kept (MarkerCheck::Kept). 0: off.
+  float neighbour_ncc = 0.9f;
 };
 
 struct TrackingStats {
@@ -223,6 +233,9 @@ class MarkerTracker {
                   std::vector<uint8_t>& ok) const;
   int grow(const cv::Mat& grey, std::vector<cv::Point2f>& predicted, std::vector<cv::Point2f>& found,
            std::vector<uint8_t>& ok, std::vector<float>& score) const;
+  int displaced_alike(size_t i, cv::Point2f at, std::span<const uint8_t> ok, std::span<const cv::Point2f> pos) const;
+  int from_neighbours(const cv::Mat& grey, std::vector<cv::Point2f>& found, std::vector<uint8_t>& ok,
+                      std::vector<float>& score) const;
   bool vote_shift(const cv::Mat& grey, std::span<const cv::Point2f> predicted, cv::Point2f& shift) const;
   void fill(const std::vector<cv::Point2f>& found, const std::vector<uint8_t>& ok);
   int check_consistency(const cv::Mat& grey);

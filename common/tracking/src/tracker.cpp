@@ -441,6 +441,24 @@ void MarkerTracker::finish_reference(const cv::Mat& grey) {
       }
       if (hits >= 2) lattice.push_back(ref[i]);
     }
+    // Markers of the lattice's outer ring, or beside a patch of markers the clutter hid, have fewer than two of those
+    // neighbours left (a corner's two are the row's and the column's): one exactly a lattice step away (one basis
+    // step, or a diagonal one) re-admits them, where a scene spot between markers sits off every step.
+    cv::Point2f b1, b2;
+    if (options_.readmit_fraction > 0 && lattice.size() >= 8 && lattice_basis(lattice, m, b1, b2)) {
+      const cv::Point2f steps[] = {b1, -b1, b2, -b2, b1 + b2, b1 - b2, -b1 + b2, -b1 - b2};
+      const float tol = options_.readmit_fraction * m;
+      std::vector<cv::Point2f> more;
+      for (const auto& p : ref) {
+        bool member = false, step = false;
+        for (const auto& q : lattice) {
+          member = member || dist(p, q) < 1e-3f;
+          for (const auto& o : steps) step = step || dist(p, q + o) < tol;
+        }
+        if (!member && step) more.push_back(p);
+      }
+      lattice.insert(lattice.end(), more.begin(), more.end());
+    }
     ref = std::move(lattice);
     // Scene spots taken for a marker the detector missed or suppressed, off the lattice's site for it.
     snap_to_lattice(ref, mean, spacing, options_.lattice_fraction * spacing);

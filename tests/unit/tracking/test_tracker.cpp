@@ -605,3 +605,24 @@ TEST(Tracker, FollowsMarkersAcrossASlidingCrease) {
   EXPECT_LT(on.worst, 0.5f * 17.f) << "a track left its marker";
   EXPECT_LT(off.followed, on.followed);
 }
+
+// A corner marker of the lattice whose row neighbour is hidden while the reference is taken has one neighbour about a
+// spacing away (the column's) instead of the two the lattice test asks for; it lies one lattice step from that
+// neighbour, so it stays in the reference (TrackerOptions::readmit_fraction); with that off it is dropped.
+TEST(Tracker, ReferenceKeepsACornerMarkerBesideAHiddenOne) {
+  synth::Scene s({320, 240}, 6, false);
+  std::vector<uint8_t> hidden(s.reference.size(), 0);
+  hidden[1] = 1;  // row 0, column 1: the corner (row 0, column 0) keeps only row 1's marker at one spacing
+  for (float readmit : {0.1f, 0.f}) {
+    PipelineOptions po;
+    po.tracker.readmit_fraction = readmit;
+    Pipeline p(po);
+    for (int f = 0; f < 10; ++f) p.process(s.render(synth::none(), {f, -f}, 1.f, 0.6f, 2.f, 100 + f, hidden));
+    ASSERT_TRUE(p.tracker().has_reference());
+    const auto m = match_reference(p.tracker(), s);
+    const bool corner = std::find(m.begin(), m.end(), 0) != m.end();
+    EXPECT_EQ(corner, readmit > 0) << "readmit_fraction " << readmit;
+    EXPECT_EQ(std::find(m.begin(), m.end(), 1), m.end()) << "the hidden marker is in the reference";
+    EXPECT_EQ(std::count(m.begin(), m.end(), -1), 0) << "a reference marker that stands for no marker";
+  }
+}

@@ -6,7 +6,8 @@
 // reference_frames - 1 frames; a marker is kept if it was found in most of them and never moved more
 // than max_reference_motion px from its mean (the scene behind the clear gel moves, markers do not),
 // and if it is not closer than half the median marker spacing to a stronger marker, and if it sits on the
-// lattice (at least two other markers at 0.85..1.3 spacings; spots of the scene between markers do not) and
+// lattice (at least two other markers at 0.85..1.3 spacings, or one lattice step from such a marker: readmit_fraction;
+// spots of the scene between markers do not) and
 // on its site of the lattice (within lattice_fraction spacings of where its neighbours put it; else the steady
 // candidate at the site replaces it, or none).
 // The reference position is the mean over the frames.
@@ -96,6 +97,11 @@ struct TrackerOptions {
   /// candidate, search the first reference frame there (markers beside dark clutter that the full-frame
   /// detector's shape tests reject); what is found is tested like every candidate.
   bool complete_lattice = true;
+  /// A steady reference candidate with fewer than two neighbours about one spacing away (a corner or the outer ring
+  /// of the lattice beside a marker hidden by clutter, a marker beside a hidden patch) stays in the reference when it
+  /// lies within this fraction of the spacing of one lattice step (a basis step or a diagonal one) from a marker that
+  /// passed that test. 0: off (dropped).
+  float readmit_fraction = 0.1f;
   /// A reference marker more than this fraction of the spacing from its lattice site (where its nearest
   /// neighbours, one lattice step away, put it) is a scene spot taken for a marker that the detector missed or
   /// suppressed as the weaker of the two: it is replaced by the steady candidate at the site, if there is one,

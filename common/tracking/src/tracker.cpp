@@ -765,8 +765,8 @@ void MarkerTracker::set_reference(std::span<const cv::Point2f> reference, cv::Si
 }
 
 int MarkerTracker::track_pass(const cv::Mat& grey, std::span<const cv::Point2f> predicted,
-                              std::vector<cv::Point2f>& found, std::vector<uint8_t>& ok,
-                              std::vector<float>& score) const {
+                              std::vector<cv::Point2f>& found, std::vector<uint8_t>& ok, std::vector<float>& score,
+                              std::vector<uint8_t>& weak) const {
   const float search = std::max(1.f, options_.search_fraction * spacing_);
   int count = 0;
   for (size_t i = 0; i < predicted.size(); ++i) {
@@ -775,10 +775,19 @@ int MarkerTracker::track_pass(const cv::Mat& grey, std::span<const cv::Point2f> 
       continue;
     }
     auto d = detector_.refine(grey, predicted[i], search, radius_);
+    bool relaxed = false;
+    if (!d && options_.relaxed_tracking && i < tracked_.size() && tracked_[i]) {
+      // Tracked in the last frame, missed by the detector's tests now (dark clutter touching the marker): its identity
+      // is known, so the relaxed tests are used, near the prediction only.
+      d = detector_.refine(grey, predicted[i], 0.5f * search, radius_, true);
+      if (d && dist(d->position, predicted[i]) > 0.5f * search) d.reset();
+      relaxed = d.has_value();
+    }
     if (d && dist(d->position, predicted[i]) <= search + radius_) {
       found[i] = d->position;
       score[i] = d->score;
       ok[i] = 1;
+      weak[i] = relaxed;
       ++count;
     }
   }
@@ -1129,8 +1138,10 @@ int MarkerTracker::check_consistency(const cv::Mat& grey) {
     out = reference_[i] + a;
     return true;
   };
+  std::vector<uint8_t> strong = tracked_;
+  for (size_t i = 0; i < n && i < weak_.size(); ++i) strong[i] = strong[i] && !weak_[i];
   for (size_t i = 0; i < n; ++i) {
-    if (!fit_at(i, tracked_, fit[i])) continue;
+    if (!fit_at(i, strong, fit[i])) continue;
     has_fit[i] = 1;
     resid[i] = dist(positions_[i], fit[i]);
   }
@@ -1232,6 +1243,14 @@ int MarkerTracker::check_consistency(const cv::Mat& grey) {
       }
     }
   }
+  // Tracks found by the relaxed tests only (relaxed_tracking) keep their identity, but the clutter touching them biases
+  // their positions: they are left out of the field (their neighbours' fit there) and of their neighbours' fits above.
+  for (size_t i = 0; i < n; ++i) {
+    if (i < weak_.size() && weak_[i] && tracked_[i] && has_fit[i] && field_positions_[i] == positions_[i]) {
+      field_positions_[i] = fit[i];
+      ++outliers;
+    }
+  }
   lost_ = lost;
   return outliers;
 }
@@ -1240,9 +1259,10 @@ void MarkerTracker::track(const cv::Mat& grey) {
   const size_t n = reference_.size();
   std::vector<cv::Point2f> predicted(n), found(n);
   for (size_t i = 0; i < n; ++i) predicted[i] = positions_[i] + (positions_[i] - previous_[i]);
-  std::vector<uint8_t> ok(n, 0);
+  std::vector<uint8_t> ok(n, 0), weak(n, 0);
   std::vector<float> score(n, 0.f);
-  track_pass(grey, predicted, found, ok, score);
+  track_pass(grey, predicted, found, ok, score, weak);
+  const std::vector<cv::Point2f> first = found;  // a weak detection stays weak only where no later pass moved it
   enforce_consistency(predicted, found, ok);
   if (std::count(ok.begin(), ok.end(), 1) > 0) grow(grey, predicted, found, ok, score);
   if (options_.neighbour_ncc > 0) from_neighbours(grey, found, ok, score);
@@ -1256,9 +1276,9 @@ void MarkerTracker::track(const cv::Mat& grey) {
     if (vote_shift(grey, predicted, shift) && std::hypot(shift.x, shift.y) > 1.f) {
       std::vector<cv::Point2f> shifted(n), found2(n);
       for (size_t i = 0; i < n; ++i) shifted[i] = predicted[i] + shift;
-      std::vector<uint8_t> ok2(n, 0);
+      std::vector<uint8_t> ok2(n, 0), weak2(n, 0);
       std::vector<float> score2(n, 0.f);
-      track_pass(grey, shifted, found2, ok2, score2);
+      track_pass(grey, shifted, found2, ok2, score2, weak2);
       enforce_consistency(shifted, found2, ok2);
       if (std::count(ok2.begin(), ok2.end(), 1) > 0) grow(grey, shifted, found2, ok2, score2);
       one_to_one(shifted, found2, ok2);
@@ -1297,6 +1317,9 @@ void MarkerTracker::track(const cv::Mat& grey) {
     status = TrackingStatus::Jump;
     message = "median marker step " + std::to_string(stats_.median_step) + " px";
   }
+  weak_.assign(n, 0);
+  if (status != TrackingStatus::Jump)
+    for (size_t i = 0; i < n; ++i) weak_[i] = weak[i] && ok[i] && found[i] == first[i];
   fill(found, ok);
   score_ = std::move(score);
   if (status == TrackingStatus::Jump) previous_ = positions_;  // a jump is no velocity to extrapolate

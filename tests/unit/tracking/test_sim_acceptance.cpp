@@ -58,6 +58,9 @@ TEST(SimRegression, AllClassesAt640Typical) {
     }
   }
   print("640x480 typical, 7 classes x 3", total);
+  // Seen 2026-12-22 with markers tracked in the last frame found again by the relaxed tests when touched by dark clutter
+  // (relaxed_tracking; left out of the field and of their neighbours' fits): median 0.067 px, field RMSE 0.499 px,
+  // 96.81 % tracked, 0 swaps.
   // Seen 2026-12-22 with steady reference candidates one lattice step from a lattice member re-admitted
   // (readmit_fraction 0.1; corners and outer-ring markers beside a hidden one were dropped): median 0.067 px, field
   // RMSE 0.499 px, 95.63 % tracked, 0 swaps, 2 spurious reference markers.
@@ -91,7 +94,7 @@ TEST(SimRegression, AllClassesAt640Typical) {
   // Not reachable with this truth: the field of the true markers visible in each frame, perfectly tracked, is
   // 0.288 px from the field of all true markers on these episodes (diag_tracking 640 3, "floor").
   EXPECT_LE(total.field_marker_rmse(), 0.51);
-  EXPECT_GE(total.tracked_fraction(), 0.955);
+  EXPECT_GE(total.tracked_fraction(), 0.965);
   EXPECT_LE(total.swaps, 0);
 }
 
@@ -110,6 +113,8 @@ TEST(SimRegression, TenThousandSlipFramesAt320) {
     }
   }
   print("320x240 typical, slip classes", total);
+  // Seen 2026-12-22 with markers tracked in the last frame found again by the relaxed tests (relaxed_tracking): 0.063 px
+  // (p99 0.948 -> 1.030), 0.230 px, 98.77 %, 1 swap.
   // Seen 2026-12-22 with steady reference candidates one lattice step from a lattice member re-admitted
   // (readmit_fraction 0.1): 0.062 px, 0.230 px, 97.97 %, 1 swap, 33 spurious reference markers (0.15 spacings instead:
   // 97.98 %, 37 spurious).
@@ -149,7 +154,7 @@ TEST(SimRegression, TenThousandSlipFramesAt320) {
   // 0.123, 0.55, 94.2 %, 426).
   EXPECT_GE(total.frames, 10'000);
   EXPECT_LE(total.swaps, 1);
-  EXPECT_GE(total.tracked_fraction(), 0.978);
+  EXPECT_GE(total.tracked_fraction(), 0.985);
   EXPECT_LE(total.median_error(), 0.1);  // the target
   EXPECT_LE(total.field_marker_rmse(), 0.235);
 }

@@ -626,3 +626,44 @@ TEST(Tracker, ReferenceKeepsACornerMarkerBesideAHiddenOne) {
     EXPECT_EQ(std::count(m.begin(), m.end(), -1), 0) << "a reference marker that stands for no marker";
   }
 }
+
+// A dark bar of the scene touching a tracked marker (the ring around the dot as dark as the ink) fails the detector's
+// shape tests; the marker's identity is known, so it is found again with the relaxed tests near its prediction
+// (TrackerOptions::relaxed_tracking): tracked, but left out of the field (its neighbours' fit in field_positions()).
+TEST(Tracker, KeepsAMarkerTouchedByDarkClutterTracked) {
+  synth::Scene s({320, 240}, 6, false);
+  const size_t target = 62;
+  for (bool relaxed : {true, false}) {
+    PipelineOptions po;
+    po.tracker.relaxed_tracking = relaxed;
+    Pipeline p(po);
+    take_reference(p, s);
+    const auto m = match_reference(p.tracker(), s);
+    const auto it = std::find(m.begin(), m.end(), static_cast<int>(target));
+    ASSERT_NE(it, m.end());
+    const auto i = static_cast<size_t>(it - m.begin());
+    const cv::Point2f at = s.reference[target];
+    int tracked = 0, in_field = 0;
+    for (int f = 0; f < 5; ++f) {
+      cv::Mat img = s.render(synth::none(), {}, 1.f, 0.6f, 2.f, 500 + f);
+      if (f > 0) {  // a dark bar sliding down past the marker's right side, 2 px from its edge
+        const float y = at.y - 6.f + 3.f * static_cast<float>(f);
+        cv::line(img, cv::Point(cvRound(at.x + s.radius + 2.f), cvRound(y - 8)),
+                 cv::Point(cvRound(at.x + s.radius + 2.f), cvRound(y + 8)), cv::Scalar(60), 3, cv::LINE_AA);
+      }
+      p.process(img);
+      if (f == 0) continue;
+      tracked += p.tracker().tracked()[i];
+      const auto pos = p.tracker().positions()[i], fpos = p.tracker().field_positions()[i];
+      in_field += p.tracker().tracked()[i] && pos == fpos;
+      EXPECT_LT(std::hypot(pos.x - at.x, pos.y - at.y), 2.f) << "frame " << f;
+    }
+    std::printf("relaxed_tracking %d: tracked in %d of 4 frames, in the field in %d\n", relaxed, tracked, in_field);
+    if (relaxed) {
+      EXPECT_EQ(tracked, 4);
+      EXPECT_LT(in_field, tracked) << "a weak track in the field";
+    } else {
+      EXPECT_LT(tracked, 4);
+    }
+  }
+}

@@ -24,6 +24,8 @@
 //     clean disc displaced like at least two neighbours (a two-sided field: a marker that crossed a crease);
 //  5. one-to-one: two markers ending closer than half the spacing (one blob) -> the one farther from its
 //     prediction is dropped for this frame;
+//  5b. a marker tracked in the last frame and missed now is searched with the relaxed tests near its prediction
+//     (dark clutter touching it): tracked, but left out of the field and of its neighbours' fits (relaxed_tracking);
 //  6. markers not found are filled from the affine fit of their found neighbours' displacements and
 //     flagged; they are searched again next frame (recovery).
 //  7. consistency: markers whose displacement disagrees with their neighbours' fit are replaced by the fit
@@ -148,6 +150,11 @@ struct TrackerOptions {
   /// search_fraction spacings). A track far off its neighbours' fit but displaced like two of them, correlating at
   /// least this, is kept (MarkerCheck::Kept). 0: off.
   float neighbour_ncc = 0.9f;
+  /// A marker tracked in the last frame that the detector's tests miss (dark clutter touching it) is searched again
+  /// with the relaxed tests (MarkerDetector::refine relaxed) within half the search radius of its prediction. Found
+  /// so, it stays tracked, but is left out of the field (field_positions() holds its neighbours' fit) and out of the
+  /// fits the consistency check makes of its neighbours. false: off.
+  bool relaxed_tracking = true;
 };
 
 struct TrackingStats {
@@ -232,7 +239,7 @@ class MarkerTracker {
   std::vector<Detection> complete_lattice(const cv::Mat& grey, const std::vector<cv::Point2f>& candidates) const;
   void track(const cv::Mat& grey);
   int track_pass(const cv::Mat& grey, std::span<const cv::Point2f> predicted, std::vector<cv::Point2f>& found,
-                 std::vector<uint8_t>& ok, std::vector<float>& score) const;
+                 std::vector<uint8_t>& ok, std::vector<float>& score, std::vector<uint8_t>& weak) const;
   void enforce_consistency(std::span<const cv::Point2f> predicted, std::vector<cv::Point2f>& found,
                            std::vector<uint8_t>& ok) const;
   void one_to_one(std::span<const cv::Point2f> predicted, const std::vector<cv::Point2f>& found,
@@ -272,6 +279,7 @@ class MarkerTracker {
   std::vector<uint8_t> tracked_;
   std::vector<uint8_t> was_tracked_;  // tracked_ of the frame before: positions_ - previous_ is a measured step
   std::vector<MarkerCheckInfo> checks_;
+  std::vector<uint8_t> weak_;  // found by the relaxed tests only, in the last frame (relaxed_tracking)
   std::vector<float> score_;  // disc correlation of each marker's detection in the last frame (0: not found)
   std::vector<std::vector<cv::Point2f>> history_;  // positions_ of the last drift_frames frames (a ring)
   size_t history_at_ = 0;                          // the oldest of them

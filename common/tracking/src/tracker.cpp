@@ -279,6 +279,8 @@ std::string_view check_name(MarkerCheck c) {
       return "kept";
     case MarkerCheck::Trusted:
       return "trusted";
+    case MarkerCheck::Wide:
+      return "wide";
   }
   return "unknown";
 }
@@ -518,6 +520,7 @@ void MarkerTracker::install_reference(std::vector<cv::Point2f> ref, bool holes) 
   tracked_.assign(reference_.size(), 1);
   checks_.assign(reference_.size(), {});
   score_.assign(reference_.size(), 0.f);
+  leads_.assign(reference_.size(), {});
   history_.clear();
   run_.clear();
   history_at_ = 0;
@@ -719,6 +722,7 @@ void MarkerTracker::adopt(const cv::Mat& grey) {
     tracked_.push_back(1);
     checks_.push_back({});
     score_.push_back(0.f);  // not measured in this frame's tracking: not trusted over its neighbours' fit
+    leads_.emplace_back();
   }
   for (size_t k = ready.size(); k-- > 0;) holes_.erase(holes_.begin() + static_cast<std::ptrdiff_t>(ready[k]));
   add_neighbours(reference_.size() - ready.size());
@@ -1151,6 +1155,96 @@ int MarkerTracker::check_consistency(const cv::Mat& grey) {
   return outliers;
 }
 
+int MarkerTracker::search_wide(const cv::Mat& grey) {
+  // Untracked markers whose nearest neighbours are all tracked on a gel that moved: the marker may be far from
+  // their fit (under a sharp tip it moved 25 px while they moved 3-6 px), out of the tracking's reach. Searched in
+  // a disc of wide_fraction spacings about the fit (hill-climbs from the fit and from 8 points 0.45 spacings around
+  // it); the only free blob there that correlates with the disc at wide_ncc is followed (its offset from the fit
+  // carried to the next frame), and after wide_frames frames in a row it becomes the track.
+  const size_t n = reference_.size();
+  if (options_.wide_fraction <= 0 || options_.wide_frames < 1) return 0;
+  leads_.resize(n);
+  const float still_px = options_.adopt_still_px * static_cast<float>(image_size_.width) / 640.f;
+  const float reach = options_.wide_fraction * spacing_;
+  const float search = std::max(1.f, options_.search_fraction * spacing_);
+  const float min_sep = 0.5f * spacing_;
+  const float drift = 0.1f * spacing_;
+  const float floor = options_.outlier_px * static_cast<float>(image_size_.width) / 640.f;
+  std::vector<float> moved, resid;
+  int taken = 0;
+  for (size_t i = 0; i < n; ++i) {
+    Lead& lead = leads_[i];
+    if (tracked_[i]) {
+      lead.hits = 0;
+      continue;
+    }
+    moved.clear();
+    resid.clear();
+    bool all = true;
+    for (int jj : neighbours_[i]) {
+      const auto j = static_cast<size_t>(jj);
+      all = all && tracked_[j];
+      moved.push_back(dist(positions_[j], reference_[j]));
+      resid.push_back(checks_[j].residual);
+    }
+    if (!all || moved.size() < 3 || median_of(moved) < still_px || !surrounded(i)) {
+      lead.hits = 0;
+      continue;
+    }
+    // As far off the fit as the consistency check excuses (3 x the neighbours' own residuals): a marker departs from
+    // its neighbours' fit only where they depart from theirs (a steep field); elsewhere a blob far off is the scene.
+    const float limit = std::min(reach, std::max(floor, 3.f * median_of(resid)));
+    const cv::Point2f fit = positions_[i];  // filled from the neighbours, or placed at their fit by the check
+    const auto good = [&](const std::optional<Detection>& d) {
+      if (!d || d->score < options_.wide_ncc || dist(d->position, fit) > limit) return false;
+      for (int j : wide_neighbours_[i]) {
+        if (dist(positions_[static_cast<size_t>(j)], d->position) < min_sep) return false;
+      }
+      return true;
+    };
+    bool found = false;
+    if (lead.hits > 0) {
+      const cv::Point2f expect = fit + lead.offset;
+      const auto d = detector_.refine(grey, expect, search, radius_);
+      if (good(d) && dist(d->position, expect) < drift) {
+        lead.before = lead.at;
+        lead.at = d->position;
+        lead.offset = d->position - fit;
+        lead.score = d->score;
+        ++lead.hits;
+        found = true;
+      } else {
+        lead.hits = 0;
+      }
+    }
+    if (!found) {
+      std::optional<Detection> only;
+      int blobs = 0;
+      for (int k = 0; k < 9 && blobs < 2; ++k) {
+        const float a = static_cast<float>(k) * static_cast<float>(CV_PI) / 4.f;
+        const cv::Point2f start =
+            k == 8 ? fit : fit + 0.45f * spacing_ * cv::Point2f(std::cos(a), std::sin(a));
+        auto d = detector_.refine(grey, start, search, radius_);
+        if (!good(d) || (only && dist(only->position, d->position) < 0.25f * spacing_)) continue;
+        only = d;
+        ++blobs;
+      }
+      if (blobs != 1) continue;
+      lead = {1, only->position, only->position, only->position - fit, only->score};
+    }
+    if (lead.hits < options_.wide_frames) continue;
+    positions_[i] = lead.at;
+    previous_[i] = lead.before;
+    field_positions_[i] = lead.at;
+    score_[i] = lead.score;
+    tracked_[i] = 1;
+    checks_[i].check = MarkerCheck::Wide;
+    lead.hits = 0;
+    ++taken;
+  }
+  return taken;
+}
+
 void MarkerTracker::track(const cv::Mat& grey) {
   const size_t n = reference_.size();
   std::vector<cv::Point2f> predicted(n), found(n);
@@ -1215,9 +1309,10 @@ void MarkerTracker::track(const cv::Mat& grey) {
   score_ = std::move(score);
   if (status == TrackingStatus::Jump) previous_ = positions_;  // a jump is no velocity to extrapolate
   stats_.outliers = check_consistency(grey);
+  const int wide = status == TrackingStatus::Ok ? search_wide(grey) : 0;
   stats_.status = status;
   stats_.message = std::move(message);
-  stats_.tracked = count - lost_;
+  stats_.tracked = count - lost_ + wide;
   stats_.filled = static_cast<int>(n) - stats_.tracked;
   if (status == TrackingStatus::Ok && !holes_.empty()) adopt(grey);
   remember();

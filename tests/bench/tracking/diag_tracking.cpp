@@ -432,6 +432,9 @@ int main(int argc, char** argv) {
       if (const char* v = std::getenv("DIAG_COMPLETE")) po.tracker.complete_lattice = std::atoi(v) != 0;
       if (const char* v = std::getenv("DIAG_LATTICE")) po.tracker.lattice_fraction = static_cast<float>(std::atof(v));
       if (const char* v = std::getenv("DIAG_KEEPSTEP")) po.tracker.keep_step_fraction = static_cast<float>(std::atof(v));
+      if (const char* v = std::getenv("DIAG_WIDE")) po.tracker.wide_fraction = static_cast<float>(std::atof(v));
+      if (const char* v = std::getenv("DIAG_WIDE_NCC")) po.tracker.wide_ncc = static_cast<float>(std::atof(v));
+      if (const char* v = std::getenv("DIAG_WIDE_FRAMES")) po.tracker.wide_frames = std::atoi(v);
       if (const char* v = std::getenv("DIAG_REFMOTION"))
         po.tracker.max_reference_motion = static_cast<float>(std::atof(v));
       if (const char* v = std::getenv("DIAG_REFMISS"))
@@ -554,9 +557,13 @@ int main(int argc, char** argv) {
           if (swapped) {
             ++swaps;
             if (std::getenv("DIAG_TRACE"))
-              std::printf("  swap: seed %llu f %zu track %d at (%.1f, %.1f) true (%.1f, %.1f) error %.2f\n",
+              std::printf("  swap: seed %llu f %zu track %d at (%.1f, %.1f) true (%.1f, %.1f) error %.2f check %s residual "
+                          "%.2f spread %.2f\n",
                           static_cast<unsigned long long>(s), f, i, pos[static_cast<size_t>(i)].x,
-                          pos[static_cast<size_t>(i)].y, t.marker_px[j].x, t.marker_px[j].y, e);
+                          pos[static_cast<size_t>(i)].y, t.marker_px[j].x, t.marker_px[j].y, e,
+                          std::string(check_name(p.tracker().checks()[static_cast<size_t>(i)].check)).c_str(),
+                          p.tracker().checks()[static_cast<size_t>(i)].residual,
+                          p.tracker().checks()[static_cast<size_t>(i)].spread);
             // Identity swap: the track sits on another true marker.
             const auto ui = static_cast<size_t>(i);
             bool on_other = false;

@@ -58,6 +58,10 @@ TEST(SimRegression, AllClassesAt640Typical) {
     }
   }
   print("640x480 typical, 7 classes x 3", total);
+  // Seen 2026-12-22 with the wide search for lost markers far from their neighbours' fit (wide_fraction 0.75,
+  // wide_ncc 0.93, wide_frames 3; stable seed 3002's marker under a screwdriver tip, 23 px off the fit, is tracked
+  // again: that episode 1.297 -> 0.362 px): median 0.067 px, field RMSE 0.462 px, 94.53 % tracked, 0 swaps,
+  // 2 spurious reference markers.
   // Seen 2026-12-22 with adopted rest positions required on their lattice site (lattice_fraction, as the reference
   // markers): median 0.067 px, field RMSE 0.536 px, 94.51 % tracked, 0 swaps, 2 spurious reference markers.
   // Seen 2026-12-22 with markers of the lattice's holes adopted after 5 steady frames (adopt_fast_frames 5, their
@@ -82,9 +86,9 @@ TEST(SimRegression, AllClassesAt640Typical) {
   // before the still-patch test: 0.069, 1.21, 90.6 %, 5; the correlation peak before it: 0.189, 1.27, 89.7 %, 7;
   // the tracker before the lattice completion and lost-track check: 0.189, 1.61, 88.6 %, 121).
   EXPECT_LE(total.median_error(), 0.1);  // the target
-  // Not reachable with this truth: the field of the true markers visible in each frame, perfectly tracked, is
-  // 0.288 px from the field of all true markers on these episodes (diag_tracking 640 3, "floor").
-  EXPECT_LE(total.field_marker_rmse(), 0.545);
+  // The field of the true markers visible in each frame, perfectly tracked, is 0.122 px from the field of all true
+  // markers on these episodes (diag_tracking 640 3, "floor"; 0.288 px on the episodes before 48e9dab).
+  EXPECT_LE(total.field_marker_rmse(), 0.47);
   EXPECT_GE(total.tracked_fraction(), 0.945);
   EXPECT_LE(total.swaps, 0);
 }
@@ -104,6 +108,11 @@ TEST(SimRegression, TenThousandSlipFramesAt320) {
     }
   }
   print("320x240 typical, slip classes", total);
+  // Seen 2026-12-22 with the wide search for lost markers far from their neighbours' fit: 0.062 px, 0.268 px,
+  // 97.59 %, 1 swap, 32 spurious reference markers. Without the limit of the excused offset (3 x the neighbours'
+  // residuals) 18 swaps (scene spots 0.65 spacings from hidden markers' fits on gently slipping patches); with it
+  // and wide_ncc 0.9, 0.266 px and 3 (a correct take in seed 50128 changed that episode's later course: a track
+  // of a twist's release was excused onto a scene spot 9 px from its marker for 2 frames).
   // Seen 2026-12-22 with adopted rest positions required on their lattice site: 0.062 px, 0.274 px, 97.58 %, 1 swap,
   // 32 spurious reference markers (scene spots 0.3-0.4 spacings from a marker's site no longer adopted).
   // Seen 2026-12-22 with markers of the lattice's holes adopted after 5 steady frames (adopt_fast_frames 5, within
@@ -138,7 +147,7 @@ TEST(SimRegression, TenThousandSlipFramesAt320) {
   EXPECT_LE(total.swaps, 1);
   EXPECT_GE(total.tracked_fraction(), 0.975);
   EXPECT_LE(total.median_error(), 0.1);  // the target
-  EXPECT_LE(total.field_marker_rmse(), 0.279);
+  EXPECT_LE(total.field_marker_rmse(), 0.272);
 }
 
 // A track that drifts onto a marker-sized dark dot of the scene behind an untouched gel inflates its

@@ -462,6 +462,84 @@ TEST(Tracker, AdoptsNoSceneSpotBesideTheLatticeSite) {
   }
 }
 
+// A marker under a sharp tip moves far from where its neighbours' fit puts it: here 16 px (0.47 spacings) while its
+// ring of neighbours is pushed 12 px outward (the tip's indentation) and the markers beyond stand. Lost at rest (hidden
+// for a few frames, and while the tip presses in), it is out of the tracking's search (search_fraction, 0.3 spacings
+// about the fit) for good; the wide search (wide_fraction) finds it, the only free well-correlated blob near the fit,
+// follows it for wide_frames frames and gives the track back, and the field is made with it. With the wide search off
+// it stays filled. A marker-sized spot of the scene as far from a hidden marker's fit on a gel that only slid (its
+// neighbours' residuals small: nothing excuses a marker that far off) is not taken.
+TEST(Tracker, WideSearchFindsAMarkerFarFromItsNeighboursFit) {
+  synth::Scene s({640, 480}, 6, false);
+  const size_t tip = 97;  // row 6, column 7: the middle of the lattice
+  const cv::Point2f at = s.reference[tip];
+  const cv::Point2f moved(-12.f, 11.f);
+  const auto press = [at, moved](float k) {
+    return [at, moved, k](cv::Point2f q) {
+      const cv::Point2f d = q - at;
+      const float l = std::hypot(d.x, d.y);
+      if (l < 1.f) return k * moved;
+      return l < 60.f ? (k * 12.f / l) * d : cv::Point2f(0.f, 0.f);
+    };
+  };
+  std::vector<uint8_t> hidden(s.reference.size(), 0);
+  hidden[tip] = 1;
+  double rmse[2] = {0, 0};
+  for (float wide : {0.75f, 0.f}) {
+    PipelineOptions po;
+    po.tracker.wide_fraction = wide;
+    Pipeline p(po);
+    take_reference(p, s);
+    const auto m = match_reference(p.tracker(), s);
+    const auto it = std::find(m.begin(), m.end(), static_cast<int>(tip));
+    ASSERT_NE(it, m.end());
+    const auto k = static_cast<size_t>(it - m.begin());
+    // Hidden at rest, then while the tip presses in (6 frames), then shown where the press left it.
+    for (int f = 0; f < 9; ++f) {
+      p.process(s.render(press(std::clamp(static_cast<float>(f - 2) / 6.f, 0.f, 1.f)), {10 + f, -10 - f}, 1.f, 0.6f,
+                         2.f, 200 + f, hidden));
+    }
+    EXPECT_EQ(p.tracker().tracked()[k], 0);
+    FrameResult r;
+    int first = -1;
+    for (int f = 0; f < 6; ++f) {
+      r = p.process(s.render(press(1.f), {19 + f, -19 - f}, 1.f, 0.6f, 2.f, 300 + f));
+      if (first < 0 && p.tracker().tracked()[k]) {
+        first = f;
+        EXPECT_EQ(p.tracker().checks()[k].check, MarkerCheck::Wide);
+      }
+    }
+    const cv::Point2f truth = at + moved;
+    const float e = std::hypot(p.tracker().positions()[k].x - truth.x, p.tracker().positions()[k].y - truth.y);
+    if (wide > 0) {
+      EXPECT_EQ(first, po.tracker.wide_frames - 1);  // found in the first frame it shows, taken in the wide_frames-th
+      EXPECT_EQ(p.tracker().tracked()[k], 1);
+      EXPECT_LT(e, 0.5f);
+    } else {
+      EXPECT_EQ(first, -1);
+      EXPECT_GT(e, 10.f);
+    }
+    const auto truth_field = interpolate_field(s.reference, s.positions(press(1.f)), {}, *p.grid());
+    rmse[wide > 0 ? 0 : 1] = synth::rmse(r.field, truth_field);
+  }
+  EXPECT_LT(rmse[0], 0.6 * rmse[1]) << "with " << rmse[0] << " px, without " << rmse[1] << " px";
+  // The same offset on a slid gel: a scene spot there, the marker hidden all along.
+  const auto slide = [](cv::Point2f) { return cv::Point2f(5.f, 3.f); };
+  const cv::Point2f spot = at + slide(at) + moved;
+  Pipeline p;
+  take_reference(p, s);
+  const auto m = match_reference(p.tracker(), s);
+  const auto k = static_cast<size_t>(std::find(m.begin(), m.end(), static_cast<int>(tip)) - m.begin());
+  ASSERT_LT(k, m.size());
+  for (int f = 0; f < 10; ++f) {
+    cv::Mat img = s.render(slide, {10 + f, -10 - f}, 1.f, 0.6f, 2.f, 400 + f, hidden);
+    draw_spot(img, spot, 6.f, 20);
+    p.process(img);
+    EXPECT_EQ(p.tracker().tracked()[k], 0) << f;
+  }
+  EXPECT_LT(std::hypot(p.tracker().positions()[k].x - (at.x + 5.f), p.tracker().positions()[k].y - (at.y + 3.f)), 1.f);
+}
+
 TEST(Tracker, CoveredSensorThenRecovery) {
   synth::Scene s({320, 240}, 7, false);
   Pipeline p;

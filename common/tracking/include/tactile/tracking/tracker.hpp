@@ -28,7 +28,10 @@
 //     (verify_lost: a marker found where the fit puts it takes the track over; a smooth step keeps it); a track
 //     that slid over the last drift_frames frames while its neighbours stood is never excused (drift_frames);
 //     one that correlates with the marker's disc at trusted_ncc or better stays in the field unless far off;
-//  8. adoption: the reference lattice's holes (markers missing from it) are searched while the gel around them
+//  8. wide search: an untracked marker whose neighbours are all tracked on a moved gel is searched up to
+//     wide_fraction spacings from their fit (as far as their residuals excuse); the only free, well-correlated blob
+//     there, followed steadily for wide_frames frames, becomes its track (a marker under a sharp tip).
+//  9. adoption: the reference lattice's holes (markers missing from it) are searched while the gel around them
 //     is still; a marker found there steadily joins the reference (appended, see adopt_markers), after
 //     adopt_fast_frames frames when its rest estimates agree within adopt_fast_px, else after reference_frames.
 // If fewer than half the markers are found the whole frame is searched and a global shift voted between
@@ -132,6 +135,18 @@ struct TrackerOptions {
   /// (Detection::score) is at least this: a clean marker is measured better than the fit predicts it where the
   /// field is steeper than the fit. 0: off (replaced as before).
   float trusted_ncc = 0.9f;
+  /// Wide search for a lost marker: one untracked while its `neighbours` nearest are all tracked and have moved (at
+  /// least adopt_still_px, median) is searched up to wide_fraction spacings from its neighbours' fit (a marker under
+  /// a sharp tip moves 25 px while its neighbours one spacing away move 3-6 px: no fit of them predicts it, and the
+  /// tracking's search, search_fraction around the fit, never reaches it), but no farther than the consistency check
+  /// excuses (3 x its neighbours' own fit residuals: a marker departs from its neighbours' fit only where they depart
+  /// from theirs; on a smoothly moving patch a blob that far off is the scene). A blob there that no tracked marker
+  /// holds (half a spacing), correlating with the marker's disc at wide_ncc or better, and the only such blob in that
+  /// disc, is followed; found wide_frames frames in a row, its offset from the fit changing by less than
+  /// 0.1 spacings per frame, it takes the track over (MarkerCheck::Wide). 0: off.
+  float wide_fraction = 0.75f;
+  float wide_ncc = 0.93f;
+  int wide_frames = 3;
 };
 
 struct TrackingStats {
@@ -154,8 +169,9 @@ enum class MarkerCheck : uint8_t {
   Refound = 4,   // found far off the fit, moved to a free marker found at the fit (verify_lost)
   Kept = 5,      // found far off the fit, kept as it is because it moves with the gel (verify_lost)
   Trusted = 6,   // found off the fit (not far), kept in the field for its disc correlation (trusted_ncc)
+  Wide = 7,      // untracked, found by the wide search far off the fit and followed steadily: the track again
 };
-/// "tracked", "filled", "replaced", "lost", "refound", "kept", "trusted".
+/// "tracked", "filled", "replaced", "lost", "refound", "kept", "trusted", "wide".
 std::string_view check_name(MarkerCheck c);
 
 struct MarkerCheckInfo {
@@ -232,6 +248,7 @@ class MarkerTracker {
   bool surrounded(size_t i) const;
   void remember();
   bool slides_over_still_gel(size_t i) const;
+  int search_wide(const cv::Mat& grey);
 
   TrackerOptions options_;
   MarkerDetector detector_;
@@ -273,6 +290,15 @@ class MarkerTracker {
   std::vector<Hole> holes_;
   cv::Point2f basis_[2];  // the reference lattice's basis steps (find_holes)
   size_t frame_ = 0;  // adopt() calls, for searching long-missed holes every 4th frame
+  // A blob the wide search follows for an untracked marker (TrackerOptions::wide_fraction).
+  struct Lead {
+    int hits = 0;             // frames in a row it was found (0: none followed)
+    cv::Point2f at{0, 0};     // where, in the last of them
+    cv::Point2f before{0, 0}; // where in the frame before (the track's velocity when it takes over)
+    cv::Point2f offset{0, 0}; // at minus the neighbours' fit
+    float score = 0.f;        // its disc correlation there
+  };
+  std::vector<Lead> leads_;
 };
 
 }  // namespace tactile::tracking

@@ -521,6 +521,7 @@ void MarkerTracker::install_reference(std::vector<cv::Point2f> ref, bool holes) 
   checks_.assign(reference_.size(), {});
   score_.assign(reference_.size(), 0.f);
   leads_.assign(reference_.size(), {});
+  banded_.assign(reference_.size(), 0);
   history_.clear();
   run_.clear();
   history_at_ = 0;
@@ -723,6 +724,7 @@ void MarkerTracker::adopt(const cv::Mat& grey) {
     checks_.push_back({});
     score_.push_back(0.f);  // not measured in this frame's tracking: not trusted over its neighbours' fit
     leads_.emplace_back();
+    banded_.push_back(0);
   }
   for (size_t k = ready.size(); k-- > 0;) holes_.erase(holes_.begin() + static_cast<std::ptrdiff_t>(ready[k]));
   add_neighbours(reference_.size() - ready.size());
@@ -1076,6 +1078,23 @@ int MarkerTracker::check_consistency(const cv::Mat& grey) {
     return moved.size() >= 3 && median_of(moved) < leave_out_px;
   };
   std::vector<uint8_t> mask = tracked_;  // tracked_ as the fits above saw it, with the marker under test left out
+  // Tracks far off their fit that move with at least coherent_neighbours of their nearest (as tracked in this frame,
+  // before the check moves any): a band of markers under a rolling or pressed edge, which the fit does not follow.
+  const std::vector<cv::Point2f> found = positions_;
+  const float coherent_px = options_.coherent_px * static_cast<float>(image_size_.width) / 640.f;
+  const auto coherent = [&](size_t i) {
+    if (options_.coherent_neighbours <= 0) return false;
+    const cv::Point2f own = found[i] - reference_[i];
+    int with = 0;
+    for (int jj : wide_neighbours_[i]) {
+      const auto j = static_cast<size_t>(jj);
+      with += mask[j] && dist(found[j] - reference_[j], own) < coherent_px;
+    }
+    // A band marker kept for this in the last frame needs one: its band erodes from the ends otherwise (an end, lost,
+    // is not found again off the fit, and leaves its band neighbour with one).
+    return with >= (banded_[i] ? 1 : options_.coherent_neighbours);
+  };
+  std::vector<uint8_t> banded(n, 0);
   for (size_t i = 0; i < n; ++i) {
     if (!tracked_[i] || !has_fit[i]) continue;
     local.clear();
@@ -1107,6 +1126,7 @@ int MarkerTracker::check_consistency(const cv::Mat& grey) {
     const bool far = resid[i] > options_.lost_fraction * spacing_;
     const bool slides = resid[i] > floor && slides_over_still_gel(i);
     const bool excused = resid[i] <= std::max(floor, 3.f * spread) && !slides;
+    banded[i] = far && coherent(i);
     if (excused && far && options_.verify_lost && options_.keep_step_fraction > 0 && surrounded(i) &&
         !moves_with_gel(i) && verify_lost(grey, i, fit[i], false) == Verdict::Refound) {
       field_positions_[i] = positions_[i];
@@ -1143,6 +1163,12 @@ int MarkerTracker::check_consistency(const cv::Mat& grey) {
             continue;
           }
         }
+        if (!slides && score_[i] >= options_.trusted_ncc && banded[i]) {  // a band moving together: measured
+          field_positions_[i] = positions_[i];
+          --outliers;
+          checks_[i].check = MarkerCheck::Kept;
+          continue;
+        }
         checks_[i].check = MarkerCheck::Lost;
         tracked_[i] = 0;
         positions_[i] = fit[i];
@@ -1152,6 +1178,7 @@ int MarkerTracker::check_consistency(const cv::Mat& grey) {
     }
   }
   lost_ = lost;
+  banded_ = std::move(banded);
   return outliers;
 }
 

@@ -432,6 +432,8 @@ int main(int argc, char** argv) {
       if (const char* v = std::getenv("DIAG_COMPLETE")) po.tracker.complete_lattice = std::atoi(v) != 0;
       if (const char* v = std::getenv("DIAG_LATTICE")) po.tracker.lattice_fraction = static_cast<float>(std::atof(v));
       if (const char* v = std::getenv("DIAG_KEEPSTEP")) po.tracker.keep_step_fraction = static_cast<float>(std::atof(v));
+      if (const char* v = std::getenv("DIAG_COHERENT")) po.tracker.coherent_neighbours = std::atoi(v);
+      if (const char* v = std::getenv("DIAG_COHERENT_PX")) po.tracker.coherent_px = static_cast<float>(std::atof(v));
       if (const char* v = std::getenv("DIAG_WIDE")) po.tracker.wide_fraction = static_cast<float>(std::atof(v));
       if (const char* v = std::getenv("DIAG_WIDE_NCC")) po.tracker.wide_ncc = static_cast<float>(std::atof(v));
       if (const char* v = std::getenv("DIAG_WIDE_FRAMES")) po.tracker.wide_frames = std::atoi(v);

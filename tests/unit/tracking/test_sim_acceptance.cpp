@@ -58,6 +58,9 @@ TEST(SimRegression, AllClassesAt640Typical) {
     }
   }
   print("640x480 typical, 7 classes x 3", total);
+  // Seen 2026-12-22 with tracks far off their neighbours' fit kept when at least 2 of their 12 nearest move with them
+  // (coherent_neighbours 2, coherent_px 4; a band of markers under a rolling edge): median 0.067 px, field RMSE
+  // 0.445 px, 94.57 % tracked, 0 swaps, 2 spurious reference markers.
   // Seen 2026-12-22 with the wide search for lost markers far from their neighbours' fit (wide_fraction 0.75,
   // wide_ncc 0.93, wide_frames 3; stable seed 3002's marker under a screwdriver tip, 23 px off the fit, is tracked
   // again: that episode 1.297 -> 0.362 px): median 0.067 px, field RMSE 0.462 px, 94.53 % tracked, 0 swaps,
@@ -88,7 +91,7 @@ TEST(SimRegression, AllClassesAt640Typical) {
   EXPECT_LE(total.median_error(), 0.1);  // the target
   // The field of the true markers visible in each frame, perfectly tracked, is 0.122 px from the field of all true
   // markers on these episodes (diag_tracking 640 3, "floor"; 0.288 px on the episodes before 48e9dab).
-  EXPECT_LE(total.field_marker_rmse(), 0.47);
+  EXPECT_LE(total.field_marker_rmse(), 0.455);
   EXPECT_GE(total.tracked_fraction(), 0.945);
   EXPECT_LE(total.swaps, 0);
 }
@@ -108,6 +111,9 @@ TEST(SimRegression, TenThousandSlipFramesAt320) {
     }
   }
   print("320x240 typical, slip classes", total);
+  // Seen 2026-12-22 with tracks far off their neighbours' fit kept when at least 2 of their 12 nearest move with them
+  // (coherent_px 4, x width/640): 0.062 px, 0.257 px, 97.63 %, 1 swap, 32 spurious reference markers (coherent_px
+  // 1.5 / 6: 0.267 / 0.256 px, 1 swap).
   // Seen 2026-12-22 with the wide search for lost markers far from their neighbours' fit: 0.062 px, 0.268 px,
   // 97.59 %, 1 swap, 32 spurious reference markers. Without the limit of the excused offset (3 x the neighbours'
   // residuals) 18 swaps (scene spots 0.65 spacings from hidden markers' fits on gently slipping patches); with it
@@ -147,7 +153,7 @@ TEST(SimRegression, TenThousandSlipFramesAt320) {
   EXPECT_LE(total.swaps, 1);
   EXPECT_GE(total.tracked_fraction(), 0.975);
   EXPECT_LE(total.median_error(), 0.1);  // the target
-  EXPECT_LE(total.field_marker_rmse(), 0.272);
+  EXPECT_LE(total.field_marker_rmse(), 0.262);
 }
 
 // A track that drifts onto a marker-sized dark dot of the scene behind an untouched gel inflates its

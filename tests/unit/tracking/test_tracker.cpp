@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <memory>
 #include <numeric>
 #include <random>
 
@@ -40,6 +41,19 @@ float median(std::vector<float> v) {
 
 void take_reference(Pipeline& p, const synth::Scene& s, int frames = 10) {
   for (int f = 0; f < frames; ++f) p.process(s.render(synth::none(), {f, -f}, 1.f, 0.6f, 2.f, 100 + f));
+}
+// A pipeline with these tracker options, its reference taken on the still scene, and its reference markers matched.
+struct Referenced {
+  std::unique_ptr<Pipeline> pipeline;
+  std::vector<int> match;
+};
+Referenced referenced(const synth::Scene& s, const TrackerOptions& tracker) {
+  PipelineOptions po;
+  po.tracker = tracker;
+  auto p = std::make_unique<Pipeline>(po);
+  take_reference(*p, s);
+  auto m = match_reference(p->tracker(), s);
+  return {std::move(p), std::move(m)};
 }
 // A still dark disc drawn into img (a scene spot the size of a marker), centre with sub-pixel precision (4
 // fractional bits).
@@ -486,11 +500,10 @@ TEST(Tracker, WideSearchFindsAMarkerFarFromItsNeighboursFit) {
   hidden[tip] = 1;
   double rmse[2] = {0, 0};
   for (float wide : {0.75f, 0.f}) {
-    PipelineOptions po;
-    po.tracker.wide_fraction = wide;
-    Pipeline p(po);
-    take_reference(p, s);
-    const auto m = match_reference(p.tracker(), s);
+    TrackerOptions o;
+    o.wide_fraction = wide;
+    const auto [pp, m] = referenced(s, o);
+    Pipeline& p = *pp;
     const auto it = std::find(m.begin(), m.end(), static_cast<int>(tip));
     ASSERT_NE(it, m.end());
     const auto k = static_cast<size_t>(it - m.begin());
@@ -512,7 +525,7 @@ TEST(Tracker, WideSearchFindsAMarkerFarFromItsNeighboursFit) {
     const cv::Point2f truth = at + moved;
     const float e = std::hypot(p.tracker().positions()[k].x - truth.x, p.tracker().positions()[k].y - truth.y);
     if (wide > 0) {
-      EXPECT_EQ(first, po.tracker.wide_frames - 1);  // found in the first frame it shows, taken in the wide_frames-th
+      EXPECT_EQ(first, o.wide_frames - 1);  // found in the first frame it shows, taken in the wide_frames-th
       EXPECT_EQ(p.tracker().tracked()[k], 1);
       EXPECT_LT(e, 0.5f);
     } else {
@@ -538,6 +551,56 @@ TEST(Tracker, WideSearchFindsAMarkerFarFromItsNeighboursFit) {
     EXPECT_EQ(p.tracker().tracked()[k], 0) << f;
   }
   EXPECT_LT(std::hypot(p.tracker().positions()[k].x - (at.x + 5.f), p.tracker().positions()[k].y - (at.y + 3.f)), 1.f);
+}
+
+// A band of markers moving together, faster than the gel around it (a rolling edge along the lattice's diagonal: its
+// markers slide 4 px per frame along it over 4 frames while the rest of the gel creeps 0.3 px per frame): each band
+// marker ends 16 px off its neighbours' fit (a step in the field no local fit follows; its 6 nearest neighbours are
+// off the band, their residuals small), with a step that disagrees with theirs (not "kept"): it would be counted lost,
+// but at least coherent_neighbours (2) of its 12 nearest, the band's diagonal neighbours, move with it, so it is kept
+// and measured. With coherent_neighbours 0 the band is lost. A single marker moving alone like that is lost either way.
+TEST(Tracker, KeepsABandOfMarkersMovingTogether) {
+  synth::Scene s({640, 480}, 6, false);
+  // Markers (row 6 + k, column 7 + k), k = -4..4: the diagonal through the lattice's middle.
+  const auto on_band = [](int i) { return i % 15 - 7 == i / 15 - 6 && std::abs(i / 15 - 6) <= 4; };
+  const cv::Point2f along(41.f / 54.f, 35.f / 54.f);
+  const size_t alone = 41;  // row 2, column 11: off the band
+  const auto motion = [&](int t) {
+    std::vector<cv::Point2f> u(s.reference.size(), {0.3f * static_cast<float>(t), 0.f});
+    for (size_t i = 0; i < u.size(); ++i)
+      if (on_band(static_cast<int>(i)) || i == alone) u[i] += 4.f * static_cast<float>(std::min(t, 4)) * along;
+    return [&s, u](cv::Point2f q) {
+      for (size_t i = 0; i < s.reference.size(); ++i)
+        if (std::hypot(q.x - s.reference[i].x, q.y - s.reference[i].y) < 1.f) return u[i];
+      return u[0];
+    };
+  };
+  for (int coherent : {2, 0}) {
+    TrackerOptions o;
+    o.coherent_neighbours = coherent;
+    const auto [pp, m] = referenced(s, o);
+    Pipeline& p = *pp;
+    for (int t = 1; t <= 6; ++t) p.process(s.render(motion(t), {10 + t, -10 - t}, 1.f, 0.6f, 2.f, 200 + t));
+    const auto truth = s.positions(motion(6));
+    int band = 0, band_tracked = 0;
+    for (size_t k = 0; k < m.size(); ++k) {
+      if (m[k] < 0) continue;
+      const auto j = static_cast<size_t>(m[k]);
+      if (j == alone) {
+        EXPECT_EQ(p.tracker().tracked()[k], 0) << "coherent " << coherent;
+      }
+      if (!on_band(m[k])) continue;
+      ++band;
+      const cv::Point2f e = p.tracker().positions()[k] - truth[j];
+      band_tracked += p.tracker().tracked()[k] && std::hypot(e.x, e.y) < 0.5f;
+    }
+    ASSERT_GE(band, 8);
+    if (coherent > 0) {
+      EXPECT_GE(band_tracked, band - 2) << "of " << band;  // the band's two ends have one band neighbour only
+    } else {
+      EXPECT_LE(band_tracked, 2) << "of " << band;
+    }
+  }
 }
 
 TEST(Tracker, CoveredSensorThenRecovery) {

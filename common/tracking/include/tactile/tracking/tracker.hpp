@@ -27,7 +27,8 @@
 //     in field_positions() (they stay tracked), and counted lost when far off (lost_fraction) unless verified
 //     (verify_lost: a marker found where the fit puts it takes the track over; a smooth step keeps it); a track
 //     that slid over the last drift_frames frames while its neighbours stood is never excused (drift_frames);
-//     one that correlates with the marker's disc at trusted_ncc or better stays in the field unless far off;
+//     one that correlates with the marker's disc at trusted_ncc or better stays in the field unless far off; one
+//     far off that moves with coherent_neighbours of its nearest (a band under a rolling edge) is kept;
 //  8. wide search: an untracked marker whose neighbours are all tracked on a moved gel is searched up to
 //     wide_fraction spacings from their fit (as far as their residuals excuse); the only free, well-correlated blob
 //     there, followed steadily for wide_frames frames, becomes its track (a marker under a sharp tip).
@@ -135,6 +136,14 @@ struct TrackerOptions {
   /// (Detection::score) is at least this: a clean marker is measured better than the fit predicts it where the
   /// field is steeper than the fit. 0: off (replaced as before).
   float trusted_ncc = 0.9f;
+  /// A track far off its neighbours' fit and not excused (it would be counted lost; verify_lost found nothing) is kept,
+  /// in the field, when at least coherent_neighbours of its `neighbours` nearest were tracked in this frame with
+  /// displacements within coherent_px (x width / 640) of its own and it correlates at trusted_ncc or better: a band of
+  /// markers moving together under a rolling or pressed edge, which their neighbours' fit does not follow (a track on
+  /// scene clutter moves alone). A track far off its fit with that support in the last frame needs one such neighbour
+  /// (the band's ends, lost and not found again off the fit, would erode it one marker per frame). 0: off.
+  int coherent_neighbours = 2;
+  float coherent_px = 4.0f;
   /// Wide search for a lost marker: one untracked while its `neighbours` nearest are all tracked and have moved (at
   /// least adopt_still_px, median) is searched up to wide_fraction spacings from its neighbours' fit (a marker under
   /// a sharp tip moves 25 px while its neighbours one spacing away move 3-6 px: no fit of them predicts it, and the
@@ -299,6 +308,7 @@ class MarkerTracker {
     float score = 0.f;        // its disc correlation there
   };
   std::vector<Lead> leads_;
+  std::vector<uint8_t> banded_;  // kept in the last frame for moving with its neighbours (coherent_neighbours)
 };
 
 }  // namespace tactile::tracking

@@ -58,6 +58,8 @@ TEST(SimRegression, AllClassesAt640Typical) {
     }
   }
   print("640x480 typical, 7 classes x 3", total);
+  // Seen 2026-12-22 with the crease search, the re-admission and the relaxed tracking merged with the wide search and
+  // the coherent bands: median 0.067 px, field RMSE 0.420 px, 96.83 % tracked, 0 swaps.
   // Seen 2026-12-22 with markers tracked in the last frame found again by the relaxed tests when touched by dark clutter
   // (relaxed_tracking; left out of the field and of their neighbours' fits): median 0.067 px, field RMSE 0.499 px,
   // 96.81 % tracked, 0 swaps.
@@ -67,6 +69,13 @@ TEST(SimRegression, AllClassesAt640Typical) {
   // Seen 2026-12-22 with markers that crossed a crease searched where their found neighbours' own displacements put
   // them and kept when displaced like one side's (neighbour_ncc 0.9): median 0.067 px, field RMSE 0.505 px, 94.57 %
   // tracked, 0 swaps.
+  // Seen 2026-12-22 with tracks far off their neighbours' fit kept when at least 2 of their 12 nearest move with them
+  // (coherent_neighbours 2, coherent_px 4; a band of markers under a rolling edge): median 0.067 px, field RMSE
+  // 0.445 px, 94.57 % tracked, 0 swaps, 2 spurious reference markers.
+  // Seen 2026-12-22 with the wide search for lost markers far from their neighbours' fit (wide_fraction 0.75,
+  // wide_ncc 0.93, wide_frames 3; stable seed 3002's marker under a screwdriver tip, 23 px off the fit, is tracked
+  // again: that episode 1.297 -> 0.362 px): median 0.067 px, field RMSE 0.462 px, 94.53 % tracked, 0 swaps,
+  // 2 spurious reference markers.
   // Seen 2026-12-22 with adopted rest positions required on their lattice site (lattice_fraction, as the reference
   // markers): median 0.067 px, field RMSE 0.536 px, 94.51 % tracked, 0 swaps, 2 spurious reference markers.
   // Seen 2026-12-22 with markers of the lattice's holes adopted after 5 steady frames (adopt_fast_frames 5, their
@@ -91,9 +100,9 @@ TEST(SimRegression, AllClassesAt640Typical) {
   // before the still-patch test: 0.069, 1.21, 90.6 %, 5; the correlation peak before it: 0.189, 1.27, 89.7 %, 7;
   // the tracker before the lattice completion and lost-track check: 0.189, 1.61, 88.6 %, 121).
   EXPECT_LE(total.median_error(), 0.1);  // the target
-  // Not reachable with this truth: the field of the true markers visible in each frame, perfectly tracked, is
-  // 0.288 px from the field of all true markers on these episodes (diag_tracking 640 3, "floor").
-  EXPECT_LE(total.field_marker_rmse(), 0.51);
+  // The field of the true markers visible in each frame, perfectly tracked, is 0.122 px from the field of all true
+  // markers on these episodes (diag_tracking 640 3, "floor"; 0.288 px on the episodes before 48e9dab).
+  EXPECT_LE(total.field_marker_rmse(), 0.43);
   EXPECT_GE(total.tracked_fraction(), 0.965);
   EXPECT_LE(total.swaps, 0);
 }
@@ -113,6 +122,7 @@ TEST(SimRegression, TenThousandSlipFramesAt320) {
     }
   }
   print("320x240 typical, slip classes", total);
+  // Seen 2026-12-22 with all of this day's changes merged: 0.063 px, 0.230 px, 98.77 %, 1 swap.
   // Seen 2026-12-22 with markers tracked in the last frame found again by the relaxed tests (relaxed_tracking): 0.063 px
   // (p99 0.948 -> 1.030), 0.230 px, 98.77 %, 1 swap.
   // Seen 2026-12-22 with steady reference candidates one lattice step from a lattice member re-admitted
@@ -122,6 +132,14 @@ TEST(SimRegression, TenThousandSlipFramesAt320) {
   // sides apart; sliding, rolling or twisting it passes over markers, which flip sides in a frame) searched where
   // their found neighbours' own displacements put them and kept when displaced like one side's (neighbour_ncc 0.9):
   // 0.062 px, 0.229 px (the 0.25 met), 97.67 %, 1 swap (seed 50072, as before).
+  // Seen 2026-12-22 with tracks far off their neighbours' fit kept when at least 2 of their 12 nearest move with them
+  // (coherent_px 4, x width/640): 0.062 px, 0.257 px, 97.63 %, 1 swap, 32 spurious reference markers (coherent_px
+  // 1.5 / 6: 0.267 / 0.256 px, 1 swap).
+  // Seen 2026-12-22 with the wide search for lost markers far from their neighbours' fit: 0.062 px, 0.268 px,
+  // 97.59 %, 1 swap, 32 spurious reference markers. Without the limit of the excused offset (3 x the neighbours'
+  // residuals) 18 swaps (scene spots 0.65 spacings from hidden markers' fits on gently slipping patches); with it
+  // and wide_ncc 0.9, 0.266 px and 3 (a correct take in seed 50128 changed that episode's later course: a track
+  // of a twist's release was excused onto a scene spot 9 px from its marker for 2 frames).
   // Seen 2026-12-22 with adopted rest positions required on their lattice site: 0.062 px, 0.274 px, 97.58 %, 1 swap,
   // 32 spurious reference markers (scene spots 0.3-0.4 spacings from a marker's site no longer adopted).
   // Seen 2026-12-22 with markers of the lattice's holes adopted after 5 steady frames (adopt_fast_frames 5, within

@@ -34,8 +34,12 @@
 //     that slid over the last drift_frames frames while its neighbours stood is never excused (drift_frames);
 //     one that correlates with the marker's disc at trusted_ncc or better stays in the field unless far off; one far
 //     off but displaced like at least two of its neighbours, correlating at neighbour_ncc, is kept (one side of a
-//     crease, where the fit straddles it);
-//  8. adoption: the reference lattice's holes (markers missing from it) are searched while the gel around them
+//     crease, where the fit straddles it), and so is one far off that moves with coherent_neighbours of its nearest
+//     (a band under a rolling edge);
+//  8. wide search: an untracked marker whose neighbours are all tracked on a moved gel is searched up to
+//     wide_fraction spacings from their fit (as far as their residuals excuse); the only free, well-correlated blob
+//     there, followed steadily for wide_frames frames, becomes its track (a marker under a sharp tip).
+//  9. adoption: the reference lattice's holes (markers missing from it) are searched while the gel around them
 //     is still; a marker found there steadily joins the reference (appended, see adopt_markers), after
 //     adopt_fast_frames frames when its rest estimates agree within adopt_fast_px, else after reference_frames.
 // If fewer than half the markers are found the whole frame is searched and a global shift voted between
@@ -155,6 +159,26 @@ struct TrackerOptions {
   /// so, it stays tracked, but is left out of the field (field_positions() holds its neighbours' fit) and out of the
   /// fits the consistency check makes of its neighbours. false: off.
   bool relaxed_tracking = true;
+  /// A track far off its neighbours' fit and not excused (it would be counted lost; verify_lost found nothing) is kept,
+  /// in the field, when at least coherent_neighbours of its `neighbours` nearest were tracked in this frame with
+  /// displacements within coherent_px (x width / 640) of its own and it correlates at trusted_ncc or better: a band of
+  /// markers moving together under a rolling or pressed edge, which their neighbours' fit does not follow (a track on
+  /// scene clutter moves alone). A track far off its fit with that support in the last frame needs one such neighbour
+  /// (the band's ends, lost and not found again off the fit, would erode it one marker per frame). 0: off.
+  int coherent_neighbours = 2;
+  float coherent_px = 4.0f;
+  /// Wide search for a lost marker: one untracked while its `neighbours` nearest are all tracked and have moved (at
+  /// least adopt_still_px, median) is searched up to wide_fraction spacings from its neighbours' fit (a marker under
+  /// a sharp tip moves 25 px while its neighbours one spacing away move 3-6 px: no fit of them predicts it, and the
+  /// tracking's search, search_fraction around the fit, never reaches it), but no farther than the consistency check
+  /// excuses (3 x its neighbours' own fit residuals: a marker departs from its neighbours' fit only where they depart
+  /// from theirs; on a smoothly moving patch a blob that far off is the scene). A blob there that no tracked marker
+  /// holds (half a spacing), correlating with the marker's disc at wide_ncc or better, and the only such blob in that
+  /// disc, is followed; found wide_frames frames in a row, its offset from the fit changing by less than
+  /// 0.1 spacings per frame, it takes the track over (MarkerCheck::Wide). 0: off.
+  float wide_fraction = 0.75f;
+  float wide_ncc = 0.93f;
+  int wide_frames = 3;
 };
 
 struct TrackingStats {
@@ -177,8 +201,9 @@ enum class MarkerCheck : uint8_t {
   Refound = 4,   // found far off the fit, moved to a free marker found at the fit (verify_lost)
   Kept = 5,      // found far off the fit, kept as it is because it moves with the gel (verify_lost)
   Trusted = 6,   // found off the fit (not far), kept in the field for its disc correlation (trusted_ncc)
+  Wide = 7,      // untracked, found by the wide search far off the fit and followed steadily: the track again
 };
-/// "tracked", "filled", "replaced", "lost", "refound", "kept", "trusted".
+/// "tracked", "filled", "replaced", "lost", "refound", "kept", "trusted", "wide".
 std::string_view check_name(MarkerCheck c);
 
 struct MarkerCheckInfo {
@@ -258,6 +283,7 @@ class MarkerTracker {
   bool surrounded(size_t i) const;
   void remember();
   bool slides_over_still_gel(size_t i) const;
+  int search_wide(const cv::Mat& grey);
 
   TrackerOptions options_;
   MarkerDetector detector_;
@@ -300,6 +326,16 @@ class MarkerTracker {
   std::vector<Hole> holes_;
   cv::Point2f basis_[2];  // the reference lattice's basis steps (find_holes)
   size_t frame_ = 0;  // adopt() calls, for searching long-missed holes every 4th frame
+  // A blob the wide search follows for an untracked marker (TrackerOptions::wide_fraction).
+  struct Lead {
+    int hits = 0;             // frames in a row it was found (0: none followed)
+    cv::Point2f at{0, 0};     // where, in the last of them
+    cv::Point2f before{0, 0}; // where in the frame before (the track's velocity when it takes over)
+    cv::Point2f offset{0, 0}; // at minus the neighbours' fit
+    float score = 0.f;        // its disc correlation there
+  };
+  std::vector<Lead> leads_;
+  std::vector<uint8_t> banded_;  // kept in the last frame for moving with its neighbours (coherent_neighbours)
 };
 
 }  // namespace tactile::tracking

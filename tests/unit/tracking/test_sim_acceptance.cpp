@@ -1,10 +1,10 @@
 // Tracking scored on simulated episodes with ground truth (tactile::sim). The acceptance targets
 // are median marker position error <= 0.1 px, field RMSE <= 0.25 px, >= 99 % of visible markers tracked
 // and zero identity swaps over 10,000 frames of slip sequences. The median error is met (the sub-pixel
-// disc fit) and asserted; the others are NOT YET MET on the simulator's typical rendering (markers beside
-// dark clutter missing from the reference or lost, tracks following clutter, the release of a twist moving
-// markers by more than half a spacing in a frame): these tests print the figures reached, next to the
-// targets, and guard them against regressions with the bounds below (see docs/tracking.md).
+// disc fit) and asserted, and so is the field RMSE at 320x240 (0.230 px, 2026-12-22); the others are NOT YET MET on
+// the simulator's typical rendering (640x480 field RMSE 0.420 px; 98.77 % / 96.83 % tracked, markers beside dark
+// clutter missing from the reference; 1 swapped marker-frame at 320x240): these tests print the figures reached,
+// next to the targets, and guard them against regressions with the bounds below (see docs/tracking.md).
 // Definitions (sim_eval.hpp): "visible" is the simulator's FrameTruth::marker_visible (at least half of
 // the dot over a scene brighter than its ink, not missing, glared, shadowed or outside the image); field
 // RMSE is against interpolate_field of all true markers on the same grid; a swap is a tracked marker more

@@ -149,6 +149,27 @@ bool inside(cv::Point2f p, cv::Size size, float margin) {
          p.y <= static_cast<float>(size.height) - 1 - margin;
 }
 
+// Whether a blob at p is held by one of the markers nb (closer than min_sep to its position); with ok empty every
+// marker of nb counts, else only those marked in ok.
+bool held_by(const std::vector<int>& nb, std::span<const uint8_t> ok, std::span<const cv::Point2f> pos, cv::Point2f p,
+             float min_sep) {
+  for (int j : nb) {
+    const auto uj = static_cast<size_t>(j);
+    if ((ok.empty() || ok[uj]) && dist(pos[uj], p) < min_sep) return true;
+  }
+  return false;
+}
+// How many of the markers nb marked in ok are displaced (pos - ref) within tol of the displacement d.
+int displaced_like(const std::vector<int>& nb, std::span<const uint8_t> ok, std::span<const cv::Point2f> ref,
+                   std::span<const cv::Point2f> pos, cv::Point2f d, float tol) {
+  int alike = 0;
+  for (int j : nb) {
+    const auto uj = static_cast<size_t>(j);
+    alike += ok[uj] && dist(pos[uj] - ref[uj], d) <= tol;
+  }
+  return alike;
+}
+
 // The lattice's two basis steps (median offsets to the neighbours about one spacing away, mostly along +x and
 // mostly along +y). false if there are too few.
 bool lattice_basis(const std::vector<cv::Point2f>& ref, float spacing, cv::Point2f& b1, cv::Point2f& b2) {
@@ -434,14 +455,14 @@ void MarkerTracker::finish_reference(const cv::Mat& grey) {
   // Lattice membership: markers have neighbours about one spacing away; scene spots between them do not.
   if (ref.size() >= 8) {
     const float m = median_spacing(ref);
-    std::vector<cv::Point2f> lattice;
+    std::vector<cv::Point2f> lattice, dropped;
     for (size_t i = 0; i < ref.size(); ++i) {
       int hits = 0;
       for (size_t j = 0; j < ref.size(); ++j) {
         const float d = dist(ref[i], ref[j]);
         hits += (i != j && d >= 0.85f * m && d <= 1.3f * m);
       }
-      if (hits >= 2) lattice.push_back(ref[i]);
+      (hits >= 2 ? lattice : dropped).push_back(ref[i]);
     }
     // Markers of the lattice's outer ring, or beside a patch of markers the clutter hid, have fewer than two of those
     // neighbours left (a corner's two are the row's and the column's): one exactly a lattice step away (one basis
@@ -450,16 +471,13 @@ void MarkerTracker::finish_reference(const cv::Mat& grey) {
     if (options_.readmit_fraction > 0 && lattice.size() >= 8 && lattice_basis(lattice, m, b1, b2)) {
       const cv::Point2f steps[] = {b1, -b1, b2, -b2, b1 + b2, b1 - b2, -b1 + b2, -b1 - b2};
       const float tol = options_.readmit_fraction * m;
-      std::vector<cv::Point2f> more;
-      for (const auto& p : ref) {
-        bool member = false, step = false;
-        for (const auto& q : lattice) {
-          member = member || dist(p, q) < 1e-3f;
-          for (const auto& o : steps) step = step || dist(p, q + o) < tol;
-        }
-        if (!member && step) more.push_back(p);
+      const size_t members = lattice.size();
+      for (const auto& p : dropped) {
+        bool step = false;
+        for (size_t k = 0; k < members && !step; ++k)
+          for (const auto& o : steps) step = step || dist(p, lattice[k] + o) < tol;
+        if (step) lattice.push_back(p);
       }
-      lattice.insert(lattice.end(), more.begin(), more.end());
     }
     ref = std::move(lattice);
     // Scene spots taken for a marker the detector missed or suppressed, off the lattice's site for it.
@@ -872,13 +890,8 @@ int MarkerTracker::grow(const cv::Mat& grey, std::vector<cv::Point2f>& predicted
       if (!want[i]) continue;
       predicted[i] = try_at[i];
       auto d = detector_.refine(grey, try_at[i], search, radius_);
-      if (!d || dist(d->position, try_at[i]) > search) continue;
-      bool claimed = false;
-      for (int j : neighbours_[i]) {
-        const auto uj = static_cast<size_t>(j);
-        if (ok[uj] && dist(found[uj], d->position) < min_sep) claimed = true;
-      }
-      if (claimed) continue;
+      if (!d || dist(d->position, try_at[i]) > search || held_by(neighbours_[i], ok, found, d->position, min_sep))
+        continue;
       found[i] = d->position;
       score[i] = d->score;
       ok[i] = 2;  // found this round: used as a neighbour from the next round on
@@ -889,19 +902,6 @@ int MarkerTracker::grow(const cv::Mat& grey, std::vector<cv::Point2f>& predicted
     if (added == 0) break;
   }
   return added_total;
-}
-
-int MarkerTracker::displaced_alike(size_t i, cv::Point2f at, std::span<const uint8_t> ok,
-                                   std::span<const cv::Point2f> pos) const {
-  // How many of marker i's found neighbours are displaced like marker i would be at `at` (within the search
-  // radius): one side of a two-sided field.
-  const float tol = std::max(1.f, options_.search_fraction * spacing_);
-  int alike = 0;
-  for (int k : neighbours_[i]) {
-    const auto uk = static_cast<size_t>(k);
-    if (ok[uk] && dist(at - reference_[i], pos[uk] - reference_[uk]) <= tol) ++alike;
-  }
-  return alike;
 }
 
 int MarkerTracker::from_neighbours(const cv::Mat& grey, std::vector<cv::Point2f>& found, std::vector<uint8_t>& ok,
@@ -932,14 +932,11 @@ int MarkerTracker::from_neighbours(const cv::Mat& grey, std::vector<cv::Point2f>
       auto d = detector_.refine(grey, at, search, radius_);
       if (!d || dist(d->position, at) > search || d->score < options_.neighbour_ncc) continue;
       if (best && best->score >= d->score) continue;
-      bool claimed = false;
-      for (int k : wide_neighbours_[i]) {
-        const auto uk = static_cast<size_t>(k);
-        if (ok[uk] && dist(found[uk], d->position) < min_sep) claimed = true;
-      }
       // One side of a crease: at least two found neighbours displaced like the candidate (a scene spot where a
       // single neighbour's displacement lands is no side of the field).
-      if (!claimed && displaced_alike(i, d->position, ok, found) >= 2) best = d;
+      if (!held_by(wide_neighbours_[i], ok, found, d->position, min_sep) &&
+          displaced_like(neighbours_[i], ok, reference_, found, d->position - reference_[i], search) >= 2)
+        best = d;
     }
     if (!best) continue;
     found[i] = best->position;
@@ -1100,11 +1097,7 @@ MarkerTracker::Verdict MarkerTracker::verify_lost(const cv::Mat& grey, size_t i,
   const float search = std::max(1.f, options_.search_fraction * spacing_);
   const auto d = detector_.refine(grey, fit, search, radius_);
   if (d && dist(d->position, fit) <= search && dist(d->position, positions_[i]) > 0.25f * spacing_) {
-    bool free = true;  // not a neighbour's blob
-    for (int j : wide_neighbours_[i]) {
-      const auto uj = static_cast<size_t>(j);
-      if (tracked_[uj] && dist(positions_[uj], d->position) < 0.5f * spacing_) free = false;
-    }
+    bool free = !held_by(wide_neighbours_[i], tracked_, positions_, d->position, 0.5f * spacing_);
     if (free && smooth) {
       const auto own = detector_.refine(grey, positions_[i], 1.f, radius_);
       free = !own || d->score > own->score;
@@ -1172,12 +1165,7 @@ int MarkerTracker::check_consistency(const cv::Mat& grey) {
   const float coherent_px = options_.coherent_px * static_cast<float>(image_size_.width) / 640.f;
   const auto coherent = [&](size_t i) {
     if (options_.coherent_neighbours <= 0) return false;
-    const cv::Point2f own = found[i] - reference_[i];
-    int with = 0;
-    for (int jj : wide_neighbours_[i]) {
-      const auto j = static_cast<size_t>(jj);
-      with += mask[j] && dist(found[j] - reference_[j], own) < coherent_px;
-    }
+    const int with = displaced_like(wide_neighbours_[i], mask, reference_, found, found[i] - reference_[i], coherent_px);
     // A band marker kept for this in the last frame needs one: its band erodes from the ends otherwise (an end, lost,
     // is not found again off the fit, and leaves its band neighbour with one).
     return with >= (banded_[i] ? 1 : options_.coherent_neighbours);
@@ -1218,7 +1206,8 @@ int MarkerTracker::check_consistency(const cv::Mat& grey) {
     // Far off the fit of neighbours that straddle a crease, but displaced like those on one side of it, a clean disc:
     // the marker crossed the crease (see from_neighbours); the fit, not the track, is wrong there.
     const bool one_side = far && !slides && options_.neighbour_ncc > 0 && score_[i] >= options_.neighbour_ncc &&
-                          displaced_alike(i, positions_[i], tracked_, positions_) >= 2;
+                          displaced_like(neighbours_[i], tracked_, reference_, positions_, positions_[i] - reference_[i],
+                                         std::max(1.f, options_.search_fraction * spacing_)) >= 2;
     if (one_side) {
       checks_[i].check = MarkerCheck::Kept;
       continue;
@@ -1327,11 +1316,8 @@ int MarkerTracker::search_wide(const cv::Mat& grey) {
     const float limit = std::min(reach, std::max(floor, 3.f * median_of(resid)));
     const cv::Point2f fit = positions_[i];  // filled from the neighbours, or placed at their fit by the check
     const auto good = [&](const std::optional<Detection>& d) {
-      if (!d || d->score < options_.wide_ncc || dist(d->position, fit) > limit) return false;
-      for (int j : wide_neighbours_[i]) {
-        if (dist(positions_[static_cast<size_t>(j)], d->position) < min_sep) return false;
-      }
-      return true;
+      return d && d->score >= options_.wide_ncc && dist(d->position, fit) <= limit &&
+             !held_by(wide_neighbours_[i], {}, positions_, d->position, min_sep);
     };
     bool found = false;
     if (lead.hits > 0) {

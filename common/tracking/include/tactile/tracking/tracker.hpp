@@ -271,7 +271,6 @@ class MarkerTracker {
                   std::vector<uint8_t>& ok) const;
   int grow(const cv::Mat& grey, std::vector<cv::Point2f>& predicted, std::vector<cv::Point2f>& found,
            std::vector<uint8_t>& ok, std::vector<float>& score) const;
-  int displaced_alike(size_t i, cv::Point2f at, std::span<const uint8_t> ok, std::span<const cv::Point2f> pos) const;
   int from_neighbours(const cv::Mat& grey, std::vector<cv::Point2f>& found, std::vector<uint8_t>& ok,
                       std::vector<float>& score) const;
   bool vote_shift(const cv::Mat& grey, std::span<const cv::Point2f> predicted, cv::Point2f& shift) const;

@@ -662,6 +662,171 @@ double fit_blur(const cv::Mat& g, cv::Point2f start, float r0, float s0) {
   }
   return th[3];
 }
+
+// Radial edge fit (see DetectorOptions::radial_edges). Along kRays rays from the start, the radius where the profile
+// (bilinear samples every kRayStep px) first rises past the midpoint between the marker's interior on that ray
+// (0.3..0.6 r) and the scene just outside it (r + s .. r + s + 0.75 px); a circle rho_k = R + dx cos_k + dy sin_k
+// fitted by least squares with weights contrast^2, then again without the rays off by more than 2 x the median
+// residual (0.3 px at least); two rounds from the moved centre. Each ray compares the marker with the scene beside it
+// on that side only, so a scene that differs around the marker (a checker edge, a dark patch on one side) does not
+// pull the centre the way a plane background model does.
+constexpr int kRays = 24;
+constexpr float kRayStep = 0.5f;  // measured as precise as 0.25 (bin/loc_tracking), half the samples
+constexpr int kRayRounds = 2;
+constexpr float kRayMaxShift = 0.5f;  // radii from the start, else the start is kept
+
+struct RayTable {
+  float radius = 0.f, sigma = 0.f;
+  float cs[kRays] = {}, sn[kRays] = {};
+  int q_in0 = 0, q_in1 = 0, q_cross = 0, q_out0 = 0, q_end = 0;  // sample index ranges [q_in0, q_in1), ...
+  float reach = 0.f;                                             // farthest sample, px
+  static constexpr int kMaxSamples = 48;
+  // Sample offsets from the centre, sample-major (dx[q][k]: sample q of ray k), four rays per SIMD vector.
+  alignas(16) float dx[kMaxSamples][kRays] = {}, dy[kMaxSamples][kRays] = {};
+};
+static_assert(kRays % 4 == 0, "rays are sampled four at a time");
+
+const RayTable& ray_table(float r, float s) {
+  thread_local RayTable t;
+  if (t.radius == r && t.sigma == s) return t;
+  t = RayTable{};
+  t.radius = r;
+  t.sigma = s;
+  for (int k = 0; k < kRays; ++k) {
+    const float th = 2.f * kPi * static_cast<float>(k) / static_cast<float>(kRays);
+    t.cs[k] = std::cos(th);
+    t.sn[k] = std::sin(th);
+  }
+  const auto index = [](float dist) { return static_cast<int>(std::ceil(dist / kRayStep - 1e-4f)); };
+  t.q_in0 = index(0.3f * r);
+  t.q_in1 = static_cast<int>(std::floor(0.6f * r / kRayStep + 1e-4f)) + 1;
+  t.q_cross = std::max(1, index(0.6f * r));
+  t.q_out0 = index(r + s);
+  t.q_end = static_cast<int>(std::floor((r + s + 0.75f) / kRayStep + 1e-4f)) + 1;
+  t.reach = static_cast<float>(t.q_end - 1) * kRayStep;
+  t.q_end = std::min(t.q_end, RayTable::kMaxSamples);
+  for (int k = 0; k < kRays; ++k)
+    for (int q = 0; q < t.q_end; ++q) {
+      t.dx[q][k] = static_cast<float>(q) * kRayStep * t.cs[k];
+      t.dy[q][k] = static_cast<float>(q) * kRayStep * t.sn[k];
+    }
+  return t;
+}
+
+bool radial_edge_fit(const cv::Mat& g, cv::Point2f start, float r, float s, float min_contrast, cv::Point2f& out) {
+  const RayTable& t = ray_table(r, s);
+  if (t.q_in1 <= t.q_in0 || t.q_end <= t.q_out0 || t.q_cross <= t.q_in0) return false;
+  cv::Point2f c = start;
+  float rho[kRays] = {}, w[kRays] = {};
+  alignas(16) float prof[RayTable::kMaxSamples][kRays];  // prof[q][k]: sample q of ray k
+  bool ok[kRays];
+  const size_t stride = g.step[0];
+  for (int round = 0; round < kRayRounds; ++round) {
+    if (c.x - t.reach - 2.f < 0.f || c.y - t.reach - 2.f < 0.f || c.x + t.reach + 2.f >= static_cast<float>(g.cols) ||
+        c.y + t.reach + 2.f >= static_cast<float>(g.rows))
+      return false;
+    // Bilinear samples of all rays (x, y > 0, checked above: truncation is the floor).
+    const uint8_t* data = g.data;
+    for (int q = t.q_in0; q < t.q_end; ++q) {
+#if CV_SIMD128
+      using namespace cv;
+      const v_float32x4 cx = v_setall_f32(c.x), cy = v_setall_f32(c.y);
+      for (int k0 = 0; k0 < kRays; k0 += 4) {
+        const v_float32x4 x = cx + v_load(&t.dx[q][k0]), y = cy + v_load(&t.dy[q][k0]);
+        const v_int32x4 ix = v_trunc(x), iy = v_trunc(y);
+        const v_float32x4 fx = x - v_cvt_f32(ix), fy = y - v_cvt_f32(iy);
+        alignas(16) int xs[4], ys[4];
+        v_store(xs, ix);
+        v_store(ys, iy);
+        alignas(16) float c00[4], c01[4], c10[4], c11[4];
+        for (int l = 0; l < 4; ++l) {
+          const uint8_t* p0 = data + static_cast<size_t>(ys[l]) * stride + xs[l];
+          c00[l] = p0[0];
+          c01[l] = p0[1];
+          c10[l] = p0[stride];
+          c11[l] = p0[stride + 1];
+        }
+        const v_float32x4 top = v_muladd(fx, v_load(c01) - v_load(c00), v_load(c00));
+        const v_float32x4 bottom = v_muladd(fx, v_load(c11) - v_load(c10), v_load(c10));
+        v_store(&prof[q][k0], v_muladd(fy, bottom - top, top));
+      }
+#else
+      for (int k = 0; k < kRays; ++k) {
+        const float x = c.x + t.dx[q][k], y = c.y + t.dy[q][k];
+        const int ix = static_cast<int>(x), iy = static_cast<int>(y);
+        const float fx = x - static_cast<float>(ix), fy = y - static_cast<float>(iy);
+        const uint8_t* p0 = data + static_cast<size_t>(iy) * stride + ix;
+        const float top = p0[0] + fx * (p0[1] - p0[0]), bottom = p0[stride] + fx * (p0[stride + 1] - p0[stride]);
+        prof[q][k] = top + fy * (bottom - top);
+      }
+#endif
+    }
+    int valid = 0;
+    for (int k = 0; k < kRays; ++k) {
+      ok[k] = false;
+      float a = 0.f, b = 0.f;
+      for (int q = t.q_in0; q < t.q_in1; ++q) a += prof[q][k];
+      for (int q = t.q_out0; q < t.q_end; ++q) b += prof[q][k];
+      a /= static_cast<float>(t.q_in1 - t.q_in0);
+      b /= static_cast<float>(t.q_end - t.q_out0);
+      if (b - a < min_contrast) continue;
+      const float mid = 0.5f * (a + b);
+      for (int q = t.q_cross; q < t.q_end; ++q) {
+        if (prof[q][k] >= mid) {
+          const float f = (mid - prof[q - 1][k]) / std::max(1e-3f, prof[q][k] - prof[q - 1][k]);
+          rho[k] = (static_cast<float>(q - 1) + std::clamp(f, 0.f, 1.f)) * kRayStep;
+          w[k] = (b - a) * (b - a);
+          ok[k] = true;
+          ++valid;
+          break;
+        }
+      }
+    }
+    if (valid < kRays / 2) return false;
+    float x[3] = {};
+    for (int pass = 0; pass < 2; ++pass) {
+      // Normal equations of rho = R + dx cos + dy sin (weights w), solved by Cramer's rule.
+      float s1 = 0, sc = 0, ss = 0, scc = 0, sss = 0, scs = 0, r1 = 0, rc = 0, rs = 0;
+      int used = 0;
+      for (int k = 0; k < kRays; ++k) {
+        const float wk = ok[k] ? w[k] : 0.f, ck = t.cs[k], sk = t.sn[k], wr = wk * (ok[k] ? rho[k] : 0.f);
+        s1 += wk;
+        sc += wk * ck;
+        ss += wk * sk;
+        scc += wk * ck * ck;
+        sss += wk * sk * sk;
+        scs += wk * ck * sk;
+        r1 += wr;
+        rc += wr * ck;
+        rs += wr * sk;
+        used += ok[k];
+      }
+      const float m00 = scc * sss - scs * scs, m01 = sc * sss - scs * ss, m02 = sc * scs - scc * ss;
+      const float det = s1 * m00 - sc * m01 + ss * m02;
+      if (used < 5 || !(std::abs(det) > 1e-9f * s1 * s1 * s1)) return false;
+      const float inv = 1.f / det;
+      x[0] = (r1 * m00 - sc * (rc * sss - scs * rs) + ss * (rc * scs - scc * rs)) * inv;
+      x[1] = (s1 * (rc * sss - scs * rs) - r1 * m01 + ss * (sc * rs - rc * ss)) * inv;
+      x[2] = (s1 * (scc * rs - rc * scs) - sc * (sc * rs - rc * ss) + r1 * m02) * inv;
+      if (pass == 1) break;
+      float res[kRays], sorted[kRays];
+      int m = 0;
+      for (int k = 0; k < kRays; ++k) {
+        res[k] = std::abs(rho[k] - (x[0] + x[1] * t.cs[k] + x[2] * t.sn[k]));
+        if (ok[k]) sorted[m++] = res[k];
+      }
+      std::nth_element(sorted, sorted + m / 2, sorted + m);
+      const float limit = std::max(0.3f, 2.f * sorted[m / 2]);
+      for (int k = 0; k < kRays; ++k) ok[k] = ok[k] && res[k] <= limit;
+    }
+    c.x += x[1];
+    c.y += x[2];
+    if (!std::isfinite(c.x) || !std::isfinite(c.y) || std::hypot(c.x - start.x, c.y - start.y) > kRayMaxShift * r)
+      return false;
+  }
+  out = c;
+  return true;
+}
 }  // namespace
 
 std::optional<Detection> MarkerDetector::converge(const cv::Mat& g, cv::Point2f start, float r, bool relaxed) const {
@@ -724,18 +889,19 @@ std::optional<Detection> MarkerDetector::refine(const cv::Mat& g, cv::Point2f pr
     d.contrast = contrast;
     d.radius = r;
     d.score = score;
+    const float blur = options_.blur_sigma > 0 ? options_.blur_sigma : 0.15f * r;
+    const float s = std::sqrt(blur * blur + 1.f / 12.f);
+    bool fitted = false;
     if (options_.subpixel_fit) {
-      const float blur = options_.blur_sigma > 0 ? options_.blur_sigma : 0.15f * r;
-      const float s = std::sqrt(blur * blur + 1.f / 12.f);
       cv::Point2f p;
       float fa = 0;
       if (fit_disc(g, peak, r, s, p, fa) && std::hypot(p.x - peak.x, p.y - peak.y) <= kFitMaxShift * r &&
           fa >= 0.5f * options_.min_contrast) {
         d.position = p;
-        return d;
+        fitted = true;
       }
     }
-    if (options_.polish) {
+    if (!fitted && options_.polish) {
       // Polish with the darkness centroid (more precise on plain surroundings), unless clutter pulls it
       // away from the correlation peak.
       cv::Point2f c = peak;
@@ -746,6 +912,10 @@ std::optional<Detection> MarkerDetector::refine(const cv::Mat& g, cv::Point2f pr
         if (polished) c = k.centre;
       }
       if (polished) d.position = c;
+    }
+    if (options_.radial_edges) {
+      cv::Point2f q;
+      if (radial_edge_fit(g, d.position, r, s, 0.5f * options_.min_contrast, q)) d.position = q;
     }
     return d;
   }

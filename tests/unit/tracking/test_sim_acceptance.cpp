@@ -1,9 +1,9 @@
 // Tracking scored on simulated episodes with ground truth (tactile::sim). The acceptance targets
 // are median marker position error <= 0.1 px, field RMSE <= 0.25 px, >= 99 % of visible markers tracked
 // and zero identity swaps over 10,000 frames of slip sequences. The median error is met (the sub-pixel
-// disc fit) and asserted, and so is the field RMSE at 320x240 (0.230 px, 2026-12-22); the others are NOT YET MET on
-// the simulator's typical rendering (640x480 field RMSE 0.420 px; 98.77 % / 96.83 % tracked, markers beside dark
-// clutter missing from the reference; 1 swapped marker-frame at 320x240): these tests print the figures reached,
+// disc fit) and asserted, and so are the field RMSE and zero swaps at 320x240 (0.175 px with the radial edges,
+// 2026-12-22); the others are NOT YET MET on the simulator's typical rendering (640x480 field RMSE 0.315 px;
+// 98.87 % / 97.42 % tracked, markers beside dark clutter missing from the reference): these tests print the figures reached,
 // next to the targets, and guard them against regressions with the bounds below (see docs/tracking.md).
 // Definitions (sim_eval.hpp): "visible" is the simulator's FrameTruth::marker_visible (at least half of
 // the dot over a scene brighter than its ink, not missing, glared, shadowed or outside the image); field
@@ -58,6 +58,9 @@ TEST(SimRegression, AllClassesAt640Typical) {
     }
   }
   print("640x480 typical, 7 classes x 3", total);
+  // Seen 2026-12-22 with the radial edges after the disc fit (DetectorOptions::radial_edges; a checkered box behind the
+  // gel had biased the fit's plane background by 2-6 px): median 0.062 px (p90 0.328 -> 0.143, p99 2.18 -> 0.86), field
+  // RMSE 0.315 px, 97.42 % tracked, 0 swaps.
   // Seen 2026-12-22 with the crease search, the re-admission and the relaxed tracking merged with the wide search and
   // the coherent bands: median 0.067 px, field RMSE 0.420 px, 96.83 % tracked, 0 swaps.
   // Seen 2026-12-22 with markers tracked in the last frame found again by the relaxed tests when touched by dark clutter
@@ -102,8 +105,8 @@ TEST(SimRegression, AllClassesAt640Typical) {
   EXPECT_LE(total.median_error(), 0.1);  // the target
   // The field of the true markers visible in each frame, perfectly tracked, is 0.122 px from the field of all true
   // markers on these episodes (diag_tracking 640 3, "floor"; 0.288 px on the episodes before 48e9dab).
-  EXPECT_LE(total.field_marker_rmse(), 0.43);
-  EXPECT_GE(total.tracked_fraction(), 0.965);
+  EXPECT_LE(total.field_marker_rmse(), 0.33);
+  EXPECT_GE(total.tracked_fraction(), 0.972);
   EXPECT_LE(total.swaps, 0);
 }
 
@@ -122,6 +125,8 @@ TEST(SimRegression, TenThousandSlipFramesAt320) {
     }
   }
   print("320x240 typical, slip classes", total);
+  // Seen 2026-12-22 with the radial edges after the disc fit (DetectorOptions::radial_edges): 0.066 px (p90 0.192 ->
+  // 0.129, p99 1.030 -> 0.333), 0.175 px, 98.87 %, 0 swaps (seed 50072's track no longer settles on the scene spot).
   // Seen 2026-12-22 with all of this day's changes merged: 0.063 px, 0.230 px, 98.77 %, 1 swap.
   // Seen 2026-12-22 with markers tracked in the last frame found again by the relaxed tests (relaxed_tracking): 0.063 px
   // (p99 0.948 -> 1.030), 0.230 px, 98.77 %, 1 swap.
@@ -171,10 +176,10 @@ TEST(SimRegression, TenThousandSlipFramesAt320) {
   // 0.063, 0.44, 95.7 %, 22; the correlation peak before it: 0.124, 0.50, 95.8 %, 32; the tracker before that:
   // 0.123, 0.55, 94.2 %, 426).
   EXPECT_GE(total.frames, 10'000);
-  EXPECT_LE(total.swaps, 1);
-  EXPECT_GE(total.tracked_fraction(), 0.985);
+  EXPECT_LE(total.swaps, 0);  // the target
+  EXPECT_GE(total.tracked_fraction(), 0.9865);
   EXPECT_LE(total.median_error(), 0.1);  // the target
-  EXPECT_LE(total.field_marker_rmse(), 0.235);
+  EXPECT_LE(total.field_marker_rmse(), 0.19);
 }
 
 // A track that drifts onto a marker-sized dark dot of the scene behind an untouched gel inflates its

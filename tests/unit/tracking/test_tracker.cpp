@@ -62,6 +62,46 @@ void draw_spot(cv::Mat& img, cv::Point2f centre, float radius, int grey) {
              cv::LINE_AA, 4);
 }
 
+// Dark discs (ink 85 % opaque, grey 18, over the float scene) of this radius at these sub-pixel centres, edges
+// integrated over the pixel (8 x 8 sub-samples) and blurred by a Gaussian of sigma blur; 8-bit.
+cv::Mat ink_discs(const cv::Mat& scene, const std::vector<cv::Point2f>& centres, float radius, float blur) {
+  cv::Mat ink(scene.size(), CV_32F, cv::Scalar(0));
+  constexpr int kSuper = 8;
+  const int reach = static_cast<int>(std::ceil(radius)) + 3;
+  for (const auto& c : centres) {
+    for (int y = static_cast<int>(c.y) - reach; y <= static_cast<int>(c.y) + reach; ++y)
+      for (int x = static_cast<int>(c.x) - reach; x <= static_cast<int>(c.x) + reach; ++x) {
+        int in = 0;
+        for (int sy = 0; sy < kSuper; ++sy)
+          for (int sx = 0; sx < kSuper; ++sx) {
+            const float px = static_cast<float>(x) - 0.5f + (static_cast<float>(sx) + 0.5f) / kSuper - c.x;
+            const float py = static_cast<float>(y) - 0.5f + (static_cast<float>(sy) + 0.5f) / kSuper - c.y;
+            in += px * px + py * py <= radius * radius;
+          }
+        ink.at<float>(y, x) = static_cast<float>(in) / (kSuper * kSuper);
+      }
+  }
+  cv::GaussianBlur(ink, ink, {0, 0}, blur);
+  cv::Mat img32 = scene.mul(1.f - 0.85f * ink) + 0.85f * 18.f * ink;
+  cv::Mat img;
+  img32.convertTo(img, CV_8U);
+  return img;
+}
+
+// Position errors of a detector with these options refining each true centre from centre + offset (search 3 px); a
+// marker not found is a failure of the test.
+std::vector<float> refine_errors(const cv::Mat& img, const std::vector<cv::Point2f>& truth, cv::Point2f offset,
+                                 const DetectorOptions& options, float radius) {
+  const MarkerDetector det(options);
+  std::vector<float> err;
+  for (const auto& c : truth) {
+    const auto d = det.refine(img, c + offset, 3.f, radius);
+    EXPECT_TRUE(d.has_value()) << "marker at " << c;
+    if (d) err.push_back(std::hypot(d->position.x - c.x, d->position.y - c.y));
+  }
+  return err;
+}
+
 }  // namespace
 
 TEST(Detector, FindsMarkersWithSubpixelCentres) {
@@ -93,11 +133,19 @@ TEST(Detector, FindsMarkersWithSubpixelCentres) {
       };
       DetectorOptions peak_only;
       peak_only.subpixel_fit = false;
+      peak_only.radial_edges = false;
       const auto peak_err = refined_error(peak_only);
-      std::printf("%dx%d %s: median error %.3f px (sub-pixel fit), %.3f px (correlation peak)\n", size.width,
-                  size.height, clutter ? "cluttered" : "plain", median(err), median(peak_err));
-      // The sub-pixel fit of the disc is more precise than the correlation peak.
-      EXPECT_LT(median(err), median(peak_err)) << size << (clutter ? " cluttered" : " plain");
+      DetectorOptions fit_only;
+      fit_only.radial_edges = false;
+      const auto fit_err = refined_error(fit_only);
+      std::printf("%dx%d %s: median error %.3f px (detected: disc fit and radial edges), %.3f px (refined so), %.3f px "
+                  "(disc fit only), %.3f px (correlation peak)\n",
+                  size.width, size.height, clutter ? "cluttered" : "plain", median(err), median(refined_error({})),
+                  median(fit_err), median(peak_err));
+      // The sub-pixel fit of the disc is more precise than the correlation peak, and the radial edges after it more
+      // precise still.
+      EXPECT_LT(median(fit_err), median(peak_err)) << size << (clutter ? " cluttered" : " plain");
+      EXPECT_LT(median(err), median(fit_err)) << size << (clutter ? " cluttered" : " plain");
       if (!clutter) {
         EXPECT_GE(matched, 178) << size;
         EXPECT_LT(median(err), 0.2f) << size;
@@ -130,43 +178,20 @@ TEST(Detector, SubpixelFitIsUnbiasedOnABackgroundGradient) {
   cv::Mat scene(240, 320, CV_32F);
   for (int y = 0; y < scene.rows; ++y)
     for (int x = 0; x < scene.cols; ++x) scene.at<float>(y, x) = 60.f + 0.5f * static_cast<float>(x) + 0.2f * y;
-  cv::Mat ink(scene.size(), CV_32F, cv::Scalar(0));
-  constexpr int kSuper = 8;
-  for (int gy = 0; gy < 5; ++gy) {
-    for (int gx = 0; gx < 7; ++gx) {
-      const cv::Point2f c(30.f + 40.f * static_cast<float>(gx) + frac(rng), 30.f + 40.f * static_cast<float>(gy) + frac(rng));
-      truth.push_back(c);
-      for (int y = static_cast<int>(c.y) - 8; y <= static_cast<int>(c.y) + 8; ++y)
-        for (int x = static_cast<int>(c.x) - 8; x <= static_cast<int>(c.x) + 8; ++x) {
-          int in = 0;
-          for (int sy = 0; sy < kSuper; ++sy)
-            for (int sx = 0; sx < kSuper; ++sx) {
-              const float px = static_cast<float>(x) - 0.5f + (static_cast<float>(sx) + 0.5f) / kSuper - c.x;
-              const float py = static_cast<float>(y) - 0.5f + (static_cast<float>(sy) + 0.5f) / kSuper - c.y;
-              in += px * px + py * py <= radius * radius;
-            }
-          ink.at<float>(y, x) = static_cast<float>(in) / (kSuper * kSuper);
-        }
-    }
-  }
-  cv::GaussianBlur(ink, ink, {0, 0}, blur);
-  cv::Mat img32 = scene.mul(1.f - 0.85f * ink) + 0.85f * 18.f * ink;
-  cv::Mat img;
-  img32.convertTo(img, CV_8U);
+  for (int gy = 0; gy < 5; ++gy)
+    for (int gx = 0; gx < 7; ++gx)
+      truth.emplace_back(30.f + 40.f * static_cast<float>(gx) + frac(rng), 30.f + 40.f * static_cast<float>(gy) + frac(rng));
+  const cv::Mat img = ink_discs(scene, truth, radius, blur);
   DetectorOptions fit_opts;
   fit_opts.marker_radius = radius;
   fit_opts.blur_sigma = blur;
   DetectorOptions peak_opts = fit_opts;
   peak_opts.subpixel_fit = false;
-  std::vector<float> fit_err, peak_err;
-  for (const auto& c : truth) {
-    const cv::Point2f start = c + cv::Point2f(0.7f, -0.5f);
-    const auto f = MarkerDetector(fit_opts).refine(img, start, 3.f, radius);
-    const auto p = MarkerDetector(peak_opts).refine(img, start, 3.f, radius);
-    ASSERT_TRUE(f && p);
-    fit_err.push_back(std::hypot(f->position.x - c.x, f->position.y - c.y));
-    peak_err.push_back(std::hypot(p->position.x - c.x, p->position.y - c.y));
-  }
+  peak_opts.radial_edges = false;
+  const auto fit_err = refine_errors(img, truth, {0.7f, -0.5f}, fit_opts, radius);
+  const auto peak_err = refine_errors(img, truth, {0.7f, -0.5f}, peak_opts, radius);
+  ASSERT_EQ(fit_err.size(), truth.size());
+  ASSERT_EQ(peak_err.size(), truth.size());
   std::printf("gradient: median error %.3f px (fit), %.3f px (correlation peak)\n", median(fit_err), median(peak_err));
   EXPECT_LT(median(fit_err), 0.03f);
   EXPECT_LT(*std::max_element(fit_err.begin(), fit_err.end()), 0.08f);
@@ -174,6 +199,45 @@ TEST(Detector, SubpixelFitIsUnbiasedOnABackgroundGradient) {
   // The blur measured on these markers.
   const float measured = MarkerDetector(fit_opts).estimate_blur(img, truth, radius);
   EXPECT_NEAR(measured, blur, 0.15f);
+}
+
+TEST(Detector, RadialEdgesAreUnbiasedBesideASceneEdge) {
+  // Markers (radius 5, blurred) touched by a straight scene edge, bright on one side and dark on the other, at 0.9 to
+  // 1.6 radii from their centres and in several directions (a checkered box behind the gel): the disc fit's plane
+  // background cannot follow the step and is pulled; the radial edges compare the ink with the scene ray by ray.
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> frac(0.f, 1.f);
+  const float radius = 5.f, blur = 0.8f;
+  cv::Mat scene(240, 320, CV_32F);
+  std::vector<cv::Point2f> truth;
+  for (int gy = 0; gy < 5; ++gy)
+    for (int gx = 0; gx < 7; ++gx)
+      truth.emplace_back(30.f + 40.f * static_cast<float>(gx) + frac(rng), 30.f + 40.f * static_cast<float>(gy) + frac(rng));
+  // Each marker's cell gets its own edge: direction and distance from the marker's centre.
+  for (int y = 0; y < scene.rows; ++y)
+    for (int x = 0; x < scene.cols; ++x) {
+      const int gx = std::clamp((x - 10) / 40, 0, 6), gy = std::clamp((y - 10) / 40, 0, 4);
+      const auto k = static_cast<size_t>(gy * 7 + gx);
+      const float th = 0.9f * static_cast<float>(k), dist = radius * (0.9f + 0.7f * static_cast<float>(k % 5) / 4.f);
+      const float along = (static_cast<float>(x) - truth[k].x) * std::cos(th) + (static_cast<float>(y) - truth[k].y) * std::sin(th);
+      scene.at<float>(y, x) = along > dist ? 60.f : 200.f;
+    }
+  const cv::Mat img = ink_discs(scene, truth, radius, blur);
+  DetectorOptions radial;
+  radial.marker_radius = radius;
+  radial.blur_sigma = blur;
+  DetectorOptions fit_only = radial;
+  fit_only.radial_edges = false;
+  const auto radial_err = refine_errors(img, truth, {0.4f, -0.3f}, radial, radius);
+  const auto fit_err = refine_errors(img, truth, {0.4f, -0.3f}, fit_only, radius);
+  ASSERT_EQ(radial_err.size(), truth.size());
+  ASSERT_EQ(fit_err.size(), truth.size());
+  const float radial_max = *std::max_element(radial_err.begin(), radial_err.end());
+  const float fit_max = *std::max_element(fit_err.begin(), fit_err.end());
+  std::printf("scene edge: median / max error %.3f / %.3f px (radial edges), %.3f / %.3f px (disc fit only)\n",
+              median(radial_err), radial_max, median(fit_err), fit_max);
+  EXPECT_LT(median(radial_err), median(fit_err));
+  EXPECT_LT(radial_max, 0.5f * fit_max);
 }
 
 TEST(Detector, RejectsBadImagesAndIgnoresEdges) {

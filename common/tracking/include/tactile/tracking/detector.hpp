@@ -54,6 +54,15 @@ struct DetectorOptions {
   /// Measured on the simulator's typical (cluttered, textured) scenes: median error 0.07 px against the
   /// peak's 0.14 (320x240) and 0.24 (640x480).
   bool subpixel_fit = true;
+  /// NCC mode: the final sub-pixel position from the marker's edge, ray by ray (after subpixel_fit, from its result):
+  /// along 24 rays from the centre, where the profile crosses midway between the marker's interior on that ray and the
+  /// scene just outside it (r + s .. r + s + 0.75 px); a circle fitted to the 24 crossings (weighted by their contrast
+  /// squared, rays off by more than twice the median residual dropped), two rounds; kept within half a radius of the
+  /// start. Each ray compares the ink with the scene on its own side, so a scene that differs around the marker (a
+  /// checker edge, a dark patch beside it) does not pull the centre as the fit's plane background does. Measured
+  /// (bin/loc_tracking, typical scenes, p90 / p99 error): 640x480 0.138 / 0.67 px against the fit's 0.284 / 1.54;
+  /// 320x240 0.123 / 0.32 against 0.202 / 0.92 (medians 0.062 / 0.063 against 0.068 / 0.067).
+  bool radial_edges = true;
   /// Optical blur of the markers' edges (Gaussian sigma, px) for the fit; <= 0: measured by the tracker on
   /// the reference markers (estimate_blur), 0.15 x the marker radius until then (the simulated sensor's
   /// 0.9 px at 640x480).

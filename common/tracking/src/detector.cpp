@@ -713,7 +713,13 @@ const RayTable& ray_table(float r, float s) {
   return t;
 }
 
-bool radial_edge_fit(const cv::Mat& g, cv::Point2f start, float r, float s, float min_contrast, cv::Point2f& out) {
+struct EdgeQuality {
+  int rays = 0;        // rays of the last round's final fit
+  float radius = 0.f;  // the fitted circle's radius R, px
+  float rms = 0.f;     // RMS of those rays' crossings about the circle, px
+};
+bool radial_edge_fit(const cv::Mat& g, cv::Point2f start, float r, float s, float min_contrast, cv::Point2f& out,
+                     EdgeQuality& quality) {
   const RayTable& t = ray_table(r, s);
   if (t.q_in1 <= t.q_in0 || t.q_end <= t.q_out0 || t.q_cross <= t.q_in0) return false;
   cv::Point2f c = start;
@@ -808,7 +814,17 @@ bool radial_edge_fit(const cv::Mat& g, cv::Point2f start, float r, float s, floa
       x[0] = (r1 * m00 - sc * (rc * sss - scs * rs) + ss * (rc * scs - scc * rs)) * inv;
       x[1] = (s1 * (rc * sss - scs * rs) - r1 * m01 + ss * (sc * rs - rc * ss)) * inv;
       x[2] = (s1 * (scc * rs - rc * scs) - sc * (sc * rs - rc * ss) + r1 * m02) * inv;
-      if (pass == 1) break;
+      if (pass == 1) {
+        quality.rays = used;
+        quality.radius = x[0];
+        float sq = 0.f;
+        for (int k = 0; k < kRays; ++k) {
+          const float e = ok[k] ? rho[k] - (x[0] + x[1] * t.cs[k] + x[2] * t.sn[k]) : 0.f;
+          sq += e * e;
+        }
+        quality.rms = std::sqrt(sq / static_cast<float>(std::max(1, used)));
+        break;
+      }
       float res[kRays], sorted[kRays];
       int m = 0;
       for (int k = 0; k < kRays; ++k) {
@@ -915,7 +931,13 @@ std::optional<Detection> MarkerDetector::refine(const cv::Mat& g, cv::Point2f pr
     }
     if (options_.radial_edges) {
       cv::Point2f q;
-      if (radial_edge_fit(g, d.position, r, s, 0.5f * options_.min_contrast, q)) d.position = q;
+      EdgeQuality quality;
+      if (radial_edge_fit(g, d.position, r, s, 0.5f * options_.min_contrast, q, quality)) {
+        d.position = q;
+        d.edge_rays = quality.rays;
+        d.edge_radius = quality.radius;
+        d.edge_rms = quality.rms;
+      }
     }
     return d;
   }

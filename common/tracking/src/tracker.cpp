@@ -800,11 +800,13 @@ int MarkerTracker::track_pass(const cv::Mat& grey, std::span<const cv::Point2f> 
     }
     auto d = detector_.refine(grey, predicted[i], search, radius_);
     bool relaxed = false;
-    if (!d && options_.relaxed_tracking && i < tracked_.size() && tracked_[i]) {
+    if (!d && options_.relaxed_tracking && i < tracked_.size() && (tracked_[i] || options_.relaxed_edge_rms > 0)) {
       // Tracked in the last frame, missed by the detector's tests now (dark clutter touching the marker): its identity
-      // is known, so the relaxed tests are used, near the prediction only.
+      // is known, so the relaxed tests are used, near the prediction only. A marker not tracked in the last frame has
+      // no track to vouch for it: found so, it must also show a circular edge (relaxed_edge_rms).
       d = detector_.refine(grey, predicted[i], 0.5f * search, radius_, true);
       if (d && dist(d->position, predicted[i]) > 0.5f * search) d.reset();
+      if (d && !tracked_[i] && !(d->edge_rays > 0 && d->edge_rms <= options_.relaxed_edge_rms * radius_)) d.reset();
       relaxed = d.has_value();
     }
     if (d && dist(d->position, predicted[i]) <= search + radius_) {

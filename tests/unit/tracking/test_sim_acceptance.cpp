@@ -1,9 +1,9 @@
 // Tracking scored on simulated episodes with ground truth (tactile::sim). The acceptance targets
 // are median marker position error <= 0.1 px, field RMSE <= 0.25 px, >= 99 % of visible markers tracked
 // and zero identity swaps over 10,000 frames of slip sequences. The median error is met (the sub-pixel
-// disc fit) and asserted, and so are the field RMSE and zero swaps at 320x240 (0.175 px with the radial edges,
-// 2026-12-22); the others are NOT YET MET on the simulator's typical rendering (640x480 field RMSE 0.315 px;
-// 98.87 % / 97.42 % tracked, markers beside dark clutter missing from the reference): these tests print the figures reached,
+// disc fit) and asserted; at 320x240 the field RMSE (0.174 px), the swaps (0) and the tracked share (99.002 %) are met
+// too (2026-12-22, radial edges and the edge-tested re-acquisition); at 640x480 they are NOT YET MET on the simulator's
+// typical rendering (field RMSE 0.315 px, 97.60 % tracked, markers beside dark clutter missing from the reference): these tests print the figures reached,
 // next to the targets, and guard them against regressions with the bounds below (see docs/tracking.md).
 // Definitions (sim_eval.hpp): "visible" is the simulator's FrameTruth::marker_visible (at least half of
 // the dot over a scene brighter than its ink, not missing, glared, shadowed or outside the image); field
@@ -26,7 +26,7 @@ void print(const char* what, const eval::Score& s) {
   std::printf(
       "%s: frames %ld, median error %.3f px (p90 %.3f, p99 %.3f), field RMSE %.3f px vs true markers' field "
       "(%.3f vs the simulator's field, %.3f vs its noise-free field), "
-      "tracked %.2f %% of visible, swaps %ld, spurious reference markers %ld, non-ok frames %ld "
+      "tracked %.3f %% of visible, swaps %ld, spurious reference markers %ld, non-ok frames %ld "
       "(targets: median <= 0.1, field RMSE <= 0.25, tracked >= 99 %%, swaps 0)\n",
       what, s.frames, s.median_error(), s.percentile_error(0.9), s.percentile_error(0.99), s.field_marker_rmse(),
       s.field_rmse(), s.field_clean_rmse(), 100.0 * s.tracked_fraction(), s.swaps, s.spurious_reference, s.bad_status);
@@ -58,6 +58,8 @@ TEST(SimRegression, AllClassesAt640Typical) {
     }
   }
   print("640x480 typical, 7 classes x 3", total);
+  // Seen 2026-12-22 with lost markers re-acquired by the relaxed tests when their edge fits a circle (relaxed_edge_rms
+  // 0.06): median 0.062 px, field RMSE 0.315 px, 97.60 % tracked, 0 swaps.
   // Seen 2026-12-22 with the radial edges after the disc fit (DetectorOptions::radial_edges; a checkered box behind the
   // gel had biased the fit's plane background by 2-6 px): median 0.062 px (p90 0.328 -> 0.143, p99 2.18 -> 0.86), field
   // RMSE 0.315 px, 97.42 % tracked, 0 swaps.
@@ -106,7 +108,7 @@ TEST(SimRegression, AllClassesAt640Typical) {
   // The field of the true markers visible in each frame, perfectly tracked, is 0.122 px from the field of all true
   // markers on these episodes (diag_tracking 640 3, "floor"; 0.288 px on the episodes before 48e9dab).
   EXPECT_LE(total.field_marker_rmse(), 0.33);
-  EXPECT_GE(total.tracked_fraction(), 0.972);
+  EXPECT_GE(total.tracked_fraction(), 0.974);
   EXPECT_LE(total.swaps, 0);
 }
 
@@ -125,6 +127,9 @@ TEST(SimRegression, TenThousandSlipFramesAt320) {
     }
   }
   print("320x240 typical, slip classes", total);
+  // Seen 2026-12-22 with lost markers re-acquired by the relaxed tests when their edge fits a circle (relaxed_edge_rms
+  // 0.06): 0.066 px, 0.174 px, 99.002 % tracked, 0 swaps: all four targets met at 320x240 (without the edge test:
+  // 99.00 %, 1 swap).
   // Seen 2026-12-22 with the radial edges after the disc fit (DetectorOptions::radial_edges): 0.066 px (p90 0.192 ->
   // 0.129, p99 1.030 -> 0.333), 0.175 px, 98.87 %, 0 swaps (seed 50072's track no longer settles on the scene spot).
   // Seen 2026-12-22 with all of this day's changes merged: 0.063 px, 0.230 px, 98.77 %, 1 swap.
@@ -177,7 +182,7 @@ TEST(SimRegression, TenThousandSlipFramesAt320) {
   // 0.123, 0.55, 94.2 %, 426).
   EXPECT_GE(total.frames, 10'000);
   EXPECT_LE(total.swaps, 0);  // the target
-  EXPECT_GE(total.tracked_fraction(), 0.9865);
+  EXPECT_GE(total.tracked_fraction(), 0.9895);  // the 0.99 is reached (99.002 %), with little margin
   EXPECT_LE(total.median_error(), 0.1);  // the target
   EXPECT_LE(total.field_marker_rmse(), 0.19);
 }

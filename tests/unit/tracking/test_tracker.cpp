@@ -46,6 +46,11 @@ void take_reference(Pipeline& p, const synth::Scene& s, int frames = 10) {
 struct Referenced {
   std::unique_ptr<Pipeline> pipeline;
   std::vector<int> match;
+  // The reference index of the scene's marker, or -1 if the reference does not hold it.
+  int index_of(size_t marker) const {
+    const auto it = std::find(match.begin(), match.end(), static_cast<int>(marker));
+    return it == match.end() ? -1 : static_cast<int>(it - match.begin());
+  }
 };
 Referenced referenced(const synth::Scene& s, const TrackerOptions& tracker) {
   PipelineOptions po;
@@ -238,6 +243,50 @@ TEST(Detector, RadialEdgesAreUnbiasedBesideASceneEdge) {
               median(radial_err), radial_max, median(fit_err), fit_max);
   EXPECT_LT(median(radial_err), median(fit_err));
   EXPECT_LT(radial_max, 0.5f * fit_max);
+}
+
+TEST(Detector, RadialEdgesTellARoundMarkerFromOtherSpots) {
+  // The radial edges' circle fits a marker's edge closely and other dark spots of its size badly: Detection::edge_rms,
+  // which the tracker's relaxed re-acquisition tests (TrackerOptions::relaxed_edge_rms, 0.06 r).
+  const float radius = 5.f;
+  cv::Mat scene(120, 160, CV_32F, cv::Scalar(170));
+  const cv::Mat disc = ink_discs(scene, {{80.3f, 60.6f}}, radius, 0.8f);
+  auto spot = [](auto draw) {
+    cv::Mat img(120, 160, CV_8U, cv::Scalar(170));
+    draw(img);
+    cv::GaussianBlur(img, img, {0, 0}, 0.8);
+    return img;
+  };
+  const cv::Mat square = spot([](cv::Mat& m) { cv::rectangle(m, cv::Point(76, 56), cv::Point(84, 64), cv::Scalar(32), -1); });
+  const cv::Mat ellipse = spot([](cv::Mat& m) {
+    cv::ellipse(m, cv::Point(80, 60), cv::Size(6, 4), 20.0, 0.0, 360.0, cv::Scalar(32), -1, cv::LINE_AA);
+  });
+  const cv::Mat merged = spot([](cv::Mat& m) {  // a marker-sized disc merged with a dark bar of the scene
+    cv::circle(m, cv::Point(80, 60), 5, cv::Scalar(32), -1, cv::LINE_AA);
+    cv::line(m, cv::Point(84, 50), cv::Point(90, 72), cv::Scalar(60), 3, cv::LINE_AA);
+  });
+  DetectorOptions o;
+  o.marker_radius = radius;
+  o.blur_sigma = 0.8f;
+  const MarkerDetector det(o);
+  const auto a = det.refine(disc, {81.f, 60.f}, 3.f, radius, true);
+  ASSERT_TRUE(a);
+  std::printf("edge circle: marker %d rays, R %.2f, rms %.3f px\n", a->edge_rays, a->edge_radius, a->edge_rms);
+  EXPECT_GE(a->edge_rays, 20);
+  EXPECT_NEAR(a->edge_radius, radius, 0.5f);
+  EXPECT_LT(a->edge_rms, 0.01f * radius);
+  auto rms_of = [&](const char* name, const cv::Mat& img) {
+    const auto b = det.refine(img, {81.f, 60.f}, 3.f, radius, true);
+    EXPECT_TRUE(b && b->edge_rays > 0) << name;
+    if (!b) return 0.f;
+    std::printf("edge circle: %s %d rays, R %.2f, rms %.3f px\n", name, b->edge_rays, b->edge_radius, b->edge_rms);
+    return b->edge_rms;
+  };
+  EXPECT_GT(rms_of("ellipse 6 x 4", ellipse), 0.06f * radius);  // rejected
+  EXPECT_GT(rms_of("square", square), 10.f * a->edge_rms);
+  // A marker merged with a bar of the scene keeps most of its round edge: the bar's rays are dropped as outliers, and
+  // the circle fits the rest (accepted: a marker touched by clutter is what the re-acquisition is for).
+  EXPECT_LT(rms_of("disc merged with a bar", merged), 0.06f * radius);
 }
 
 TEST(Detector, RejectsBadImagesAndIgnoresEdges) {
@@ -566,11 +615,10 @@ TEST(Tracker, WideSearchFindsAMarkerFarFromItsNeighboursFit) {
   for (float wide : {0.75f, 0.f}) {
     TrackerOptions o;
     o.wide_fraction = wide;
-    const auto [pp, m] = referenced(s, o);
-    Pipeline& p = *pp;
-    const auto it = std::find(m.begin(), m.end(), static_cast<int>(tip));
-    ASSERT_NE(it, m.end());
-    const auto k = static_cast<size_t>(it - m.begin());
+    const auto ref = referenced(s, o);
+    Pipeline& p = *ref.pipeline;
+    ASSERT_GE(ref.index_of(tip), 0);
+    const auto k = static_cast<size_t>(ref.index_of(tip));
     // Hidden at rest, then while the tip presses in (6 frames), then shown where the press left it.
     for (int f = 0; f < 9; ++f) {
       p.process(s.render(press(std::clamp(static_cast<float>(f - 2) / 6.f, 0.f, 1.f)), {10 + f, -10 - f}, 1.f, 0.6f,
@@ -835,18 +883,54 @@ TEST(Tracker, ReferenceKeepsACornerMarkerBesideAHiddenOne) {
 // A dark bar of the scene touching a tracked marker (the ring around the dot as dark as the ink) fails the detector's
 // shape tests; the marker's identity is known, so it is found again with the relaxed tests near its prediction
 // (TrackerOptions::relaxed_tracking): tracked, but left out of the field (its neighbours' fit in field_positions()).
+TEST(Tracker, ReacquiresALostMarkerTouchedByClutter) {
+  // A marker hidden for three frames (lost), then back with a dark bar touching it, which the detector's strict tests
+  // reject: with relaxed_edge_rms the relaxed tests find it again (its round edge fits a circle), without it the track
+  // waits for a frame the strict tests accept.
+  synth::Scene s({320, 240}, 6, false);
+  const size_t target = 62;
+  for (float edge_rms : {0.06f, 0.f}) {
+    TrackerOptions o;
+    o.relaxed_edge_rms = edge_rms;
+    const auto ref = referenced(s, o);
+    Pipeline& p = *ref.pipeline;
+    ASSERT_GE(ref.index_of(target), 0);
+    const auto i = static_cast<size_t>(ref.index_of(target));
+    const cv::Point2f at = s.reference[target];
+    std::vector<uint8_t> hidden(s.reference.size(), 0);
+    int tracked = 0;
+    for (int f = 0; f < 9; ++f) {
+      hidden[target] = f >= 1 && f <= 3;
+      cv::Mat img = s.render(synth::none(), {}, 1.f, 0.6f, 2.f, 600 + f, hidden);
+      if (f >= 4)
+        cv::line(img, cv::Point(cvRound(at.x + s.radius + 1.5f), cvRound(at.y - 8)),
+                 cv::Point(cvRound(at.x + s.radius + 1.5f), cvRound(at.y + 8)), cv::Scalar(60), 3, cv::LINE_AA);
+      p.process(img);
+      if (f >= 1 && f <= 3) EXPECT_FALSE(p.tracker().tracked()[i]) << "hidden, frame " << f;
+      if (f < 4 || !p.tracker().tracked()[i]) continue;
+      ++tracked;
+      const auto pos = p.tracker().positions()[i];
+      EXPECT_LT(std::hypot(pos.x - at.x, pos.y - at.y), 1.f) << "frame " << f;
+    }
+    std::printf("relaxed_edge_rms %.2f: tracked again in %d of 5 frames\n", edge_rms, tracked);
+    if (edge_rms > 0) {
+      EXPECT_EQ(tracked, 5);
+    } else {
+      EXPECT_LT(tracked, 5);
+    }
+  }
+}
+
 TEST(Tracker, KeepsAMarkerTouchedByDarkClutterTracked) {
   synth::Scene s({320, 240}, 6, false);
   const size_t target = 62;
   for (bool relaxed : {true, false}) {
-    PipelineOptions po;
-    po.tracker.relaxed_tracking = relaxed;
-    Pipeline p(po);
-    take_reference(p, s);
-    const auto m = match_reference(p.tracker(), s);
-    const auto it = std::find(m.begin(), m.end(), static_cast<int>(target));
-    ASSERT_NE(it, m.end());
-    const auto i = static_cast<size_t>(it - m.begin());
+    TrackerOptions o;
+    o.relaxed_tracking = relaxed;
+    const auto ref = referenced(s, o);
+    Pipeline& p = *ref.pipeline;
+    ASSERT_GE(ref.index_of(target), 0);
+    const auto i = static_cast<size_t>(ref.index_of(target));
     const cv::Point2f at = s.reference[target];
     int tracked = 0, in_field = 0;
     for (int f = 0; f < 5; ++f) {

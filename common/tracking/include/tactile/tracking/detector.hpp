@@ -75,6 +75,11 @@ struct Detection {
   float contrast = 0.f;  // peak darkness below the local background, grey levels
   float radius = 0.f;    // equivalent radius of the thresholded core (centroid mode) or the template's, px
   float score = 0.f;     // template correlation (NCC mode), 0..1
+  // The radial edges' circle (DetectorOptions::radial_edges; 0 when they were not run or failed): rays that agree with
+  // it (of 24), its radius and the RMS of their crossings about it, px.
+  int edge_rays = 0;
+  float edge_radius = 0.f;
+  float edge_rms = 0.f;
 };
 
 /// Converts an 8-bit grey, BGR or BGRA image (or 16-bit grey, scaled) to 8-bit grey. Returns the input

@@ -159,6 +159,14 @@ struct TrackerOptions {
   /// so, it stays tracked, but is left out of the field (field_positions() holds its neighbours' fit) and out of the
   /// fits the consistency check makes of its neighbours. false: off.
   bool relaxed_tracking = true;
+  /// With relaxed_tracking, a marker NOT tracked in the last frame (lost, or never found since the reference) is
+  /// searched with the relaxed tests too, and taken when the radial edges (DetectorOptions::radial_edges) fit a circle
+  /// to its edge with an RMS of at most this fraction of the marker radius: a marker touched by clutter keeps most of
+  /// its round edge, a scene spot or a merged blob does not (relaxed finds of markers tracked in the last frame: median
+  /// 0.03 r, p95 0.05 r at 320x240; the one relaxed find that swapped onto the scene, 0.064 r). Measured at 0.04 / 0.05
+  /// / 0.06 / 0.07: 320x240 slip 98.987 / 99.001 / 99.004 / 99.002 % tracked, 0 swaps (without the edge test, 99.00 % and
+  /// 1 swap; without the search 98.87 %); 640x480 97.59 / 97.60 / 97.60 / 97.61 % (97.42 %), 0 swaps. 0: off.
+  float relaxed_edge_rms = 0.06f;
   /// A track far off its neighbours' fit and not excused (it would be counted lost; verify_lost found nothing) is kept,
   /// in the field, when at least coherent_neighbours of its `neighbours` nearest were tracked in this frame with
   /// displacements within coherent_px (x width / 640) of its own and it correlates at trusted_ncc or better: a band of

@@ -506,6 +506,24 @@ void MarkerTracker::finish_reference(const cv::Mat& grey) {
     detector_.set_blur_sigma(blur > 0 ? blur : 0.f);
   }
   install_reference(std::move(ref), true);
+  measure_edge_radii(grey, 0);
+}
+
+void MarkerTracker::measure_edge_radii(const cv::Mat& grey, size_t first) {
+  // Each marker's edge radius (the radial edges' circle) where it is clean in this frame: 24 agreeing rays at most
+  // 0.03 r RMS; 0 (unknown) otherwise.
+  edge_r_.resize(reference_.size(), 0.f);
+  if (options_.kept_edge_radius <= 0) return;
+  for (size_t i = first; i < reference_.size(); ++i) {
+    const auto d = detector_.refine(grey, positions_[i], 1.f, radius_);
+    edge_r_[i] = d && d->edge_rays >= 20 && d->edge_rms <= 0.03f * radius_ ? d->edge_radius : 0.f;
+  }
+}
+
+bool MarkerTracker::edge_mismatch(size_t i, const std::optional<Detection>& d) const {
+  const float tol = options_.kept_edge_radius;
+  if (tol <= 0 || !d || i >= edge_r_.size() || edge_r_[i] <= 0 || d->edge_rays == 0) return false;
+  return std::abs(d->edge_radius - edge_r_[i]) > tol * edge_r_[i];
 }
 
 std::vector<Detection> MarkerTracker::complete_lattice(const cv::Mat& grey, const std::vector<cv::Point2f>& ref) const {
@@ -764,6 +782,7 @@ void MarkerTracker::adopt(const cv::Mat& grey) {
   }
   for (size_t k = ready.size(); k-- > 0;) holes_.erase(holes_.begin() + static_cast<std::ptrdiff_t>(ready[k]));
   add_neighbours(reference_.size() - ready.size());
+  measure_edge_radii(grey, reference_.size() - ready.size());
   hole_neighbours();
   ++marker_set_version_;
   stats_.expected = static_cast<int>(reference_.size());
@@ -1243,7 +1262,10 @@ int MarkerTracker::check_consistency(const cv::Mat& grey) {
             checks_[i].check = MarkerCheck::Refound;
             continue;
           }
-          if (v == Verdict::Kept) {  // tracked, and measured: in the field as it is
+          if (v == Verdict::Kept && edge_mismatch(i, detector_.refine(grey, positions_[i], 1.f, radius_))) {
+            // It would be kept (it moves with the gel), but its blob's edge is not the marker's (kept_edge_radius): a
+            // dark dot of the scene moving about as fast; lost below, unless a band vouches for it.
+          } else if (v == Verdict::Kept) {  // tracked, and measured: in the field as it is
             field_positions_[i] = positions_[i];
             --outliers;
             checks_[i].check = MarkerCheck::Kept;

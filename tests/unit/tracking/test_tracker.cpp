@@ -921,6 +921,46 @@ TEST(Tracker, ReacquiresALostMarkerTouchedByClutter) {
   }
 }
 
+TEST(Tracker, KeepsNoTrackOnASceneDotLargerThanItsMarker) {
+  // The gel slides 0.8 px per frame; a marker is hidden, and a round dark dot of the scene, 15 % larger, starts on it
+  // and drifts 0.6 px per frame off it (about with the gel: its step agrees with the neighbours' within
+  // keep_step_fraction). Once the track is a third of a spacing off its neighbours' fit, the verification finds nothing
+  // at the fit and would keep the track (it moves with the gel); with kept_edge_radius its blob's edge radius, not the
+  // marker's, makes it lost.
+  synth::Scene s({320, 240}, 6, false);
+  const size_t target = 62;
+  for (float tol : {0.1f, 0.f}) {
+    TrackerOptions o;
+    o.kept_edge_radius = tol;
+    const auto ref = referenced(s, o);
+    Pipeline& p = *ref.pipeline;
+    ASSERT_GE(ref.index_of(target), 0);
+    const auto k = static_cast<size_t>(ref.index_of(target));
+    std::vector<uint8_t> hidden(s.reference.size(), 0);
+    hidden[target] = 1;
+    int on_dot = 0, kept = 0;
+    for (int f = 1; f <= 20; ++f) {
+      const cv::Point2f shift(0.8f * static_cast<float>(f), 0.f);
+      cv::Mat img = s.render([shift](cv::Point2f) { return shift; }, {}, 1.f, 0.6f, 2.f, 700 + f, hidden);
+      const cv::Point2f marker = s.reference[target] + shift;
+      draw_spot(img, marker + cv::Point2f(0.f, 0.6f * static_cast<float>(f)), 1.15f * s.radius, 40);
+      p.process(img);
+      const auto pos = p.tracker().positions()[k];
+      const bool far = std::hypot(pos.x - marker.x, pos.y - marker.y) > 5.f;
+      on_dot += p.tracker().tracked()[k] && far;
+      kept += p.tracker().checks()[k].check == MarkerCheck::Kept;
+    }
+    std::printf("kept_edge_radius %.2f: tracked on the dot, more than 5 px off the marker, in %d of 20 frames (kept %d)\n",
+                tol, on_dot, kept);
+    if (tol > 0) {
+      EXPECT_EQ(kept, 0);
+      EXPECT_EQ(on_dot, 0);
+    } else {
+      EXPECT_GE(kept, 3);
+    }
+  }
+}
+
 TEST(Tracker, KeepsAMarkerTouchedByDarkClutterTracked) {
   synth::Scene s({320, 240}, 6, false);
   const size_t target = 62;

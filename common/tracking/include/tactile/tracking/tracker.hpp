@@ -137,6 +137,14 @@ struct TrackerOptions {
   /// disagrees with theirs is verified too (re-found only: otherwise it stays as it is).
   bool verify_lost = true;
   float keep_step_fraction = 0.05f;
+  /// Each marker's edge radius (the radial edges' circle, DetectorOptions::radial_edges) is measured when it joins the
+  /// reference (the last reference frame, or the frame it is adopted; where its edge is clean). A track the
+  /// verification would keep because it moves with the gel (keep_step_fraction) is counted lost instead when its blob's
+  /// edge radius differs from its marker's by more than this fraction: a round dark dot of the scene moving about as
+  /// fast as the gel (translational slip seed 1 at 640x480: a track 10-16 px off its marker for 6 frames on a dot of
+  /// edge radius 6.4 px against the marker's 5.7). Measured at 0.05 / 0.08 / 0.1: the same, 640x480 field RMSE 0.315 ->
+  /// 0.300 px. 0: off.
+  float kept_edge_radius = 0.1f;
   /// A track that moved more than drift_fraction spacings over the last drift_frames frames (tracked in all) while
   /// its neighbours tracked as long moved less than drift_still_px (x width / 640, median) slides with the scene
   /// over a still gel: never excused by its neighbours' spread (replaced in the field, lost when far). 0: off.
@@ -284,6 +292,9 @@ class MarkerTracker {
   bool vote_shift(const cv::Mat& grey, std::span<const cv::Point2f> predicted, cv::Point2f& shift) const;
   void fill(const std::vector<cv::Point2f>& found, const std::vector<uint8_t>& ok);
   int check_consistency(const cv::Mat& grey);
+  // Each marker's edge radius measured when it joins the reference (kept_edge_radius), and the test against it.
+  void measure_edge_radii(const cv::Mat& grey, size_t first);
+  bool edge_mismatch(size_t i, const std::optional<Detection>& d) const;
   enum class Verdict : uint8_t { Lost, Refound, Kept };
   Verdict verify_lost(const cv::Mat& grey, size_t i, cv::Point2f fit, bool smooth);
   bool moves_with_gel(size_t i) const;
@@ -313,6 +324,7 @@ class MarkerTracker {
   std::vector<uint8_t> was_tracked_;  // tracked_ of the frame before: positions_ - previous_ is a measured step
   std::vector<MarkerCheckInfo> checks_;
   std::vector<uint8_t> weak_;  // found by the relaxed tests only, in the last frame (relaxed_tracking)
+  std::vector<float> edge_r_;  // each marker's edge radius (radial edges) when it joined the reference, 0: unknown
   std::vector<float> score_;  // disc correlation of each marker's detection in the last frame (0: not found)
   std::vector<std::vector<cv::Point2f>> history_;  // positions_ of the last drift_frames frames (a ring)
   size_t history_at_ = 0;                          // the oldest of them

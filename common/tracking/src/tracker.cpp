@@ -513,11 +513,15 @@ void MarkerTracker::measure_edge_radii(const cv::Mat& grey, size_t first) {
   // Each marker's edge radius (the radial edges' circle) where it is clean in this frame: 24 agreeing rays at most
   // 0.03 r RMS; 0 (unknown) otherwise.
   edge_r_.resize(reference_.size(), 0.f);
-  if (options_.kept_edge_radius <= 0) return;
+  if (options_.kept_edge_radius <= 0 && options_.trusted_edge_radius <= 0) return;
   for (size_t i = first; i < reference_.size(); ++i) {
     const auto d = detector_.refine(grey, positions_[i], 1.f, radius_);
-    edge_r_[i] = d && d->edge_rays >= 20 && d->edge_rms <= 0.03f * radius_ ? d->edge_radius : 0.f;
+    edge_r_[i] = d && clean_edge(*d) ? d->edge_radius : 0.f;
   }
+}
+
+bool MarkerTracker::clean_edge(const Detection& d) const {
+  return d.edge_rays >= 20 && d.edge_rms <= 0.03f * radius_;
 }
 
 bool MarkerTracker::edge_mismatch(size_t i, const std::optional<Detection>& d) const {
@@ -1238,6 +1242,16 @@ int MarkerTracker::check_consistency(const cv::Mat& grey) {
       field_positions_[i] = positions_[i];
       checks_[i].check = MarkerCheck::Refound;
       continue;
+    }
+    if (!excused && !far && !slides && options_.trusted_edge_radius > 0 && i < edge_r_.size() && edge_r_[i] > 0 &&
+        !(options_.trusted_ncc > 0 && score_[i] >= options_.trusted_ncc)) {
+      // Off its neighbours' fit and not a clean disc by its correlation, but its blob shows the marker's own edge: a
+      // clean circle of the marker's radius (clutter that biases a track changes the edge it shows).
+      const auto d = detector_.refine(grey, positions_[i], 1.f, radius_);
+      if (d && clean_edge(*d) && std::abs(d->edge_radius - edge_r_[i]) <= options_.trusted_edge_radius * edge_r_[i]) {
+        checks_[i].check = MarkerCheck::Trusted;
+        continue;
+      }
     }
     if (!excused && !far && !slides && options_.trusted_ncc > 0 && score_[i] >= options_.trusted_ncc) {
       // Off its neighbours' fit, but a clean disc where it was found: the marker is measured, the fit is what

@@ -906,7 +906,9 @@ TEST(Tracker, ReacquiresALostMarkerTouchedByClutter) {
         cv::line(img, cv::Point(cvRound(at.x + s.radius + 1.5f), cvRound(at.y - 8)),
                  cv::Point(cvRound(at.x + s.radius + 1.5f), cvRound(at.y + 8)), cv::Scalar(60), 3, cv::LINE_AA);
       p.process(img);
-      if (f >= 1 && f <= 3) EXPECT_FALSE(p.tracker().tracked()[i]) << "hidden, frame " << f;
+      if (f >= 1 && f <= 3) {
+        EXPECT_FALSE(p.tracker().tracked()[i]) << "hidden, frame " << f;
+      }
       if (f < 4 || !p.tracker().tracked()[i]) continue;
       ++tracked;
       const auto pos = p.tracker().positions()[i];
@@ -957,6 +959,55 @@ TEST(Tracker, KeepsNoTrackOnASceneDotLargerThanItsMarker) {
       EXPECT_EQ(on_dot, 0);
     } else {
       EXPECT_GE(kept, 3);
+    }
+  }
+}
+
+TEST(Tracker, TrustsATrackOffItsFitThatShowsItsMarkersEdge) {
+  // A marker pressed 5 px further than its neighbours' fit puts it (a steep field under a tip), with a dark bar of the
+  // scene 10 px from its centre: beyond its edge, which stays clean, but inside the correlation's window, which it
+  // lowers below trusted_ncc. The consistency check would replace the track by the fit; with trusted_edge_radius the
+  // marker's own edge circle keeps it in the field.
+  synth::Scene s({640, 480}, 6, false);
+  const size_t tip = 97;
+  const cv::Point2f at = s.reference[tip];
+  const cv::Point2f moved(-4.f, 3.f);
+  const auto press = [at, moved](float k) {
+    return [at, moved, k](cv::Point2f q) {
+      const cv::Point2f d = q - at;
+      return std::hypot(d.x, d.y) < 1.f ? k * moved : cv::Point2f(0.f, 0.f);
+    };
+  };
+  for (float tol : {0.03f, 0.f}) {
+    TrackerOptions o;
+    o.trusted_edge_radius = tol;
+    const auto ref = referenced(s, o);
+    Pipeline& p = *ref.pipeline;
+    ASSERT_GE(ref.index_of(tip), 0);
+    const auto k = static_cast<size_t>(ref.index_of(tip));
+    MarkerCheck check = MarkerCheck::Filled;
+    for (int f = 1; f <= 6; ++f) {
+      const float amount = std::min(1.f, static_cast<float>(f) / 4.f);
+      cv::Mat img = s.render(press(amount), {}, 1.f, 0.6f, 2.f, 800 + f);
+      const cv::Point2f m = at + amount * moved;
+      cv::line(img, cv::Point(cvRound(m.x + 10.f), cvRound(m.y - 12.f)), cv::Point(cvRound(m.x + 10.f), cvRound(m.y + 12.f)),
+               cv::Scalar(60), 3, cv::LINE_AA);
+      p.process(img);
+      check = p.tracker().checks()[k].check;
+    }
+    const auto pos = p.tracker().positions()[k], fpos = p.tracker().field_positions()[k];
+    const cv::Point2f truth = at + moved;
+    std::printf("trusted_edge_radius %.2f: check %s, track %.2f px from its marker, field position %.2f px\n", tol,
+                std::string(check_name(check)).c_str(), std::hypot(pos.x - truth.x, pos.y - truth.y),
+                std::hypot(fpos.x - truth.x, fpos.y - truth.y));
+    ASSERT_TRUE(p.tracker().tracked()[k]);
+    EXPECT_LT(std::hypot(pos.x - truth.x, pos.y - truth.y), 0.3f);
+    if (tol > 0) {
+      EXPECT_EQ(check, MarkerCheck::Trusted);
+      EXPECT_LT(std::hypot(fpos.x - truth.x, fpos.y - truth.y), 0.3f);
+    } else {
+      EXPECT_EQ(check, MarkerCheck::Replaced);
+      EXPECT_GT(std::hypot(fpos.x - truth.x, fpos.y - truth.y), 2.f);
     }
   }
 }

@@ -156,6 +156,13 @@ struct TrackerOptions {
   /// (Detection::score) is at least this: a clean marker is measured better than the fit predicts it where the
   /// field is steeper than the fit. 0: off (replaced as before).
   float trusted_ncc = 0.9f;
+  /// Likewise, a track the consistency check would replace stays in the field (Trusted) when its blob shows a clean edge
+  /// circle (20 of 24 rays or more, RMS at most 0.03 r) whose radius is within this fraction of its marker's (measured
+  /// when it joined the reference, see kept_edge_radius): the marker's own edge, which clutter biasing the track would
+  /// change. (Of the tracks replaced at 640x480, half were within 1 px of their marker, a quarter more than 4 px off.)
+  /// Measured at 0.02 / 0.03 / 0.05: 640x480 field RMSE 0.300 -> 0.294 / 0.294 / 0.295 px, 320x240 slip 0.174 -> 0.169 /
+  /// 0.168 / 0.169 px; tracked share and swaps unchanged. 0: off.
+  float trusted_edge_radius = 0.03f;
   /// Markers still missing after the growth are searched where each found neighbour's displacement puts them (a
   /// two-sided field: the crease of a thin edge pressed into the gel, which a marker crosses when the edge moves);
   /// taken when the disc correlates at least this and at least two found neighbours are displaced like it (within
@@ -295,6 +302,7 @@ class MarkerTracker {
   // Each marker's edge radius measured when it joins the reference (kept_edge_radius), and the test against it.
   void measure_edge_radii(const cv::Mat& grey, size_t first);
   bool edge_mismatch(size_t i, const std::optional<Detection>& d) const;
+  bool clean_edge(const Detection& d) const;  // 20 agreeing rays or more, RMS at most 0.03 r
   enum class Verdict : uint8_t { Lost, Refound, Kept };
   Verdict verify_lost(const cv::Mat& grey, size_t i, cv::Point2f fit, bool smooth);
   bool moves_with_gel(size_t i) const;

@@ -667,12 +667,16 @@ double fit_blur(const cv::Mat& g, cv::Point2f start, float r0, float s0) {
 // (bilinear samples every kRayStep px) first rises past the midpoint between the marker's interior on that ray
 // (0.3..0.6 r) and the scene just outside it (r + s .. r + s + 0.75 px); a circle rho_k = R + dx cos_k + dy sin_k
 // fitted by least squares with weights contrast^2, then again without the rays off by more than 2 x the median
-// residual (0.3 px at least); two rounds from the moved centre. Each ray compares the marker with the scene beside it
+// residual (0.3 px at least); a second round from the moved centre if it moved. Each ray compares the marker with the scene beside it
 // on that side only, so a scene that differs around the marker (a checker edge, a dark patch on one side) does not
 // pull the centre the way a plane background model does.
 constexpr int kRays = 24;
 constexpr float kRayStep = 0.5f;  // measured as precise as 0.25 (bin/loc_tracking), half the samples
 constexpr int kRayRounds = 2;
+// The second round only when the first moved the centre by this much (|dx| + |dy|, px): measured (acceptance runs)
+// as precise as always two rounds at 0.02 / 0.05, slightly more precise at 0.1-0.2 (320x240 slip p90 0.129 -> 0.121 px,
+// field 0.168 -> 0.167), worse from 0.4; 1.2-1.1 x faster.
+constexpr float kRayStop = 0.2f;
 constexpr float kRayMaxShift = 0.5f;  // radii from the start, else the start is kept
 
 struct RayTable {
@@ -839,6 +843,7 @@ bool radial_edge_fit(const cv::Mat& g, cv::Point2f start, float r, float s, floa
     c.y += x[2];
     if (!std::isfinite(c.x) || !std::isfinite(c.y) || std::hypot(c.x - start.x, c.y - start.y) > kRayMaxShift * r)
       return false;
+    if (std::abs(x[1]) + std::abs(x[2]) < kRayStop) break;
   }
   out = c;
   return true;

@@ -1,9 +1,9 @@
 // Tracking scored on simulated episodes with ground truth (tactile::sim). The acceptance targets
 // are median marker position error <= 0.1 px, field RMSE <= 0.25 px, >= 99 % of visible markers tracked
 // and zero identity swaps over 10,000 frames of slip sequences. The median error is met (the sub-pixel
-// disc fit) and asserted; at 320x240 the field RMSE (0.168 px), the swaps (0) and the tracked share (99.001 %) are met
+// disc fit) and asserted; at 320x240 the field RMSE (0.167 px), the swaps (0) and the tracked share (99.002 %) are met
 // too (2026-12-22, radial edges and the edge-tested re-acquisition); at 640x480 they are NOT YET MET on the simulator's
-// typical rendering (field RMSE 0.294 px, 97.60 % tracked, markers beside dark clutter missing from the reference): these tests print the figures reached,
+// typical rendering (field RMSE 0.293 px, 97.61 % tracked, markers beside dark clutter missing from the reference): these tests print the figures reached,
 // next to the targets, and guard them against regressions with the bounds below (see docs/tracking.md).
 // Definitions (sim_eval.hpp): "visible" is the simulator's FrameTruth::marker_visible (at least half of
 // the dot over a scene brighter than its ink, not missing, glared, shadowed or outside the image); field
@@ -58,6 +58,8 @@ TEST(SimRegression, AllClassesAt640Typical) {
     }
   }
   print("640x480 typical, 7 classes x 3", total);
+  // Seen 2026-12-22 with the radial edges' second round only when the first moved 0.2 px: median 0.062 px, field RMSE
+  // 0.293 px, 97.607 % tracked, 0 swaps.
   // Seen 2026-12-22 with tracks the consistency check would replace kept in the field when their blob shows their
   // marker's clean edge circle (trusted_edge_radius 0.03): median 0.062 px, field RMSE 0.294 px, 97.599 %, 0 swaps.
   // Seen 2026-12-22 with tracks on a scene dot whose edge radius is not their marker's no longer kept for moving with the
@@ -131,6 +133,8 @@ TEST(SimRegression, TenThousandSlipFramesAt320) {
     }
   }
   print("320x240 typical, slip classes", total);
+  // Seen 2026-12-22 with the radial edges' second round only when the first moved 0.2 px: 0.063 px (p90 0.121), 0.167
+  // px, 99.002 % tracked, 0 swaps.
   // Seen 2026-12-22 with trusted_edge_radius 0.03: 0.066 px, 0.168 px, 99.001 % tracked, 0 swaps.
   // Seen 2026-12-22 with kept_edge_radius 0.1: 0.066 px, 0.174 px, 99.001 % tracked, 0 swaps.
   // Seen 2026-12-22 with lost markers re-acquired by the relaxed tests when their edge fits a circle (relaxed_edge_rms

@@ -510,8 +510,8 @@ void MarkerTracker::finish_reference(const cv::Mat& grey) {
 }
 
 void MarkerTracker::measure_edge_radii(const cv::Mat& grey, size_t first) {
-  // Each marker's edge radius (the radial edges' circle) where it is clean in this frame: 24 agreeing rays at most
-  // 0.03 r RMS; 0 (unknown) otherwise.
+  // Each marker's edge radius (the radial edges' circle) where its edge is clean in this frame (clean_edge); 0
+  // (unknown) otherwise.
   edge_r_.resize(reference_.size(), 0.f);
   if (options_.kept_edge_radius <= 0 && options_.trusted_edge_radius <= 0) return;
   for (size_t i = first; i < reference_.size(); ++i) {
@@ -580,6 +580,7 @@ void MarkerTracker::install_reference(std::vector<cv::Point2f> ref, bool holes) 
   score_.assign(reference_.size(), 0.f);
   leads_.assign(reference_.size(), {});
   banded_.assign(reference_.size(), 0);
+  edge_r_.assign(reference_.size(), 0.f);  // measured by finish_reference; unknown for a reference given by set_reference
   history_.clear();
   run_.clear();
   history_at_ = 0;

@@ -20,6 +20,10 @@ struct FieldInterpolator::Weights {
 
 namespace {
 
+// Largest rounding error an extended spline may carry (its affine reproduction in the normalised coordinates, about
+// 3e-4 px at 640x480, and its inverse's residual; fresh and single extensions are at 1e-9 or less).
+constexpr double kExtendedTolerance = 1e-6;
+
 double tps_kernel(double r2) { return r2 > 1e-300 ? 0.5 * r2 * std::log(r2) : 0.0; }  // r^2 log r
 
 bool finite(const cv::Point2f& p) { return std::isfinite(p.x) && std::isfinite(p.y); }
@@ -118,6 +122,35 @@ FieldInterpolator FieldInterpolator::extended(std::span<const cv::Point2f> refer
   weights->g.block(n, n + m, m, 3) = -us.bottomRows(3).transpose();
   weights->g.block(n, n, m, m) = si;
   if (!weights->wf.allFinite() || !weights->g.allFinite()) return FieldInterpolator(reference, {}, grid_, options_);
+  // Chained extensions accumulate rounding that a later one can amplify by orders of magnitude (seen: sites beyond
+  // the lattice's edge adopted into a 640x480 reference, affine motion 13 px off after 5 extensions while
+  // each single extension of a fresh spline stayed at 1e-12; on a synthetic lattice the inverse grew to 1e9 with the
+  // cells' weights still right). Checked: the cells' site weights still reproduce affine motion (1, x, y at each
+  // cell), and the new sites' and the affine part's rows of the system times the new inverse give the identity's;
+  // else built from scratch. O((m + 3) n^2 + 3 n cells): 0.33 -> 0.45 ms per extension at 180 markers, 640x480
+  // (a fresh build 16.5 ms); on the acceptance runs 33 of 610 extensions were rebuilt.
+  {
+    const Eigen::Index ns = n + m;
+    Eigen::MatrixXd p(ns, 3), q(cells, 3);
+    for (Eigen::Index i = 0; i < ns; ++i) {
+      const auto& v = i < n ? sites[static_cast<size_t>(i)] : added[static_cast<size_t>(i - n)];
+      p.row(i) << 1.0, v.x(), v.y();
+    }
+    for (Eigen::Index k = 0; k < cells; ++k)
+      q.row(k) << 1.0, pts[static_cast<size_t>(k)].x(), pts[static_cast<size_t>(k)].y();
+    const double affine = (weights->wf.leftCols(ns) * p - q).cwiseAbs().maxCoeff();
+    Eigen::MatrixXd rows = Eigen::MatrixXd::Zero(m + 3, t);  // the system's rows of the new sites, then P^T
+    rows.leftCols(n) = c.topRows(n).transpose();
+    rows.block(0, n, m, m) = d;
+    rows.block(0, ns, m, 3) = c.bottomRows(3).transpose();
+    rows.block(m, 0, 3, ns) = p.transpose();
+    Eigen::MatrixXd unit = Eigen::MatrixXd::Zero(m + 3, t);
+    unit.block(0, n, m, m).setIdentity();
+    unit.block(m, ns, 3, 3).setIdentity();
+    const double residual = (rows * weights->g - unit).cwiseAbs().maxCoeff();
+    if (!(affine <= kExtendedTolerance) || !(residual <= kExtendedTolerance))
+      return FieldInterpolator(reference, {}, grid_, options_);
+  }
   weights->w = weights->wf.leftCols(n + m).cast<float>();
   FieldInterpolator out;
   out.reference_.assign(reference.begin(), reference.end());

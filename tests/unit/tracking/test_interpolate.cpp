@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -254,4 +255,43 @@ TEST(Interpolate, SmoothingReducesJitter) {
   const double exact = synth::rmse(interpolate_field(s.reference, cur, {}, grid), zero);
   const double smooth = synth::rmse(interpolate_field(s.reference, cur, {}, grid, {1e-2}), zero);
   EXPECT_LT(smooth, exact);
+}
+
+// Extensions chained: markers adopted one or two at a time over an episode (here the lattice's top row and left column
+// and two interior markers, 28 in 14 extensions). Each extension's rounding is amplified by the next one's Schur
+// complement (without the check in extended(): the system's residual 6e-5 after 4 extensions, affine motion
+// reproduced 15,000 px off after 14); the extended weights are checked and rebuilt when off, so every step equals the
+// spline built from scratch, also with markers left out.
+TEST(Interpolate, ChainedExtensionsEqualBuiltFromScratch) {
+  const auto& s = scene640();
+  const auto grid = GridSpec::inset(s.size);
+  std::vector<cv::Point2f> ref, later;
+  for (int r = 0; r < 12; ++r)
+    for (int c = 0; c < 15; ++c) {
+      const auto p = s.reference[static_cast<size_t>(r * 15 + c)];
+      (r == 0 || c == 0 || (r == 4 && c == 6) || (r == 7 && c == 9) ? later : ref).push_back(p);
+    }
+  ASSERT_EQ(later.size(), 28u);
+  const auto motion = synth::contact({300, 200}, 90, {-4, 2});
+  FieldInterpolator ext(ref, {}, grid);
+  for (size_t k = 0; k < later.size(); k += 2) {
+    for (size_t j = k; j < k + 2; ++j) ref.push_back(later[(j * 5) % later.size()]);  // in a mixed order
+    ext = ext.extended(ref);
+    std::vector<cv::Point2f> cur;
+    for (const auto& p : ref) cur.push_back(p + motion(p));
+    std::vector<uint8_t> known(ref.size(), 1);
+    known[3] = known[ref.size() - 1] = 0;
+    const FieldInterpolator fresh(ref, {}, grid);
+    Field a, b;
+    ext.apply(cur, a);
+    fresh.apply(cur, b);
+    float worst = 0;
+    for (size_t g = 0; g < a.size(); ++g)
+      worst = std::max({worst, std::abs(a.dx[g] - b.dx[g]), std::abs(a.dy[g] - b.dy[g])});
+    ext.apply(cur, known, a);
+    fresh.apply(cur, known, b);
+    for (size_t g = 0; g < a.size(); ++g)
+      worst = std::max({worst, std::abs(a.dx[g] - b.dx[g]), std::abs(a.dy[g] - b.dy[g])});
+    EXPECT_LT(worst, 1e-3f) << ref.size() << " markers";
+  }
 }

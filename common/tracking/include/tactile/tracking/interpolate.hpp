@@ -59,7 +59,8 @@ class FieldInterpolator {
   /// The interpolator for `reference` = this one's reference with markers appended (all valid; markers adopted
   /// by the tracker): the same weights as built from scratch (to rounding), from this one's in O(m n cells)
   /// for m added markers instead of O(n^3 + n^2 cells). Anything else (another prefix, an invalid marker in
-  /// this one, the inverse-distance fallback): built from scratch.
+  /// this one, the inverse-distance fallback), or an extension whose rounding has grown (chained extensions amplify
+  /// it: checked on the affine reproduction and the new rows of the system's inverse): built from scratch.
   FieldInterpolator extended(std::span<const cv::Point2f> reference) const;
 
   const GridSpec& grid() const { return grid_; }

@@ -21,6 +21,12 @@ float median_of(std::vector<float>& v) {
 
 cv::Point2f median_point(std::vector<float>& xs, std::vector<float>& ys) { return {median_of(xs), median_of(ys)}; }
 
+cv::Point2f mean_of(const std::vector<cv::Point2f>& v) {
+  cv::Point2f sum{0, 0};
+  for (const auto& e : v) sum += e;
+  return v.empty() ? sum : sum * (1.f / static_cast<float>(v.size()));
+}
+
 // Median nearest-neighbour distance of a point set (O(n^2), n is a few hundred at most).
 float median_spacing(const std::vector<cv::Point2f>& p) {
   std::vector<float> nn;
@@ -634,19 +640,26 @@ void MarkerTracker::add_neighbours(size_t first) {
 void MarkerTracker::hole_neighbours() {
   const size_t n = reference_.size();
   const size_t k = std::min(static_cast<size_t>(options_.neighbours), n);
+  const size_t kw = std::min(2 * k, n);
   std::vector<std::pair<float, int>> d(n);
   for (auto& h : holes_) {
     for (size_t j = 0; j < n; ++j) d[j] = {dist(reference_[j], h.at), static_cast<int>(j)};
-    std::partial_sort(d.begin(), d.begin() + static_cast<std::ptrdiff_t>(k), d.end());
+    std::partial_sort(d.begin(), d.begin() + static_cast<std::ptrdiff_t>(kw), d.end());
     h.nb.clear();
-    for (size_t m = 0; m < k; ++m) h.nb.push_back(d[m].second);
+    h.wide.clear();
+    for (size_t m = 0; m < kw; ++m) {
+      if (m < k) h.nb.push_back(d[m].second);
+      h.wide.push_back(d[m].second);
+    }
+    if (!lattice_site(reference_, h.at, n, basis_[0], basis_[1], spacing_, h.site)) h.site = h.at;
   }
 }
 
 void MarkerTracker::find_holes() {
   // Holes of the reference's lattice: one basis step from a marker (or, in a second round, from a hole), no
   // marker there, inside the lattice (at least two reference markers within 1.3 spacings: positions beyond the
-  // lattice's edge have one).
+  // lattice's edge have one); with adopt_outer also one basis step beyond its edge (a row or column hidden while the
+  // reference was taken), from a marker only.
   holes_.clear();
   const size_t n = reference_.size();
   cv::Point2f b1, b2;
@@ -666,7 +679,7 @@ void MarkerTracker::find_holes() {
         if (taken) continue;
         int near = 0;
         for (const auto& q : reference_) near += dist(q, c) < 1.3f * spacing_;
-        if (near < 2) continue;
+        if (near < 2 && (!options_.adopt_outer || round > 0)) continue;
         all.push_back(c);
         Hole h;
         h.at = c;
@@ -677,17 +690,13 @@ void MarkerTracker::find_holes() {
   hole_neighbours();
 }
 
-cv::Point2f MarkerTracker::Hole::rest() const {
-  cv::Point2f sum{0, 0};
-  for (const auto& e : run) sum += e;
-  return sum * (1.f / static_cast<float>(run.size()));
-}
+cv::Point2f MarkerTracker::Hole::rest() const { return mean_of(run); }
 
 void MarkerTracker::adopt(const cv::Mat& grey) {
   // Markers missing from the reference, searched in the lattice's holes while the gel around them is still (its
   // tracked neighbours moved less than adopt_still_px in median, so position - their displacement estimates the
   // marker's rest position closely); found steadily for reference_frames frames in a row (or adopt_fast_frames
-  // within adopt_fast_px), they join it.
+  // within adopt_fast_px), they join it. On a moving gel: adopt_moving.
   const float still_px = options_.adopt_still_px * static_cast<float>(image_size_.width) / 640.f;
   const float search = std::max(1.f, 0.25f * spacing_);
   const float min_sep = 0.5f * spacing_;
@@ -700,10 +709,17 @@ void MarkerTracker::adopt(const cv::Mat& grey) {
     gather(hole.nb, tracked_, reference_, positions_, reference_, pts, vals);
     moved.clear();
     for (const auto& v : vals) moved.push_back(std::hypot(v.x, v.y));
-    if (pts.size() < 3 || median_of(moved) >= still_px) {
+    if (pts.size() < 3) {
       hole.run.clear();
+      hole.moving.clear();
       continue;
     }
+    if (median_of(moved) >= still_px) {
+      hole.run.clear();
+      if (adopt_moving(grey, hole)) ready.push_back(h);
+      continue;
+    }
+    hole.moving.clear();
     // A hole not found in many still frames in a row (a marker hidden for long, or none) is searched every 4th.
     if (hole.misses >= 10 && (frame_ + h) % 4 != 0) continue;
     cv::Point2f disp;
@@ -751,11 +767,13 @@ void MarkerTracker::adopt(const cv::Mat& grey) {
   if (ready.empty()) return;
   for (size_t h : ready) {
     const Hole& hole = holes_[h];
-    reference_.push_back(hole.rest());
-    positions_.push_back(hole.last);
-    previous_.push_back(hole.last);
+    const bool moving = !hole.moving.empty();  // found on a moving gel (adopt_moving)
+    const cv::Point2f last = moving ? hole.moving_last : hole.last;
+    reference_.push_back(moving ? (hole.rough ? hole.site : mean_of(hole.moving)) : hole.rest());  // adopt_moving
+    positions_.push_back(last);
+    previous_.push_back(last);
     was_tracked_.push_back(0);  // no step measured yet
-    field_positions_.push_back(hole.last);
+    field_positions_.push_back(last);
     tracked_.push_back(1);
     checks_.push_back({});
     score_.push_back(0.f);  // not measured in this frame's tracking: not trusted over its neighbours' fit
@@ -768,6 +786,54 @@ void MarkerTracker::adopt(const cv::Mat& grey) {
   ++marker_set_version_;
   stats_.expected = static_cast<int>(reference_.size());
   stats_.tracked += static_cast<int>(ready.size());
+}
+
+bool MarkerTracker::adopt_moving(const cv::Mat& grey, Hole& hole) {
+  // A hole on a moving gel: its marker is where its tracked neighbours' fit (quadratic where they surround it, else
+  // affine: an outer site's neighbours lie on one side) moves the hole's lattice site. A clean disc found there, held
+  // by no neighbour, adopt_moving_frames frames in a row with its rest estimates (position minus the fit's
+  // displacement) agreeing within adopt_fast_px and their mean on the site, is adopted (true) at that mean, or at the
+  // site where the neighbours' own residuals say the fit does not follow the field (adopt_moving_residual_px). A spot
+  // of the scene that stands while the gel moves gives drifting estimates.
+  if (options_.adopt_moving_frames <= 0) {
+    hole.moving.clear();
+    return false;
+  }
+  std::vector<cv::Point2f> pts, vals;
+  gather(hole.wide, tracked_, reference_, positions_, reference_, pts, vals);
+  cv::Point2f disp;
+  if (pts.size() < 3 || !local_fit_at(hole.site, pts, vals, spacing_, disp)) {
+    hole.moving.clear();
+    return false;
+  }
+  // Where the fit does not follow the field (its neighbours are off their own fits: a steep or uneven field), the rest
+  // estimates are off by about as much (2-5 px seen at 640x480): the marker is then adopted at its lattice site.
+  std::vector<float> residuals;
+  for (int j : hole.wide)
+    if (tracked_[static_cast<size_t>(j)]) residuals.push_back(checks_[static_cast<size_t>(j)].residual);
+  const bool rough =
+      options_.adopt_moving_residual_px > 0 &&
+      median_of(residuals) > options_.adopt_moving_residual_px * static_cast<float>(image_size_.width) / 640.f;
+  const float tol = std::max(1.f, options_.lattice_fraction * spacing_);
+  const cv::Point2f expect = hole.site + disp;
+  const auto det = detector_.refine(grey, expect, tol, radius_);
+  if (!det || det->score < options_.adopt_moving_ncc || dist(det->position, expect) > tol ||
+      held_by(hole.wide, {}, positions_, det->position, 0.5f * spacing_)) {
+    hole.moving.clear();
+    return false;
+  }
+  const cv::Point2f est = det->position - disp;
+  if (!hole.moving.empty() && dist(est, mean_of(hole.moving)) > options_.adopt_fast_px) hole.moving.clear();
+  if (hole.moving.empty()) hole.rough = false;
+  hole.rough = hole.rough || rough;
+  hole.moving.push_back(est);
+  hole.moving_last = det->position;
+  if (static_cast<int>(hole.moving.size()) < options_.adopt_moving_frames) return false;
+  const cv::Point2f rest = mean_of(hole.moving);
+  bool steady = dist(rest, hole.site) <= options_.lattice_fraction * spacing_;
+  for (const auto& e : hole.moving) steady = steady && dist(e, rest) <= options_.adopt_fast_px;
+  if (!steady) hole.moving.erase(hole.moving.begin());  // a sliding window of the last frames
+  return steady;
 }
 
 void MarkerTracker::set_reference(std::span<const cv::Point2f> reference, cv::Size image) {

@@ -429,6 +429,12 @@ int main(int argc, char** argv) {
       if (const char* v = std::getenv("DIAG_ADOPT_STILL")) po.tracker.adopt_still_px = static_cast<float>(std::atof(v));
       if (const char* v = std::getenv("DIAG_ADOPT_FAST")) po.tracker.adopt_fast_frames = std::atoi(v);
       if (const char* v = std::getenv("DIAG_ADOPT_FAST_PX")) po.tracker.adopt_fast_px = static_cast<float>(std::atof(v));
+      if (const char* v = std::getenv("DIAG_ADOPT_MOVING")) po.tracker.adopt_moving_frames = std::atoi(v);
+      if (const char* v = std::getenv("DIAG_ADOPT_MOVING_NCC"))
+        po.tracker.adopt_moving_ncc = static_cast<float>(std::atof(v));
+      if (const char* v = std::getenv("DIAG_ADOPT_MOVING_RESIDUAL"))
+        po.tracker.adopt_moving_residual_px = static_cast<float>(std::atof(v));
+      if (const char* v = std::getenv("DIAG_ADOPT_OUTER")) po.tracker.adopt_outer = std::atoi(v) != 0;
       if (const char* v = std::getenv("DIAG_COMPLETE")) po.tracker.complete_lattice = std::atoi(v) != 0;
       if (const char* v = std::getenv("DIAG_LATTICE")) po.tracker.lattice_fraction = static_cast<float>(std::atof(v));
       if (const char* v = std::getenv("DIAG_KEEPSTEP")) po.tracker.keep_step_fraction = static_cast<float>(std::atof(v));

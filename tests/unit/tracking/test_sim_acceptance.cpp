@@ -1,10 +1,11 @@
 // Tracking scored on simulated episodes with ground truth (tactile::sim). The acceptance targets
 // are median marker position error <= 0.1 px, field RMSE <= 0.25 px, >= 99 % of visible markers tracked
 // and zero identity swaps over 10,000 frames of slip sequences. The median error is met (the sub-pixel
-// disc fit) and asserted, and so is the field RMSE at 320x240 (0.230 px, 2026-12-22); the others are NOT YET MET on
-// the simulator's typical rendering (640x480 field RMSE 0.420 px; 98.77 % / 96.83 % tracked, markers beside dark
-// clutter missing from the reference; 1 swapped marker-frame at 320x240): these tests print the figures reached,
-// next to the targets, and guard them against regressions with the bounds below (see docs/tracking.md).
+// disc fit) and asserted, and so is the field RMSE at 320x240 (0.228 px); the tracked share at 320x240 reaches its
+// target too (99.02 %, guarded at 98.8 %, 2026-12-22); the others are NOT YET MET on the simulator's typical rendering
+// (640x480 field RMSE 0.403 px; 97.59 % tracked at 640x480, markers beside dark clutter missing from the reference; 1
+// swapped marker-frame at 320x240): these tests print the figures reached, next to the targets, and guard them against
+// regressions with the bounds below (see docs/tracking.md).
 // Definitions (sim_eval.hpp): "visible" is the simulator's FrameTruth::marker_visible (at least half of
 // the dot over a scene brighter than its ink, not missing, glared, shadowed or outside the image); field
 // RMSE is against interpolate_field of all true markers on the same grid; a swap is a tracked marker more
@@ -102,8 +103,10 @@ TEST(SimRegression, AllClassesAt640Typical) {
   EXPECT_LE(total.median_error(), 0.1);  // the target
   // The field of the true markers visible in each frame, perfectly tracked, is 0.122 px from the field of all true
   // markers on these episodes (diag_tracking 640 3, "floor"; 0.288 px on the episodes before 48e9dab).
-  EXPECT_LE(total.field_marker_rmse(), 0.43);
-  EXPECT_GE(total.tracked_fraction(), 0.965);
+  // 2026-12-22, holes adopted on a moving gel and beyond the lattice's edge (adopt_moving_frames, adopt_outer): field
+  // RMSE 0.403 px, 97.59 % tracked, 0 swaps (before: 0.420 px, 96.83 %).
+  EXPECT_LE(total.field_marker_rmse(), 0.41);
+  EXPECT_GE(total.tracked_fraction(), 0.973);
   EXPECT_LE(total.swaps, 0);
 }
 
@@ -172,9 +175,11 @@ TEST(SimRegression, TenThousandSlipFramesAt320) {
   // 0.123, 0.55, 94.2 %, 426).
   EXPECT_GE(total.frames, 10'000);
   EXPECT_LE(total.swaps, 1);
-  EXPECT_GE(total.tracked_fraction(), 0.985);
+  // 2026-12-22, holes adopted on a moving gel and beyond the lattice's edge: field RMSE 0.228 px, 99.02 % tracked, 1
+  // swap (before: 0.230 px, 98.77 %, 1).
+  EXPECT_GE(total.tracked_fraction(), 0.988);
   EXPECT_LE(total.median_error(), 0.1);  // the target
-  EXPECT_LE(total.field_marker_rmse(), 0.235);
+  EXPECT_LE(total.field_marker_rmse(), 0.232);
 }
 
 // A track that drifts onto a marker-sized dark dot of the scene behind an untouched gel inflates its

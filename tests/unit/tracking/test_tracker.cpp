@@ -387,7 +387,8 @@ TEST(Tracker, AdoptsMarkersMissingFromTheReference) {
 
 // The adoption also runs on a slightly displaced gel (neighbours moved less than adopt_still_px x width/640 from
 // their reference in median, 1 px at 320x240): the rest estimate subtracts their displacement. A gel shifted by
-// 0.85 px, uniformly: adopted with the default 2.0, not with the previous 1.5 (0.75 px).
+// 0.85 px, uniformly: adopted with the default 2.0, not with the previous 1.5 (0.75 px). (The adoption on a moving gel,
+// adopt_moving_frames, would take it on a gel that is not still too: off here.)
 TEST(Tracker, AdoptsMarkersOnASlightlyDisplacedGel) {
   synth::Scene s({320, 240}, 6, false);
   std::vector<uint8_t> hidden(s.reference.size(), 0);
@@ -396,6 +397,7 @@ TEST(Tracker, AdoptsMarkersOnASlightlyDisplacedGel) {
   for (float still : {1.5f, 2.0f}) {
     PipelineOptions po;
     po.tracker.adopt_still_px = still;
+    po.tracker.adopt_moving_frames = 0;
     Pipeline p(po);
     for (int f = 0; f < 10; ++f) p.process(s.render(synth::none(), {f, -f}, 1.f, 0.6f, 2.f, 100 + f, hidden));
     ASSERT_TRUE(p.tracker().has_reference());
@@ -473,6 +475,81 @@ TEST(Tracker, AdoptsNoSceneSpotBesideTheLatticeSite) {
     if (lattice > 0) {
       EXPECT_EQ(ref.size(), before);
     }
+  }
+}
+
+// A marker hidden while the reference was taken and shown only once a contact is moving the gel around it (the
+// still-gel adoption never sees it) is adopted on the moving gel (TrackerOptions::adopt_moving_frames): found where its
+// neighbours' fit moves its lattice site, with steady rest estimates, in 3 frames; its reference within 0.5 px of the
+// truth, and tracked. With the option off it is not. A static marker-sized spot of the scene at a hidden marker's site,
+// under a gel that moves 1 px per frame, drifts against the fit: not adopted.
+TEST(Tracker, AdoptsAMarkerOnAMovingGel) {
+  synth::Scene s({320, 240}, 6, false);
+  const size_t target = 62, other = 97;  // rows 4 and 6, columns 2 and 7
+  const cv::Point2f at = s.reference[target];
+  for (int frames : {3, 0}) {
+    PipelineOptions po;
+    po.tracker.adopt_moving_frames = frames;
+    Pipeline p(po);
+    std::vector<uint8_t> hidden(s.reference.size(), 0);
+    hidden[target] = hidden[other] = 1;
+    for (int f = 0; f < 10; ++f) p.process(s.render(synth::none(), {f, -f}, 1.f, 0.6f, 2.f, 100 + f, hidden));
+    ASSERT_TRUE(p.tracker().has_reference());
+    const auto m0 = match_reference(p.tracker(), s);
+    ASSERT_EQ(std::find(m0.begin(), m0.end(), static_cast<int>(target)), m0.end());
+    const size_t before = p.tracker().reference().size();
+    std::vector<uint8_t> still_hidden(s.reference.size(), 0);
+    still_hidden[other] = 1;
+    const cv::Point2f spot = s.reference[other];
+    synth::Motion motion;
+    for (int f = 0; f < 8; ++f) {
+      const float u = 1.5f + static_cast<float>(f);  // neighbours moved 1.3 px and more: never still
+      const auto press = synth::contact(at + cv::Point2f(6.f, 4.f), 30.f, {u, 0.4f * u});
+      const auto slide = synth::contact(spot, 30.f, {0.f, u});
+      motion = [=](cv::Point2f q) { return press(q) + slide(q); };
+      cv::Mat img = s.render(motion, {10 + f, -10 - f}, 1.f, 0.6f, 2.f, 200 + f, still_hidden);
+      draw_spot(img, spot, s.radius, 20);
+      p.process(img);
+    }
+    const auto& t = p.tracker();
+    const auto m = match_reference(t, s, 0.5f);
+    const auto it = std::find(m.begin(), m.end(), static_cast<int>(target));
+    EXPECT_EQ(it != m.end(), frames > 0) << "adopt_moving_frames " << frames;
+    EXPECT_EQ(t.reference().size(), before + (frames > 0 ? 1 : 0)) << "adopt_moving_frames " << frames;
+    if (it != m.end()) {
+      const auto k = static_cast<size_t>(it - m.begin());
+      const cv::Point2f truth = at + motion(at);
+      EXPECT_EQ(t.tracked()[k], 1);
+      EXPECT_LT(std::hypot(t.positions()[k].x - truth.x, t.positions()[k].y - truth.y), 0.5f);
+    }
+  }
+}
+
+// A row of the lattice hidden while the reference was taken (the top row, by dark scene clutter) lies beyond the
+// reference lattice's edge, where there are no holes: with TrackerOptions::adopt_outer its sites are holes too, and its
+// markers, shown on the still gel, are adopted; without, none.
+TEST(Tracker, AdoptsAHiddenRowBeyondTheLatticeEdge) {
+  synth::Scene s({320, 240}, 6, false);
+  for (bool outer : {true, false}) {
+    PipelineOptions po;
+    po.tracker.adopt_outer = outer;
+    Pipeline p(po);
+    std::vector<uint8_t> hidden(s.reference.size(), 0);
+    for (size_t i = 0; i < 15; ++i) hidden[i] = 1;  // row 0
+    for (int f = 0; f < 10; ++f) p.process(s.render(synth::none(), {f, -f}, 1.f, 0.6f, 2.f, 100 + f, hidden));
+    ASSERT_TRUE(p.tracker().has_reference());
+    const size_t before = p.tracker().reference().size();
+    for (int f = 0; f < 8; ++f) p.process(s.render(synth::none(), {10 + f, -10 - f}, 1.f, 0.6f, 2.f, 200 + f));
+    const auto m = match_reference(p.tracker(), s, 0.5f);
+    int row = 0;
+    for (int i : m) row += i >= 0 && i < 15;
+    if (outer) {
+      EXPECT_GE(row, 13) << "of the 15 markers of the hidden row adopted";
+    } else {
+      EXPECT_EQ(row, 0);
+    }
+    EXPECT_EQ(std::count(m.begin(), m.end(), -1), 0) << "a reference marker that stands for no marker";
+    EXPECT_EQ(p.tracker().reference().size(), before + static_cast<size_t>(row));
   }
 }
 

@@ -39,9 +39,11 @@
 //  8. wide search: an untracked marker whose neighbours are all tracked on a moved gel is searched up to
 //     wide_fraction spacings from their fit (as far as their residuals excuse); the only free, well-correlated blob
 //     there, followed steadily for wide_frames frames, becomes its track (a marker under a sharp tip).
-//  9. adoption: the reference lattice's holes (markers missing from it) are searched while the gel around them
-//     is still; a marker found there steadily joins the reference (appended, see adopt_markers), after
-//     adopt_fast_frames frames when its rest estimates agree within adopt_fast_px, else after reference_frames.
+//  9. adoption: the reference lattice's holes (markers missing from it; with adopt_outer also sites one step beyond
+//     its edge) are searched while the gel around them is still; a marker found there steadily joins the reference
+//     (appended, see adopt_markers), after adopt_fast_frames frames when its rest estimates agree within
+//     adopt_fast_px, else after reference_frames; on a moving gel where the neighbours' fit moves the hole's lattice
+//     site, after adopt_moving_frames frames (adopt_moving_frames).
 // If fewer than half the markers are found the whole frame is searched and a global shift voted between
 // detections and predictions (status Jump when that recovers them); if fewer than covered_fraction are
 // found the sensor is taken as covered: positions are held and searched again next frame.
@@ -128,6 +130,25 @@ struct TrackerOptions {
   /// the reference was taken, seen clearly after it). 0: off.
   int adopt_fast_frames = 5;
   float adopt_fast_px = 0.5f;
+  /// Adoption on a moving gel (the gel around the hole moved adopt_still_px or more; a contact started before the
+  /// still test could see the marker): the hole's marker is searched where its tracked neighbours' fit (quadratic
+  /// where they surround it, else affine) moves its lattice site; a disc correlating at adopt_moving_ncc or better
+  /// found there (within lattice_fraction spacings), held by no neighbour, adopt_moving_frames frames in a row with
+  /// every rest estimate (position minus the fit's displacement) within adopt_fast_px of their mean and that mean
+  /// within lattice_fraction spacings of the site, is adopted at that mean (a spot of the scene standing while the
+  /// gel moves drifts against the fit); at the site instead where, in any of those frames, the median of the tracked
+  /// neighbours' residuals from their own neighbours' fit (MarkerCheckInfo::residual) was above
+  /// adopt_moving_residual_px (x width / 640; 0: never): the fit does not follow the field there, and the rest
+  /// estimates were seen 2-5 px off in such fields at 640x480. Acceptance with adopt_outer (640x480 | 320x240 slip:
+  /// field RMSE, tracked, swaps): 0.420 px, 96.83 %, 0 | 0.230 px, 98.77 %, 1 without both; 0.403 px, 97.59 %, 0 |
+  /// 0.228 px, 99.02 %, 1 with both (docs/tracking.md). 0: off.
+  int adopt_moving_frames = 3;
+  float adopt_moving_ncc = 0.8f;
+  float adopt_moving_residual_px = 1.0f;
+  /// Holes beyond the lattice's edge too: one basis step outward from a reference marker with fewer than two reference
+  /// markers within 1.3 spacings (a row or column hidden by the scene while the reference was taken: 640x480 stable
+  /// seed 3003's top row and left column), searched like the others. false: off.
+  bool adopt_outer = true;
   /// Before a track is counted lost (lost_fraction), it is verified: a marker found where its neighbours' fit
   /// puts it, held by no neighbour, takes the track over (the track had left it); nothing there, on a patch that
   /// is not still, with a step this frame within keep_step_fraction spacings of its neighbours' steps' fit, the
@@ -261,6 +282,8 @@ class MarkerTracker {
   void hole_neighbours();
   void add_neighbours(size_t first);
   void adopt(const cv::Mat& grey);
+  struct Hole;
+  bool adopt_moving(const cv::Mat& grey, Hole& hole);
   std::vector<Detection> complete_lattice(const cv::Mat& grey, const std::vector<cv::Point2f>& candidates) const;
   void track(const cv::Mat& grey);
   int track_pass(const cv::Mat& grey, std::span<const cv::Point2f> predicted, std::vector<cv::Point2f>& found,
@@ -316,11 +339,16 @@ class MarkerTracker {
   struct Hole {
     cv::Point2f at;        // the lattice's position for it, px (reference frame)
     std::vector<int> nb;   // the nearest reference markers
+    std::vector<int> wide;  // twice as many (the fit on a moving gel)
+    cv::Point2f site;       // its lattice site (lattice_site of its reference neighbours; at if there is none)
     int misses = 0;        // still frames in a row not found
     cv::Point2f last{0, 0};
     // Its reference estimates (position - neighbours' displacement) in the frames in a row it was found steadily.
     std::vector<cv::Point2f> run;
     cv::Point2f rest() const;  // their mean
+    std::vector<cv::Point2f> moving;  // the same on a moving gel (adopt_moving_frames), the last frames in a row
+    cv::Point2f moving_last{0, 0};
+    bool rough = false;  // in one of them its neighbours were off their fits (adopt_moving_residual_px)
   };
   std::vector<Hole> holes_;
   cv::Point2f basis_[2];  // the reference lattice's basis steps (find_holes)

@@ -782,6 +782,24 @@ void MarkerTracker::adopt(const cv::Mat& grey) {
   }
   for (size_t k = ready.size(); k-- > 0;) holes_.erase(holes_.begin() + static_cast<std::ptrdiff_t>(ready[k]));
   add_neighbours(reference_.size() - ready.size());
+  if (options_.adopt_outer) {
+    // The lattice grown by the adopted markers: sites one basis step from them with no marker or hole there are holes
+    // too (a second hidden row beyond a first).
+    const float margin = 2.5f * radius_;
+    for (size_t i = reference_.size() - ready.size(); i < reference_.size(); ++i) {
+      for (const cv::Point2f b : {basis_[0], -basis_[0], basis_[1], -basis_[1]}) {
+        const cv::Point2f c = reference_[i] + b;
+        if (!inside(c, image_size_, margin)) continue;
+        bool taken = false;
+        for (const auto& q : reference_) taken = taken || dist(q, c) < 0.35f * spacing_;
+        for (const auto& q : holes_) taken = taken || dist(q.at, c) < 0.35f * spacing_;
+        if (taken) continue;
+        Hole nh;
+        nh.at = c;
+        holes_.push_back(nh);
+      }
+    }
+  }
   hole_neighbours();
   ++marker_set_version_;
   stats_.expected = static_cast<int>(reference_.size());

@@ -2,8 +2,8 @@
 // are median marker position error <= 0.1 px, field RMSE <= 0.25 px, >= 99 % of visible markers tracked
 // and zero identity swaps over 10,000 frames of slip sequences. The median error is met (the sub-pixel
 // disc fit) and asserted, and so is the field RMSE at 320x240 (0.228 px); the tracked share at 320x240 reaches its
-// target too (99.02 %, guarded at 98.8 %, 2026-12-22); the others are NOT YET MET on the simulator's typical rendering
-// (640x480 field RMSE 0.403 px; 97.59 % tracked at 640x480, markers beside dark clutter missing from the reference; 1
+// target too (99.05 %, guarded at 98.8 %, 2026-12-22); the others are NOT YET MET on the simulator's typical rendering
+// (640x480 field RMSE 0.403 px; 97.70 % tracked at 640x480, markers beside dark clutter missing from the reference; 1
 // swapped marker-frame at 320x240): these tests print the figures reached, next to the targets, and guard them against
 // regressions with the bounds below (see docs/tracking.md).
 // Definitions (sim_eval.hpp): "visible" is the simulator's FrameTruth::marker_visible (at least half of
@@ -104,9 +104,9 @@ TEST(SimRegression, AllClassesAt640Typical) {
   // The field of the true markers visible in each frame, perfectly tracked, is 0.122 px from the field of all true
   // markers on these episodes (diag_tracking 640 3, "floor"; 0.288 px on the episodes before 48e9dab).
   // 2026-12-22, holes adopted on a moving gel and beyond the lattice's edge (adopt_moving_frames, adopt_outer): field
-  // RMSE 0.403 px, 97.59 % tracked, 0 swaps (before: 0.420 px, 96.83 %).
+  // RMSE 0.403 px, 97.70 % tracked, 0 swaps (before: 0.420 px, 96.83 %).
   EXPECT_LE(total.field_marker_rmse(), 0.41);
-  EXPECT_GE(total.tracked_fraction(), 0.973);
+  EXPECT_GE(total.tracked_fraction(), 0.974);
   EXPECT_LE(total.swaps, 0);
 }
 
@@ -175,7 +175,7 @@ TEST(SimRegression, TenThousandSlipFramesAt320) {
   // 0.123, 0.55, 94.2 %, 426).
   EXPECT_GE(total.frames, 10'000);
   EXPECT_LE(total.swaps, 1);
-  // 2026-12-22, holes adopted on a moving gel and beyond the lattice's edge: field RMSE 0.228 px, 99.02 % tracked, 1
+  // 2026-12-22, holes adopted on a moving gel and beyond the lattice's edge: field RMSE 0.228 px, 99.05 % tracked, 1
   // swap (before: 0.230 px, 98.77 %, 1).
   EXPECT_GE(total.tracked_fraction(), 0.988);
   EXPECT_LE(total.median_error(), 0.1);  // the target

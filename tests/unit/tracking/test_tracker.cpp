@@ -525,31 +525,36 @@ TEST(Tracker, AdoptsAMarkerOnAMovingGel) {
   }
 }
 
-// A row of the lattice hidden while the reference was taken (the top row, by dark scene clutter) lies beyond the
-// reference lattice's edge, where there are no holes: with TrackerOptions::adopt_outer its sites are holes too, and its
-// markers, shown on the still gel, are adopted; without, none.
-TEST(Tracker, AdoptsAHiddenRowBeyondTheLatticeEdge) {
+// Two rows of the lattice hidden while the reference was taken (the top two, by dark scene clutter) lie beyond the
+// reference lattice's edge, where there are no holes: with TrackerOptions::adopt_outer the sites one step beyond it are
+// holes too, and so are the sites one step beyond the markers adopted there: shown on the still gel, the second row is
+// adopted, then the top row; without, none.
+TEST(Tracker, AdoptsHiddenRowsBeyondTheLatticeEdge) {
   synth::Scene s({320, 240}, 6, false);
   for (bool outer : {true, false}) {
     PipelineOptions po;
     po.tracker.adopt_outer = outer;
     Pipeline p(po);
     std::vector<uint8_t> hidden(s.reference.size(), 0);
-    for (size_t i = 0; i < 15; ++i) hidden[i] = 1;  // row 0
+    for (size_t i = 0; i < 30; ++i) hidden[i] = 1;  // rows 0 and 1
     for (int f = 0; f < 10; ++f) p.process(s.render(synth::none(), {f, -f}, 1.f, 0.6f, 2.f, 100 + f, hidden));
     ASSERT_TRUE(p.tracker().has_reference());
     const size_t before = p.tracker().reference().size();
-    for (int f = 0; f < 8; ++f) p.process(s.render(synth::none(), {10 + f, -10 - f}, 1.f, 0.6f, 2.f, 200 + f));
-    const auto m = match_reference(p.tracker(), s, 0.5f);
-    int row = 0;
-    for (int i : m) row += i >= 0 && i < 15;
+    for (int f = 0; f < 14; ++f) p.process(s.render(synth::none(), {10 + f, -10 - f}, 1.f, 0.6f, 2.f, 200 + f));
+    const auto m = match_reference(p.tracker(), s, 1.f);  // the corner, at the image's edge, is 0.57 px off
+    int row0 = 0, row1 = 0;
+    for (int i : m) {
+      row0 += i >= 0 && i < 15;
+      row1 += i >= 15 && i < 30;
+    }
     if (outer) {
-      EXPECT_GE(row, 13) << "of the 15 markers of the hidden row adopted";
+      EXPECT_GE(row1, 13) << "of the 15 markers of the second row adopted";
+      EXPECT_GE(row0, 12) << "of the 15 markers of the top row adopted";
     } else {
-      EXPECT_EQ(row, 0);
+      EXPECT_EQ(row0 + row1, 0);
     }
     EXPECT_EQ(std::count(m.begin(), m.end(), -1), 0) << "a reference marker that stands for no marker";
-    EXPECT_EQ(p.tracker().reference().size(), before + static_cast<size_t>(row));
+    EXPECT_EQ(p.tracker().reference().size(), before + static_cast<size_t>(row0 + row1));
   }
 }
 

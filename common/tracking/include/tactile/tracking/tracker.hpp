@@ -140,14 +140,15 @@ struct TrackerOptions {
   /// neighbours' residuals from their own neighbours' fit (MarkerCheckInfo::residual) was above
   /// adopt_moving_residual_px (x width / 640; 0: never): the fit does not follow the field there, and the rest
   /// estimates were seen 2-5 px off in such fields at 640x480. Acceptance with adopt_outer (640x480 | 320x240 slip:
-  /// field RMSE, tracked, swaps): 0.420 px, 96.83 %, 0 | 0.230 px, 98.77 %, 1 without both; 0.403 px, 97.59 %, 0 |
-  /// 0.228 px, 99.02 %, 1 with both (docs/tracking.md). 0: off.
+  /// field RMSE, tracked, swaps): 0.420 px, 96.83 %, 0 | 0.230 px, 98.77 %, 1 without both; 0.403 px, 97.70 %, 0 |
+  /// 0.228 px, 99.05 %, 1 with both (docs/tracking.md). 0: off.
   int adopt_moving_frames = 3;
   float adopt_moving_ncc = 0.8f;
   float adopt_moving_residual_px = 1.0f;
   /// Holes beyond the lattice's edge too: one basis step outward from a reference marker with fewer than two reference
   /// markers within 1.3 spacings (a row or column hidden by the scene while the reference was taken: 640x480 stable
-  /// seed 3003's top row and left column), searched like the others. false: off.
+  /// seed 3003's top rows and left column), searched like the others; and one basis step from each adopted marker
+  /// where there is no marker or hole yet (a second hidden row beyond the first). false: off.
   bool adopt_outer = true;
   /// Before a track is counted lost (lost_fraction), it is verified: a marker found where its neighbours' fit
   /// puts it, held by no neighbour, takes the track over (the track had left it); nothing there, on a patch that

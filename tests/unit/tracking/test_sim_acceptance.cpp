@@ -1,9 +1,9 @@
 // Tracking scored on simulated episodes with ground truth (tactile::sim). The acceptance targets
 // are median marker position error <= 0.1 px, field RMSE <= 0.25 px, >= 99 % of visible markers tracked
 // and zero identity swaps over 10,000 frames of slip sequences. The median error is met (the sub-pixel
-// disc fit) and asserted; at 320x240 the field RMSE (0.167 px), the swaps (0) and the tracked share (99.002 %) are met
-// too (2026-12-22, radial edges and the edge-tested re-acquisition); at 640x480 they are NOT YET MET on the simulator's
-// typical rendering (field RMSE 0.293 px, 97.61 % tracked, markers beside dark clutter missing from the reference): these tests print the figures reached,
+// disc fit) and asserted; at 320x240 the field RMSE (0.163 px), the swaps (0) and the tracked share (99.257 %) are met
+// too and asserted (2026-12-22: radial edges, edge-tested re-acquisition, adoption on a moving gel); at 640x480 they are
+// NOT YET MET on the simulator's typical rendering (field RMSE 0.280 px, 98.30 % tracked): these tests print the figures reached,
 // next to the targets, and guard them against regressions with the bounds below (see docs/tracking.md).
 // Definitions (sim_eval.hpp): "visible" is the simulator's FrameTruth::marker_visible (at least half of
 // the dot over a scene brighter than its ink, not missing, glared, shadowed or outside the image); field
@@ -113,8 +113,12 @@ TEST(SimRegression, AllClassesAt640Typical) {
   EXPECT_LE(total.median_error(), 0.1);  // the target
   // The field of the true markers visible in each frame, perfectly tracked, is 0.122 px from the field of all true
   // markers on these episodes (diag_tracking 640 3, "floor"; 0.288 px on the episodes before 48e9dab).
-  EXPECT_LE(total.field_marker_rmse(), 0.305);
-  EXPECT_GE(total.tracked_fraction(), 0.974);
+  // 2026-12-22, holes adopted on a moving gel and beyond the lattice's edge (adopt_moving_frames, adopt_outer), on
+  // 0a90a0d: field RMSE 0.403 px, 97.70 % tracked, 0 swaps (before: 0.420 px, 96.83 %).
+  // Seen 2026-12-22, the day's changes merged (radial edges, edge-tested re-acquisition, edge radii; adoption on a
+  // moving gel and beyond the lattice's edge): median 0.062 px, field RMSE 0.280 px, 98.295 % tracked, 0 swaps.
+  EXPECT_LE(total.field_marker_rmse(), 0.29);
+  EXPECT_GE(total.tracked_fraction(), 0.980);
   EXPECT_LE(total.swaps, 0);
 }
 
@@ -191,10 +195,14 @@ TEST(SimRegression, TenThousandSlipFramesAt320) {
   // 0.063, 0.44, 95.7 %, 22; the correlation peak before it: 0.124, 0.50, 95.8 %, 32; the tracker before that:
   // 0.123, 0.55, 94.2 %, 426).
   EXPECT_GE(total.frames, 10'000);
+  // 2026-12-22, holes adopted on a moving gel and beyond the lattice's edge, on 0a90a0d: field RMSE 0.228 px, 99.05 %
+  // tracked, 1 swap (before: 0.230 px, 98.77 %, 1).
   EXPECT_LE(total.swaps, 0);  // the target
-  EXPECT_GE(total.tracked_fraction(), 0.9895);  // the 0.99 is reached (99.002 %), with little margin
-  EXPECT_LE(total.median_error(), 0.1);  // the target
-  EXPECT_LE(total.field_marker_rmse(), 0.18);
+  // Seen 2026-12-22, the day's changes merged: 0.063 px, 0.163 px, 99.257 % tracked, 0 swaps (re-acquisition with 16
+  // agreeing rays or more; with any number, 1 swap: a blob at the image's edge with 13).
+  EXPECT_GE(total.tracked_fraction(), 0.99);    // the target (99.257 %)
+  EXPECT_LE(total.median_error(), 0.1);         // the target
+  EXPECT_LE(total.field_marker_rmse(), 0.175);  // the target is 0.25
 }
 
 // A track that drifts onto a marker-sized dark dot of the scene behind an untouched gel inflates its

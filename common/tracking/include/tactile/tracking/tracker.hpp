@@ -26,13 +26,16 @@
 //     prediction is dropped for this frame;
 //  5b. a marker tracked in the last frame and missed now is searched with the relaxed tests near its prediction
 //     (dark clutter touching it): tracked, but left out of the field and of its neighbours' fits (relaxed_tracking);
+//     a marker not tracked in the last frame too, when its edge fits a circle (relaxed_edge_rms);
 //  6. markers not found are filled from the affine fit of their found neighbours' displacements and
 //     flagged; they are searched again next frame (recovery).
 //  7. consistency: markers whose displacement disagrees with their neighbours' fit are replaced by the fit
 //     in field_positions() (they stay tracked), and counted lost when far off (lost_fraction) unless verified
 //     (verify_lost: a marker found where the fit puts it takes the track over; a smooth step keeps it); a track
 //     that slid over the last drift_frames frames while its neighbours stood is never excused (drift_frames);
-//     one that correlates with the marker's disc at trusted_ncc or better stays in the field unless far off; one far
+//     one that correlates with the marker's disc at trusted_ncc or better, or shows its marker's edge circle
+//     (trusted_edge_radius), stays in the field unless far off; one kept for moving with the gel whose edge radius is
+//     not its marker's is lost (kept_edge_radius, a scene dot); one far
 //     off but displaced like at least two of its neighbours, correlating at neighbour_ncc, is kept (one side of a
 //     crease, where the fit straddles it), and so is one far off that moves with coherent_neighbours of its nearest
 //     (a band under a rolling edge);

@@ -11,6 +11,12 @@ namespace tactile::tracking {
 
 namespace {
 float dist(cv::Point2f a, cv::Point2f b) { return std::hypot(a.x - b.x, a.y - b.y); }
+// The radial edges' circle (Detection::edge_*; 24 rays): a clean edge (the marker's own, for its measured radius and
+// trusted_edge_radius) has at least kCleanEdgeRays agreeing rays and an RMS of at most kCleanEdgeRms radii; a lost
+// marker re-acquired by the relaxed tests needs kReacquireEdgeRays (and relaxed_edge_rms).
+constexpr int kCleanEdgeRays = 20;
+constexpr float kCleanEdgeRms = 0.03f;
+constexpr int kReacquireEdgeRays = 16;
 
 float median_of(std::vector<float>& v) {
   if (v.empty()) return 0.f;
@@ -527,7 +533,7 @@ void MarkerTracker::measure_edge_radii(const cv::Mat& grey, size_t first) {
 }
 
 bool MarkerTracker::clean_edge(const Detection& d) const {
-  return d.edge_rays >= 20 && d.edge_rms <= 0.03f * radius_;
+  return d.edge_rays >= kCleanEdgeRays && d.edge_rms <= kCleanEdgeRms * radius_;
 }
 
 bool MarkerTracker::edge_mismatch(size_t i, const std::optional<Detection>& d) const {
@@ -689,17 +695,11 @@ void MarkerTracker::find_holes() {
   if (n < 8 || !lattice_basis(reference_, spacing_, b1, b2)) return;
   basis_[0] = b1;
   basis_[1] = b2;
-  const float margin = 2.5f * radius_;
-  std::vector<cv::Point2f> all = reference_;
+  std::vector<cv::Point2f> all = reference_;  // the reference markers and the holes found so far
   for (int round = 0; round < 2; ++round) {
     const size_t m = all.size();
     for (size_t i = 0; i < m; ++i) {
-      for (const cv::Point2f b : {b1, -b1, b2, -b2}) {
-        const cv::Point2f c = all[i] + b;
-        if (!inside(c, image_size_, margin)) continue;
-        bool taken = false;
-        for (const auto& q : all) taken = taken || dist(q, c) < 0.35f * spacing_;
-        if (taken) continue;
+      for (const cv::Point2f c : free_sites_around(all[i])) {
         int near = 0;
         for (const auto& q : reference_) near += dist(q, c) < 1.3f * spacing_;
         if (near < 2 && (!options_.adopt_outer || round > 0)) continue;
@@ -711,6 +711,20 @@ void MarkerTracker::find_holes() {
     }
   }
   hole_neighbours();
+}
+
+std::vector<cv::Point2f> MarkerTracker::free_sites_around(cv::Point2f p) const {
+  const float margin = 2.5f * radius_;
+  std::vector<cv::Point2f> out;
+  for (const cv::Point2f b : {basis_[0], -basis_[0], basis_[1], -basis_[1]}) {
+    const cv::Point2f c = p + b;
+    if (!inside(c, image_size_, margin)) continue;
+    bool taken = false;
+    for (const auto& q : reference_) taken = taken || dist(q, c) < 0.35f * spacing_;
+    for (const auto& q : holes_) taken = taken || dist(q.at, c) < 0.35f * spacing_;
+    if (!taken) out.push_back(c);
+  }
+  return out;
 }
 
 cv::Point2f MarkerTracker::Hole::rest() const { return mean_of(run); }
@@ -809,15 +823,8 @@ void MarkerTracker::adopt(const cv::Mat& grey) {
   if (options_.adopt_outer) {
     // The lattice grown by the adopted markers: sites one basis step from them with no marker or hole there are holes
     // too (a second hidden row beyond a first).
-    const float margin = 2.5f * radius_;
     for (size_t i = reference_.size() - ready.size(); i < reference_.size(); ++i) {
-      for (const cv::Point2f b : {basis_[0], -basis_[0], basis_[1], -basis_[1]}) {
-        const cv::Point2f c = reference_[i] + b;
-        if (!inside(c, image_size_, margin)) continue;
-        bool taken = false;
-        for (const auto& q : reference_) taken = taken || dist(q, c) < 0.35f * spacing_;
-        for (const auto& q : holes_) taken = taken || dist(q.at, c) < 0.35f * spacing_;
-        if (taken) continue;
+      for (const cv::Point2f c : free_sites_around(reference_[i])) {
         Hole nh;
         nh.at = c;
         holes_.push_back(nh);
@@ -914,7 +921,8 @@ int MarkerTracker::track_pass(const cv::Mat& grey, std::span<const cv::Point2f> 
       // no track to vouch for it: found so, it must also show a circular edge (relaxed_edge_rms).
       d = detector_.refine(grey, predicted[i], 0.5f * search, radius_, true);
       if (d && dist(d->position, predicted[i]) > 0.5f * search) d.reset();
-      if (d && !tracked_[i] && !(d->edge_rays >= 16 && d->edge_rms <= options_.relaxed_edge_rms * radius_)) d.reset();
+      if (d && !tracked_[i] && !(d->edge_rays >= kReacquireEdgeRays && d->edge_rms <= options_.relaxed_edge_rms * radius_))
+        d.reset();
       relaxed = d.has_value();
     }
     if (d && dist(d->position, predicted[i]) <= search + radius_) {

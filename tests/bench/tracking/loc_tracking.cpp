@@ -134,110 +134,6 @@ bool fit_disc(const cv::Mat& g, cv::Point2f start, float r0, float s0, const Fit
   return true;
 }
 
-// Starburst (experiment): per ray from the start, the radius where the profile crosses midway between the marker's
-// interior (in0..in1 r along that ray) and the scene just outside it (r + out0 s .. + 1.5 px); a circle fitted to the
-// crossings (rho_k = R + dx cos + dy sin), rays with little contrast or far residuals dropped. Local per ray, so a
-// scene that differs around the marker (a checker edge) does not bias the centre as a plane background does.
-struct Burst {
-  int rays = 24, iterations = 2;
-  float min_contrast = 6.f;
-  float in0 = 0.3f, in1 = 0.6f;
-  float out0 = 2.5f;
-  float band = 1.5f;
-  float step = 0.25f;
-  bool from_peak = false;
-  float max_shift = 1.f;
-  bool weight = false;
-  float trim = 3.f;
-};
-bool starburst(const cv::Mat& g, cv::Point2f start, float r0, float s0, const Burst& o, cv::Point2f& out) {
-  const int rays = o.rays;
-  auto at = [&](float x, float y) {
-    const int ix = static_cast<int>(std::floor(x)), iy = static_cast<int>(std::floor(y));
-    const float fx = x - static_cast<float>(ix), fy = y - static_cast<float>(iy);
-    const uint8_t* p0 = g.ptr<uint8_t>(iy) + ix;
-    const uint8_t* p1 = g.ptr<uint8_t>(iy + 1) + ix;
-    return (1 - fy) * ((1 - fx) * p0[0] + fx * p0[1]) + fy * ((1 - fx) * p1[0] + fx * p1[1]);
-  };
-  cv::Point2f c = start;
-  const float outer = r0 + o.out0 * s0 + o.band;
-  const float step = o.step;
-  std::vector<float> rho(static_cast<size_t>(rays)), cs(rho.size()), sn(rho.size()), wt(rho.size());
-  std::vector<uint8_t> ok(rho.size());
-  std::vector<float> prof;
-  for (int it = 0; it < o.iterations; ++it) {
-    if (c.x - outer - 2 < 0 || c.y - outer - 2 < 0 || c.x + outer + 2 >= g.cols || c.y + outer + 2 >= g.rows) return false;
-    int valid = 0;
-    for (int k = 0; k < rays; ++k) {
-      const float th = 2.f * 3.14159265f * static_cast<float>(k) / static_cast<float>(rays);
-      const float ux = std::cos(th), uy = std::sin(th);
-      cs[k] = ux;
-      sn[k] = uy;
-      ok[k] = 0;
-      prof.clear();
-      for (float t = 0.f; t <= outer + 1e-3f; t += step) prof.push_back(at(c.x + t * ux, c.y + t * uy));
-      auto mean_over = [&](float t0, float t1) {
-        float sum = 0;
-        int n = 0;
-        for (size_t q = 0; q < prof.size(); ++q) {
-          const float t = static_cast<float>(q) * step;
-          if (t >= t0 && t <= t1) {
-            sum += prof[q];
-            ++n;
-          }
-        }
-        return n ? sum / static_cast<float>(n) : 0.f;
-      };
-      const float a = mean_over(o.in0 * r0, o.in1 * r0), b = mean_over(r0 + o.out0 * s0, outer);
-      if (b - a < o.min_contrast) continue;
-      wt[k] = o.weight ? (b - a) * (b - a) : 1.f;
-      const float mid = 0.5f * (a + b);
-      for (size_t q = 1; q < prof.size(); ++q) {
-        const float t = static_cast<float>(q) * step;
-        if (t < o.in1 * r0) continue;
-        if (prof[q] >= mid) {
-          const float f = (mid - prof[q - 1]) / std::max(1e-3f, prof[q] - prof[q - 1]);
-          rho[k] = t - step + f * step;
-          ok[k] = 1;
-          ++valid;
-          break;
-        }
-      }
-    }
-    if (valid < rays / 2) return false;
-    cv::Point2f d;
-    for (int pass = 0; pass < 2; ++pass) {
-      Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
-      Eigen::Vector3d bb = Eigen::Vector3d::Zero();
-      int n = 0;
-      for (int k = 0; k < rays; ++k) {
-        if (!ok[k]) continue;
-        const Eigen::Vector3d j(1.0, cs[k], sn[k]);
-        A += wt[k] * j * j.transpose();
-        bb += wt[k] * j * rho[k];
-        ++n;
-      }
-      if (n < 5) return false;
-      const Eigen::Vector3d x = A.ldlt().solve(bb);
-      d = {static_cast<float>(x(1)), static_cast<float>(x(2))};
-      if (pass == 1) break;
-      std::vector<float> res;
-      for (int k = 0; k < rays; ++k)
-        if (ok[k]) res.push_back(std::abs(rho[k] - static_cast<float>(x(0) + x(1) * cs[k] + x(2) * sn[k])));
-      std::vector<float> sorted = res;
-      std::nth_element(sorted.begin(), sorted.begin() + static_cast<long>(sorted.size() / 2), sorted.end());
-      const float lim = std::max(0.3f, o.trim * sorted[sorted.size() / 2]);
-      size_t q = 0;
-      for (int k = 0; k < rays; ++k)
-        if (ok[k]) ok[k] = res[q++] <= lim;
-    }
-    c += d;
-    if (std::hypot(c.x - start.x, c.y - start.y) > o.max_shift * r0) return false;
-  }
-  out = c;
-  return true;
-}
-
 double cpu_now() {
   timespec ts{};
   clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
@@ -274,6 +170,7 @@ int main(int argc, char** argv) {
   sim::EpisodeGenerator gen(cfg);
   DetectorOptions no;
   no.subpixel_fit = false;
+  no.radial_edges = false;  // the correlation peak alone
   MarkerDetector ncc(no);
   DetectorOptions po = no;
   po.polish = true;
@@ -296,21 +193,11 @@ int main(int argc, char** argv) {
   base.iterations = 3;
   add("reference gn (double, erfc)", base);
   std::vector<Acc> acc(3 + fits.size());
-  std::vector<std::pair<std::string, Burst>> bursts;
-  {
-    Burst b; b.weight = true; b.trim = 2.f; b.out0 = 1.0f; b.band = 0.75f;
-    bursts.push_back({"burst chosen (from fit)", b});
-    { Burst v = b; v.step = 0.5f; bursts.push_back({"burst step 0.5", v}); }
-    { Burst v = b; v.step = 0.5f; v.rays = 16; bursts.push_back({"burst step 0.5 16 rays", v}); }
-    { Burst v = b; v.step = 0.33f; v.rays = 16; bursts.push_back({"burst step 0.33 16 rays", v}); }
-    { Burst v = b; v.step = 0.5f; v.rays = 12; bursts.push_back({"burst step 0.5 12 rays", v}); }
-    { Burst v = b; v.step = 0.5f; v.rays = 16; v.from_peak = true; v.iterations = 3; bursts.push_back({"burst step 0.5 16 rays from peak 3 it", v}); }
-  }
+  // The radial edges' variants (exterior band, weights, rays, steps, rounds) were compared here with a copy of the
+  // algorithm (docs/tracking.md; the code at cb77faf); the detector's own is measured now.
   const size_t full0 = 3 + fits.size();
-  const size_t burst0 = full0 + 1;
-  acc.resize(burst0 + bursts.size());
+  acc.resize(full0 + 1);
   acc[full0].name = "detector default (+ radial edges)";
-  for (size_t q = 0; q < bursts.size(); ++q) acc[burst0 + q].name = bursts[q].first;
   acc[0].name = "ncc peak";
   acc[1].name = "ncc + centroid polish";
   acc[2].name = "ncc + disc fit";
@@ -358,18 +245,6 @@ int main(int argc, char** argv) {
             auto d4 = full.refine(img, start, 2.f, r0);
             acc[full0].seconds += (cpu_now() - t0);
             score(acc[full0], d4.has_value(), d4 ? d4->position : cv::Point2f());
-          }
-          for (size_t q = 0; q < bursts.size(); ++q) {
-            cv::Point2f p;
-            const cv::Point2f from = d3 && !bursts[q].second.from_peak ? d3->position : d->position;
-            t0 = cpu_now();
-            bool okb = starburst(img, from, r0, s0, bursts[q].second, p);
-            if (!okb && d3) {  // the fit's position then
-              okb = true;
-              p = d3->position;
-            }
-            acc[burst0 + q].seconds += (cpu_now() - t0);
-            score(acc[burst0 + q], okb, p);
           }
           ++n;
           for (size_t q = 0; q < fits.size(); ++q) {

@@ -332,6 +332,8 @@ class MarkerTracker {
   void measure_edge_radii(const cv::Mat& grey, size_t first);
   bool edge_mismatch(size_t i, const std::optional<Detection>& d) const;
   bool clean_edge(const Detection& d) const;  // 20 agreeing rays or more, RMS at most 0.03 r
+  // Lattice sites one basis step from p, inside the image, with no reference marker or hole within 0.35 spacings.
+  std::vector<cv::Point2f> free_sites_around(cv::Point2f p) const;
   enum class Verdict : uint8_t { Lost, Refound, Kept };
   Verdict verify_lost(const cv::Mat& grey, size_t i, cv::Point2f fit, bool smooth);
   bool moves_with_gel(size_t i) const;

@@ -591,6 +591,7 @@ void MarkerTracker::install_reference(std::vector<cv::Point2f> ref, bool holes) 
   checks_.assign(reference_.size(), {});
   score_.assign(reference_.size(), 0.f);
   leads_.assign(reference_.size(), {});
+  repair_.assign(reference_.size(), {});
   banded_.assign(reference_.size(), 0);
   edge_r_.assign(reference_.size(), 0.f);  // measured by finish_reference; unknown for a reference given by set_reference
   history_.clear();
@@ -783,11 +784,26 @@ void MarkerTracker::adopt(const cv::Mat& grey) {
     // Found steadily for reference_frames frames (within max_reference_motion of the running mean), or for
     // adopt_fast_frames with every estimate within adopt_fast_px of their mean.
     const int hits = static_cast<int>(hole.run.size());
-    const cv::Point2f rest = hole.rest();
+    cv::Point2f rest = hole.rest();
     bool steady = hits >= options_.reference_frames;
     if (!steady && options_.adopt_fast_frames > 0 && hits >= options_.adopt_fast_frames) {
       steady = true;
       for (const auto& e : hole.run) steady = steady && dist(e, rest) <= options_.adopt_fast_px;
+      if (!steady && options_.adopt_slide_fraction > 0) {
+        // The last adopt_fast_frames estimates alone (the clutter that biased the first ones has moved on).
+        const std::vector<cv::Point2f> last(hole.run.end() - options_.adopt_fast_frames, hole.run.end());
+        const cv::Point2f m = mean_of(last);
+        steady = true;
+        for (const auto& e : last) steady = steady && dist(e, m) <= options_.adopt_fast_px;
+        cv::Point2f site;
+        if (steady && lattice_site(reference_, m, reference_.size(), basis_[0], basis_[1], spacing_, site) &&
+            dist(m, site) > options_.adopt_slide_fraction * spacing_)
+          steady = false;
+        if (steady) {
+          hole.run = last;
+          rest = m;
+        }
+      }
     }
     if (!steady) continue;
     // Not a scene spot beside the site: the rest position must lie within lattice_fraction spacings of the lattice
@@ -1567,8 +1583,73 @@ void MarkerTracker::track(const cv::Mat& grey) {
   stats_.message = std::move(message);
   stats_.tracked = count - lost_ + wide;
   stats_.filled = static_cast<int>(n) - stats_.tracked;
+  if (status == TrackingStatus::Ok && options_.repair_frames > 0) repair_references(grey);
   if (status == TrackingStatus::Ok && !holes_.empty()) adopt(grey);
   remember();
+}
+
+void MarkerTracker::repair_references(const cv::Mat& grey) {
+  // Where the gel around a marker stands (its measured neighbours' displacements within repair_still_px, in median),
+  // the marker's own displacement beyond theirs is its reference's error, or clutter biasing it now: a clean edge
+  // circle and the same offset over repair_frames frames tell the first.
+  const size_t n = reference_.size();
+  const float k = static_cast<float>(image_size_.width) / 640.f;
+  const float still = options_.repair_still_px * k, off = options_.repair_px * k;
+  repair_.resize(n);
+  const auto measured = [&](size_t j) {
+    const MarkerCheck c = checks_[j].check;
+    return tracked_[j] && field_positions_[j] == positions_[j] && (c == MarkerCheck::Tracked || c == MarkerCheck::Trusted);
+  };
+  std::vector<float> xs, ys, mags;
+  bool changed = false;
+  for (size_t i = 0; i < n; ++i) {
+    Repair& r = repair_[i];
+    const MarkerCheck c = checks_[i].check;
+    bool stands_off = false;
+    cv::Point2f o(0, 0);
+    if (tracked_[i] && was_tracked_[i] && dist(positions_[i], previous_[i]) < still &&
+        (c == MarkerCheck::Tracked || c == MarkerCheck::Trusted || c == MarkerCheck::Replaced)) {
+      xs.clear();
+      ys.clear();
+      mags.clear();
+      for (int jj : neighbours_[i]) {
+        const auto j = static_cast<size_t>(jj);
+        if (!measured(j)) continue;
+        const cv::Point2f d = positions_[j] - reference_[j];
+        mags.push_back(std::hypot(d.x, d.y));
+        xs.push_back(d.x);
+        ys.push_back(d.y);
+      }
+      if (mags.size() >= 4 && median_of(mags) <= still) {
+        o = positions_[i] - reference_[i] - median_point(xs, ys);
+        const float m = std::hypot(o.x, o.y);
+        stands_off = m >= off && m < options_.lost_fraction * spacing_ && (r.frames == 0 || dist(o, r.first) <= still);
+      }
+    }
+    if (!stands_off) {
+      r = {};
+      continue;
+    }
+    if (r.frames == 0) r.first = o;
+    ++r.frames;
+    r.sum += o;
+    if (r.frames < options_.repair_frames) continue;
+    const auto d = detector_.refine(grey, positions_[i], 1.f, radius_);
+    if (!d || !clean_edge(*d)) continue;  // clutter beside it: wait (the run goes on)
+    // A reference off its marker's rest position is off its lattice site too: the repaired one must come nearer the
+    // site (a track drifting onto a round spot of the scene beside its marker leaves it).
+    const cv::Point2f to = reference_[i] + r.sum * (1.f / static_cast<float>(r.frames));
+    cv::Point2f site;
+    if (!lattice_site(reference_, reference_[i], i, basis_[0], basis_[1], spacing_, site) ||
+        dist(to, site) > options_.lattice_fraction * spacing_ || dist(to, site) > dist(reference_[i], site)) {
+      r = {};
+      continue;
+    }
+    reference_[i] = to;
+    r = {};
+    changed = true;
+  }
+  if (changed) ++marker_set_version_;
 }
 
 }  // namespace tactile::tracking

@@ -61,9 +61,9 @@ void print_bin(const char* name, const Bin& b, long total_visible) {
 // the remaining position noise of tracked markers, tracked markers replaced by the consistency check, filled
 // (untracked) markers, spurious reference markers (removed); what remains is the markers missing from the
 // reference. Every stage split by cells inside / outside the hull of the reference markers (extrapolated).
-constexpr int kStages = 6;
+constexpr int kStages = 7;
 const char* const kStageName[kStages] = {
-    "pipeline field", "+ tracks > 1 px off set true", "+ all tracked set true", "+ replaced (outlier) set true",
+    "pipeline field", "+ tracks > 1 px off set true", "+ tracked: true reference", "+ all tracked set true", "+ replaced (outlier) set true",
     "+ filled set true", "+ spurious removed"};
 struct EpisodeFields {
   uint64_t version = 0;
@@ -75,6 +75,7 @@ struct EpisodeFields {
   int worst_cell_rc = -1, worst_cell_frame = -1;
   int lost_run_max = 0;
   std::vector<int> untracked_run;  // per reference marker, frames in a row untracked
+  std::vector<int> not_in_ref;     // per true marker, scored frames it was visible and not in the reference
 };
 struct FieldBreakdown {
   double se[kStages][2] = {};  // [stage][inside, outside]
@@ -183,9 +184,11 @@ struct FieldBreakdown {
     // interpolation, pipeline.cpp); a marker set to its truth becomes measured.
     std::vector<uint8_t> known(n);
     for (size_t i = 0; i < n; ++i) known[i] = trk[i] && fpos[i] == pos[i];
+    std::vector<uint8_t> at_truth(n, 0);
     auto set_true = [&](size_t i) {
       d[i] = true_disp(i);
       known[i] = 1;
+      at_truth[i] = 1;
     };
     Field st[kStages];
     st[0] = field;
@@ -195,16 +198,20 @@ struct FieldBreakdown {
       if (std::hypot(pos[i].x - t.marker_px[j].x, pos[i].y - t.marker_px[j].y) > k640) set_true(i);
     }
     ef.all.apply_displacements(d, known, st[1]);
-    for (size_t i = 0; i < n; ++i)
-      if (match[i] >= 0 && trk[i] && fpos[i] == pos[i]) set_true(i);
+    for (size_t i = 0; i < n; ++i)  // 2: the measured tracks' displacements from their true marker's rest position
+      if (match[i] >= 0 && known[i] && !at_truth[i])
+        d[i] = pos[i] - t.marker_ref_px[static_cast<size_t>(match[i])];
     ef.all.apply_displacements(d, known, st[2]);
     for (size_t i = 0; i < n; ++i)
-      if (match[i] >= 0 && trk[i]) set_true(i);
+      if (match[i] >= 0 && trk[i] && fpos[i] == pos[i]) set_true(i);
     ef.all.apply_displacements(d, known, st[3]);
     for (size_t i = 0; i < n; ++i)
-      if (match[i] >= 0) set_true(i);
+      if (match[i] >= 0 && trk[i]) set_true(i);
     ef.all.apply_displacements(d, known, st[4]);
-    ef.matched.apply_displacements(d, st[5]);
+    for (size_t i = 0; i < n; ++i)
+      if (match[i] >= 0) set_true(i);
+    ef.all.apply_displacements(d, known, st[5]);
+    ef.matched.apply_displacements(d, st[6]);
     double fse = 0;
     for (size_t g = 0; g < field.size(); ++g) {
       const int o = ef.outside[g];
@@ -245,6 +252,8 @@ struct FieldBreakdown {
       const int i = track_of[j];
       if (i < 0) {
         ++nr;
+        ef.not_in_ref.resize(t.marker_px.size(), 0);
+        ++ef.not_in_ref[j];
         int nb = 0;
         for (size_t q = 0; q < t.marker_ref_px.size(); ++q) {
           const float dd = std::hypot(t.marker_ref_px[q].x - t.marker_ref_px[j].x, t.marker_ref_px[q].y - t.marker_ref_px[j].y);
@@ -444,6 +453,9 @@ int main(int argc, char** argv) {
       if (const char* v = std::getenv("DIAG_WIDE")) po.tracker.wide_fraction = static_cast<float>(std::atof(v));
       if (const char* v = std::getenv("DIAG_WIDE_NCC")) po.tracker.wide_ncc = static_cast<float>(std::atof(v));
       if (const char* v = std::getenv("DIAG_WIDE_FRAMES")) po.tracker.wide_frames = std::atoi(v);
+      if (const char* v = std::getenv("DIAG_REPAIR")) po.tracker.repair_frames = std::atoi(v);
+      if (const char* v = std::getenv("DIAG_REPAIR_PX")) po.tracker.repair_px = static_cast<float>(std::atof(v));
+      if (const char* v = std::getenv("DIAG_REPAIR_STILL")) po.tracker.repair_still_px = static_cast<float>(std::atof(v));
       if (const char* v = std::getenv("DIAG_REFMOTION"))
         po.tracker.max_reference_motion = static_cast<float>(std::atof(v));
       if (const char* v = std::getenv("DIAG_REFMISS"))
@@ -647,7 +659,33 @@ int main(int argc, char** argv) {
         fb.frame(ef, t, p.tracker(), match, r.field, truth_markers, static_cast<int>(f), lead_in, ep);
       }
       fb.end_episode(ef, std::string(event_name(ep.label)), s);
+      if (std::getenv("DIAG_NOTREF"))  // true markers visible but never in the reference, by episode
+        for (size_t j = 0; j < ef.not_in_ref.size(); ++j)
+          if (ef.not_in_ref[j] >= 5)
+            std::printf("  notref %s seed %llu true marker %zu rest (%.1f, %.1f) frames %d; last frame: contrast %.1f seen %.2f "
+                        "surround dark %.2f\n",
+                        std::string(event_name(ep.label)).c_str(), static_cast<unsigned long long>(s), j,
+                        ep.truth.front().marker_ref_px[j].x, ep.truth.front().marker_ref_px[j].y, ef.not_in_ref[j],
+                        ep.truth.back().marker_contrast[j], ep.truth.back().marker_seen_fraction[j],
+                        ep.truth.back().marker_surround_dark[j]);
       fb.probe_reference(ep, p.tracker(), match, lead_in);
+      if (std::getenv("DIAG_REFERR")) {  // reference markers off their true rest position at the episode's end
+        const auto ref = p.tracker().reference();
+        const auto& t = ep.truth.back();
+        for (size_t i = 0; i < ref.size() && i < match.size(); ++i) {
+          if (match[i] < 0) continue;
+          const cv::Point2f e = ref[i] - t.marker_ref_px[static_cast<size_t>(match[i])];
+          const auto& tr = p.tracker();
+          const auto d = tr.detector().refine(ep.images[static_cast<size_t>(lead_in - 1)], ref[i], 1.f, tr.marker_radius());
+          const bool clean = d && d->edge_rays >= 20 && d->edge_rms <= 0.03f * tr.marker_radius();
+          if (i < first_count)
+            std::printf("  refclean %d err %.2f\n", clean ? 1 : 0, std::hypot(e.x, e.y));
+          if (std::hypot(e.x, e.y) > 0.5f * static_cast<float>(cfg.sensor.width) / 640.f)
+            std::printf("  referr %s seed %llu marker %zu%s at (%.1f, %.1f) off (%.2f, %.2f) tracked frames %d clean %d\n",
+                        std::string(event_name(ep.label)).c_str(), static_cast<unsigned long long>(s), i,
+                        i >= first_count ? " adopted" : "", ref[i].x, ref[i].y, e.x, e.y, i < cnt.size() ? cnt[i] : 0, clean);
+        }
+      }
       for (size_t i = 0; i < cnt.size(); ++i) {
         if (cnt[i] < 10) continue;
         const double ax = mx[i] / cnt[i], ay = my[i] / cnt[i];

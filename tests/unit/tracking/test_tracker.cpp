@@ -1129,3 +1129,88 @@ TEST(Tracker, KeepsAMarkerTouchedByDarkClutterTracked) {
     }
   }
 }
+
+TEST(Tracker, RepairsAReferenceTakenOnASceneSpot) {
+  // A marker hidden while the reference is taken (glare, a dark patch behind it), with a marker-like spot of the scene
+  // 3 px beside it (within the lattice test's tolerance): the spot is taken as the marker. Then the spot moves away and
+  // the marker shows; the gel stays still. The track goes to the marker, and its displacement departs from its still
+  // neighbours' by the reference's error: with repair_frames the reference is moved onto the marker after 3 frames (a
+  // clean edge, the same offset each frame, nearer its lattice site) and the field is flat again; without, the 3 px
+  // error stays in the field.
+  synth::Scene s({640, 480}, 6, false);
+  const size_t target = 97;
+  const cv::Point2f at = s.reference[target];
+  const cv::Point2f spot = at + cv::Point2f(3.f, 0.f);
+  for (int frames : {3, 0}) {
+    PipelineOptions po;
+    po.tracker.repair_frames = frames;
+    Pipeline p(po);
+    std::vector<uint8_t> hidden(s.reference.size(), 0);
+    hidden[target] = 1;
+    for (int f = 0; f < 10; ++f) {
+      cv::Mat img = s.render(synth::none(), {}, 1.f, 0.6f, 2.f, 900 + f, hidden);
+      draw_spot(img, spot, 6.f, 20);
+      p.process(img);
+    }
+    ASSERT_TRUE(p.tracker().has_reference());
+    const auto m = match_reference(p.tracker(), s, 6.f);
+    const auto it = std::find(m.begin(), m.end(), static_cast<int>(target));
+    ASSERT_NE(it, m.end());
+    const auto i = static_cast<size_t>(it - m.begin());
+    const cv::Point2f before = p.tracker().reference()[i];
+    const float error_before = std::hypot(before.x - at.x, before.y - at.y);
+    ASSERT_GT(error_before, 2.f) << "the spot must stand for the marker";
+    FrameResult r;
+    for (int f = 10; f < 18; ++f) p.process(s.render(synth::none(), {}, 1.f, 0.6f, 2.f, 900 + f), r);
+    const cv::Point2f after = p.tracker().reference()[i];
+    const float error_after = std::hypot(after.x - at.x, after.y - at.y);
+    float largest = 0;
+    for (size_t g = 0; g < r.field.size(); ++g) largest = std::max(largest, std::hypot(r.field.dx[g], r.field.dy[g]));
+    std::printf("repair_frames %d: reference %.2f px off its marker, then %.2f; largest field cell %.2f px\n", frames,
+                error_before, error_after, largest);
+    ASSERT_TRUE(p.tracker().tracked()[i]);
+    if (frames > 0) {
+      EXPECT_LT(error_after, 0.3f);
+      EXPECT_LT(largest, 0.3f);
+    } else {
+      EXPECT_EQ(after, before);
+      EXPECT_GT(largest, 2.f);
+    }
+  }
+}
+
+TEST(Tracker, AdoptsAMarkerOnceItsLastEstimatesAreSteady) {
+  // A marker hidden while the reference was taken, found in its hole with rest estimates 1.2, 0.8, 0.4 px off its site
+  // in the first frames (as clutter moving off it pulls them), then on it: the run as a whole is not steady within
+  // adopt_fast_px, its last 5 estimates are. With adopt_slide_fraction it is adopted after 8 frames, at the marker;
+  // without, it waits for reference_frames (10) estimates.
+  synth::Scene s({320, 240}, 6, false);
+  const size_t target = 62;
+  std::vector<uint8_t> hidden(s.reference.size(), 0);
+  hidden[target] = 1;
+  const cv::Point2f at = s.reference[target];
+  for (float slide : {0.1f, 0.f}) {
+    PipelineOptions po;
+    po.tracker.adopt_slide_fraction = slide;
+    Pipeline p(po);
+    for (int f = 0; f < 10; ++f) p.process(s.render(synth::none(), {f, -f}, 1.f, 0.6f, 2.f, 100 + f, hidden));
+    ASSERT_TRUE(p.tracker().has_reference());
+    ASSERT_EQ(match_reference(p.tracker(), s, 3.f).size(), p.tracker().reference().size());
+    const size_t before = p.tracker().reference().size();
+    for (int f = 0; f < 8; ++f) {
+      const float off = std::max(0.f, 1.2f - 0.4f * static_cast<float>(f));
+      const auto motion = [at, off](cv::Point2f q) {
+        return std::hypot(q.x - at.x, q.y - at.y) < 1.f ? cv::Point2f(off, 0.f) : cv::Point2f(0.f, 0.f);
+      };
+      p.process(s.render(motion, {10 + f, -10 - f}, 1.f, 0.6f, 2.f, 200 + f));
+    }
+    const auto ref = p.tracker().reference();
+    std::printf("adopt_slide_fraction %.1f: %zu adopted\n", slide, ref.size() - before);
+    if (slide > 0) {
+      ASSERT_EQ(ref.size(), before + 1);
+      EXPECT_LT(std::hypot(ref.back().x - at.x, ref.back().y - at.y), 0.2f);
+    } else {
+      EXPECT_EQ(ref.size(), before);
+    }
+  }
+}

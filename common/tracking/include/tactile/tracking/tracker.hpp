@@ -229,6 +229,27 @@ struct TrackerOptions {
   float wide_fraction = 0.75f;
   float wide_ncc = 0.93f;
   int wide_frames = 3;
+  /// Reference repair: a marker whose reference position is off its marker's rest position (a spot of the scene
+  /// taken for it while the reference was taken, or beside it then; an adoption beside one) shows a displacement its
+  /// neighbours do not have for as long as the gel stands. Where at least 4 of its `neighbours` nearest are tracked, in
+  /// the field, and within repair_still_px (x width / 640, median) of their references, a tracked marker that steps
+  /// less than that per frame and departs from their median displacement by repair_px (x width / 640) or more (less
+  /// than lost_fraction spacings) by the same offset (within repair_still_px) for repair_frames frames in a row, its
+  /// blob a clean edge circle (20 of 24 rays, RMS at most 0.03 r), has its reference moved by the mean offset, if that
+  /// brings it nearer its lattice site and within lattice_fraction spacings of it (a track that drifted onto a round
+  /// scene spot beside its marker goes away from the site: without this test, 5 swapped marker-frames at 320x240;
+  /// marker_set_version() increases, reference_version() does not). Measured (640x480 field RMSE, see
+  /// docs/tracking.md): 0.280 -> 0.273 px; repair_px 0.6 / 0.75 / 1.0: 0.266 / 0.267 / 0.267 px with adopt_slide_fraction;
+  /// repair_frames 2 / 3 / 5: 0.267 / 0.267 / 0.271. 0 frames: off.
+  int repair_frames = 3;
+  float repair_px = 1.0f;
+  float repair_still_px = 0.25f;
+  /// A hole's marker whose rest estimates on a still gel are not steady as a whole (the first ones pulled by clutter that
+  /// then moved on) is adopted when its last adopt_fast_frames estimates are (within adopt_fast_px of their mean) and
+  /// that mean lies within this fraction of the spacing of its lattice site, at that mean. Tighter than lattice_fraction:
+  /// clutter standing beside a marker gives steady estimates too (320x240 slip: a blob 0.12 spacings off its site,
+  /// adopted and swapped for 23 frames at 0.15). 640x480: 98.30 -> 98.35 % tracked, field 0.273 -> 0.267 px. 0: off.
+  float adopt_slide_fraction = 0.1f;
 };
 
 struct TrackingStats {
@@ -341,6 +362,7 @@ class MarkerTracker {
   void remember();
   bool slides_over_still_gel(size_t i) const;
   int search_wide(const cv::Mat& grey);
+  void repair_references(const cv::Mat& grey);
 
   TrackerOptions options_;
   MarkerDetector detector_;
@@ -399,6 +421,13 @@ class MarkerTracker {
   };
   std::vector<Lead> leads_;
   std::vector<uint8_t> banded_;  // kept in the last frame for moving with its neighbours (coherent_neighbours)
+  // Reference repair (TrackerOptions::repair_frames): per marker, frames in a row it stood off its still neighbours,
+  // the offset in the first of them and the sum of the offsets.
+  struct Repair {
+    int frames = 0;
+    cv::Point2f first{0, 0}, sum{0, 0};
+  };
+  std::vector<Repair> repair_;
 };
 
 }  // namespace tactile::tracking

@@ -1352,6 +1352,15 @@ int MarkerTracker::check_consistency(const cv::Mat& grey) {
       checks_[i].check = MarkerCheck::Refound;
       continue;
     }
+    if (excused && options_.excused_edge_px > 0 && resid[i] > options_.excused_edge_px * static_cast<float>(image_size_.width) / 640.f &&
+        edge_mismatch(i, detector_.refine(grey, positions_[i], 1.f, radius_))) {
+      // Off its fit, excused by its neighbours' spread (a steep field), but its blob's edge radius is not its marker's:
+      // a round spot of the scene the track has taken, which the spread of a twisting or pressed patch hides.
+      field_positions_[i] = fit[i];
+      ++outliers;
+      checks_[i].check = MarkerCheck::Replaced;
+      continue;
+    }
     if (!excused && !far && !slides && options_.trusted_edge_radius > 0 && i < edge_r_.size() && edge_r_[i] > 0 &&
         !(options_.trusted_ncc > 0 && score_[i] >= options_.trusted_ncc)) {
       // Off its neighbours' fit and not a clean disc by its correlation, but its blob shows the marker's own edge: a

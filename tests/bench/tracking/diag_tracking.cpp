@@ -5,7 +5,12 @@
 // DIAG_REFMOTION, DIAG_REFMISS, DIAG_ADOPT_FAST, DIAG_ADOPT_FAST_PX
 // the detector's and tracker's options, DIAG_SMOOTH the interpolation's smoothing; DIAG_CLASS=name one event class, DIAG_SEED=s one episode; DIAG_TRACE=1 prints every frame's
 // status and counts, DIAG_SPURIOUS=1 the reference markers (and adopted ones) that stand for no true marker,
-// DIAG_OFF=px the tracked markers more than px off their true marker, per frame.
+// DIAG_OFF=px the tracked markers more than px off their true marker, per frame; DIAG_REFERR=1 the reference markers
+// off their true rest position at each episode's end; DIAG_NOTREF=1 the visible true markers never in the reference;
+// DIAG_DISPERR=px the tracks in the field whose displacement is more than px off, by marker; DIAG_REPAIR,
+// DIAG_REPAIR_PX, DIAG_REPAIR_STILL, DIAG_SLIDE, DIAG_EXCUSED_EDGE set the reference repair, adopt_slide_fraction and
+// excused_edge_px. Always printed: the tracked marker-frames by their check (displacement errors of the track and of
+// its field position).
 //  - reference: true visible markers missing from it, spurious reference markers;
 //  - tracked % of visible, broken down by why a visible marker was not tracked;
 //  - position error by condition (clutter around the dot, object behind it, seen fraction), bias vs noise;
@@ -414,6 +419,9 @@ int main(int argc, char** argv) {
   long field_cells = 0;
   std::vector<std::pair<double, double>> bias;  // per (episode, marker): |mean error|, rms residual
   std::map<std::string, long> swap_where;
+  std::map<std::string, std::array<double, 3>> by_check;  // count, squared displacement error of track, of field pos
+  std::map<std::string, std::vector<float>> by_check_err;  // the track's displacement errors
+  std::map<std::string, std::array<double, 5>> disp_err_list;  // DIAG_DISPERR: frames, sums of errors, last frame
   FieldBreakdown fb;
   double process_s = 0;
   long processed = 0;
@@ -454,6 +462,8 @@ int main(int argc, char** argv) {
       if (const char* v = std::getenv("DIAG_WIDE_NCC")) po.tracker.wide_ncc = static_cast<float>(std::atof(v));
       if (const char* v = std::getenv("DIAG_WIDE_FRAMES")) po.tracker.wide_frames = std::atoi(v);
       if (const char* v = std::getenv("DIAG_REPAIR")) po.tracker.repair_frames = std::atoi(v);
+      if (const char* v = std::getenv("DIAG_EXCUSED_EDGE")) po.tracker.excused_edge_px = static_cast<float>(std::atof(v));
+      if (const char* v = std::getenv("DIAG_SLIDE")) po.tracker.adopt_slide_fraction = static_cast<float>(std::atof(v));
       if (const char* v = std::getenv("DIAG_REPAIR_PX")) po.tracker.repair_px = static_cast<float>(std::atof(v));
       if (const char* v = std::getenv("DIAG_REPAIR_STILL")) po.tracker.repair_still_px = static_cast<float>(std::atof(v));
       if (const char* v = std::getenv("DIAG_REFMOTION"))
@@ -563,6 +573,30 @@ int main(int argc, char** argv) {
               myy[ui] += ey * ey;
               ++cnt[ui];
             }
+          }
+          if (tracked) {  // tracked markers by their check: displacement errors of the track and of the field position
+            const auto ui = static_cast<size_t>(i);
+            const auto fpos = p.tracker().field_positions();
+            const cv::Point2f td = t.marker_px[j] - t.marker_ref_px[j];
+            const cv::Point2f de = pos[ui] - ref[ui] - td, ef2 = fpos[ui] - ref[ui] - td;
+            std::string key(check_name(p.tracker().checks()[ui].check));
+            if (!(fpos[ui] == pos[ui]) && p.tracker().checks()[ui].check == MarkerCheck::Tracked) key = "tracked, out (weak)";
+            auto& a = by_check[key];
+            a[0] += 1;
+            a[1] += de.x * de.x + de.y * de.y;
+            a[2] += ef2.x * ef2.x + ef2.y * ef2.y;
+            by_check_err[key].push_back(std::hypot(de.x, de.y));
+            if (const char* v = std::getenv("DIAG_DISPERR"))  // tracks in the field whose displacement is this far off
+              if (fpos[ui] == pos[ui] && std::hypot(de.x, de.y) > std::atof(v)) {
+                auto& a2 = disp_err_list[std::string(event_name(ep.label)) + " " + std::to_string(s) + " marker " +
+                                         std::to_string(i) + " " + key];
+                const cv::Point2f pe = pos[ui] - t.marker_px[j], re = ref[ui] - t.marker_ref_px[j];
+                a2[0] += 1;
+                a2[1] += std::hypot(de.x, de.y);
+                a2[2] += std::hypot(pe.x, pe.y);
+                a2[3] += std::hypot(re.x, re.y);
+                a2[4] = std::max(a2[4], static_cast<double>(f));
+              }
           }
           if (const char* v = std::getenv("DIAG_OFF"))  // tracked markers more than this (px) off their true marker
             if (tracked && e > std::atof(v))
@@ -680,6 +714,9 @@ int main(int argc, char** argv) {
           const bool clean = d && d->edge_rays >= 20 && d->edge_rms <= 0.03f * tr.marker_radius();
           if (i < first_count)
             std::printf("  refclean %d err %.2f\n", clean ? 1 : 0, std::hypot(e.x, e.y));
+          else
+            std::printf("  adoptederr %s %llu marker %zu err %.2f\n", std::string(event_name(ep.label)).c_str(),
+                        static_cast<unsigned long long>(s), i, std::hypot(e.x, e.y));
           if (std::hypot(e.x, e.y) > 0.5f * static_cast<float>(cfg.sensor.width) / 640.f)
             std::printf("  referr %s seed %llu marker %zu%s at (%.1f, %.1f) off (%.2f, %.2f) tracked frames %d clean %d\n",
                         std::string(event_name(ep.label)).c_str(), static_cast<unsigned long long>(s), i,
@@ -729,6 +766,22 @@ int main(int argc, char** argv) {
   std::printf("swaps %ld: on another marker %ld, during fast motion (> 0.15 spacing/frame) %ld\n", swaps, swap_identity,
               swap_fast);
   for (const auto& [w, n] : swap_where) std::printf("  swap %-70s %ld\n", w.c_str(), n);
+  for (const auto& [k, a] : disp_err_list)
+    std::printf("  disperr %-50s frames %3.0f (last %3.0f): displacement error %.2f = position %.2f + reference %.2f (means)\n",
+                k.c_str(), a[0], a[4], a[1] / a[0], a[2] / a[0], a[3] / a[0]);
+  std::printf("tracked marker-frames by check: count, displacement RMS error of the track | of its field position (px)\n");
+  for (const auto& [k, a] : by_check)
+  {
+    auto& v = by_check_err[k];
+    std::sort(v.begin(), v.end());
+    const auto pct = [&](double q) { return v.empty() ? 0.f : v[static_cast<size_t>(q * static_cast<double>(v.size() - 1))]; };
+    double big = 0;
+    for (float e : v) big += e > 2.f ? static_cast<double>(e) * e : 0.0;
+    std::printf("  %-22s %7.0f  %.3f | %.3f   track's error p50 %.2f p90 %.2f p99 %.2f, share of its squared error "
+                "from errors > 2 px %.0f %%\n",
+                k.c_str(), a[0], std::sqrt(a[1] / std::max(1.0, a[0])), std::sqrt(a[2] / std::max(1.0, a[0])), pct(0.5),
+                pct(0.9), pct(0.99), 100 * big / std::max(1e-9, a[1]));
+  }
   for (const auto& [n, s] : per_class_score)
     std::printf("  class %-20s median %.3f field RMSE %.3f tracked %.2f %% swaps %ld\n", n.c_str(), s.median_error(),
                 s.field_marker_rmse(), 100 * s.tracked_fraction(), s.swaps);

@@ -117,8 +117,10 @@ TEST(SimRegression, AllClassesAt640Typical) {
   // 0a90a0d: field RMSE 0.403 px, 97.70 % tracked, 0 swaps (before: 0.420 px, 96.83 %).
   // Seen 2026-12-22, the day's changes merged (radial edges, edge-tested re-acquisition, edge radii; adoption on a
   // moving gel and beyond the lattice's edge): median 0.062 px, field RMSE 0.280 px, 98.295 % tracked, 0 swaps.
-  EXPECT_LE(total.field_marker_rmse(), 0.29);
-  EXPECT_GE(total.tracked_fraction(), 0.980);
+  // 2026-12-22 (session 10): reference repair at rest, adoption on the last steady estimates, excused tracks on a spot
+  // of another edge radius replaced: 0.062 px, 0.258 px, 98.353 %, 0.
+  EXPECT_LE(total.field_marker_rmse(), 0.27);
+  EXPECT_GE(total.tracked_fraction(), 0.982);
   EXPECT_LE(total.swaps, 0);
 }
 

@@ -1214,3 +1214,44 @@ TEST(Tracker, AdoptsAMarkerOnceItsLastEstimatesAreSteady) {
     }
   }
 }
+
+TEST(Tracker, ReplacesAnExcusedTrackOnASpotOfAnotherSize) {
+  // A twisting patch (a steep field: the neighbours' own fits are 2-3 px off, so their spread excuses a track as far off
+  // its fit). Its centre marker is hidden from frame 4 on, and a dark spot of the scene larger than a marker (radius 8
+  // against 6) moves with the gel 3 px beside it: the track takes the spot, 4-5 px off its fit. Excused, it stays in
+  // the field; with excused_edge_px its blob's edge radius, not its marker's, puts the fit there instead.
+  synth::Scene s({640, 480}, 6, false);
+  const size_t target = 97;
+  const cv::Point2f at = s.reference[target];
+  const auto twist = [at](float a) { return synth::contact(at, 30.f, {3.f * a, 0.f}, 0.35f * a); };
+  for (float px : {1.f, 0.f}) {
+    TrackerOptions o;
+    o.excused_edge_px = px;
+    const auto ref = referenced(s, o);
+    Pipeline& p = *ref.pipeline;
+    ASSERT_GE(ref.index_of(target), 0);
+    const auto i = static_cast<size_t>(ref.index_of(target));
+    std::vector<uint8_t> hidden(s.reference.size(), 0);
+    int replaced = 0, in_field = 0;
+    for (int f = 1; f <= 10; ++f) {
+      const float a = std::min(1.f, static_cast<float>(f) / 6.f);
+      const auto motion = twist(a);
+      hidden[target] = f >= 4;
+      cv::Mat img = s.render(motion, {}, 1.f, 0.6f, 2.f, 1000 + f, hidden);
+      const cv::Point2f truth = at + motion(at);
+      if (f >= 4) draw_spot(img, truth + cv::Point2f(3.f, 0.f), 8.f, 20);
+      p.process(img);
+      if (f < 7) continue;
+      const auto c = p.tracker().checks()[i];
+      const auto pos = p.tracker().positions()[i];
+      ASSERT_TRUE(p.tracker().tracked()[i]);
+      EXPECT_GT(std::hypot(pos.x - truth.x, pos.y - truth.y), 2.f) << "the track is on the spot, frame " << f;
+      EXPECT_LE(c.residual, 3.f * c.spread) << "excused, frame " << f;
+      replaced += c.check == MarkerCheck::Replaced;
+      in_field += p.tracker().field_positions()[i] == pos;
+    }
+    std::printf("excused_edge_px %.1f: frames 7-10 replaced %d, in the field %d\n", px, replaced, in_field);
+    EXPECT_EQ(replaced, px > 0 ? 4 : 0);
+    EXPECT_EQ(in_field, px > 0 ? 0 : 4);
+  }
+}

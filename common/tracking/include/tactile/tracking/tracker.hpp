@@ -181,6 +181,13 @@ struct TrackerOptions {
   /// (Detection::score) is at least this: a clean marker is measured better than the fit predicts it where the
   /// field is steeper than the fit. 0: off (replaced as before).
   float trusted_ncc = 0.9f;
+  /// A track more than this (px x width / 640) off its neighbours' fit but excused by their spread (3 x their own
+  /// residuals: a steep field, where the fit is off too) is replaced by the fit in the field when its blob's edge radius
+  /// differs from its marker's by more than kept_edge_radius: a round spot of the scene taken by the track, which a
+  /// twisting or pressed patch's spread excuses (640x480 rotational slip seed 1001: a track 4-6 px off its marker for
+  /// 15 frames, 2-4.5 px off its fit). 640x480 field RMSE 0.267 -> 0.258 px at 0.4 / 0.8 / 1.0 px, 0.259 at 1.5 / 2.5;
+  /// 320x240 slip unchanged (0.162 px). Costs one refine per such track. 0: off.
+  float excused_edge_px = 1.0f;
   /// Likewise, a track the consistency check would replace stays in the field (Trusted) when its blob shows a clean edge
   /// circle (20 of 24 rays or more, RMS at most 0.03 r) whose radius is within this fraction of its marker's (measured
   /// when it joined the reference, see kept_edge_radius): the marker's own edge, which clutter biasing the track would

@@ -522,13 +522,13 @@ void MarkerTracker::finish_reference(const cv::Mat& grey) {
 }
 
 void MarkerTracker::measure_edge_radii(const cv::Mat& grey, size_t first) {
-  // Each marker's edge radius (the radial edges' circle) where its edge is clean in this frame (clean_edge); 0
-  // (unknown) otherwise.
+  // Each marker's edge radius (the radial edges' circle) where its edge is clean in this frame (clean_edge); -1 (not
+  // clean: unknown, and a spot of the scene may stand for the marker) otherwise.
   edge_r_.resize(reference_.size(), 0.f);
   if (options_.kept_edge_radius <= 0 && options_.trusted_edge_radius <= 0) return;
   for (size_t i = first; i < reference_.size(); ++i) {
     const auto d = detector_.refine(grey, positions_[i], 1.f, radius_);
-    edge_r_[i] = d && clean_edge(*d) ? d->edge_radius : 0.f;
+    edge_r_[i] = d && clean_edge(*d) ? d->edge_radius : -1.f;
   }
 }
 
@@ -1371,7 +1371,8 @@ int MarkerTracker::check_consistency(const cv::Mat& grey) {
         continue;
       }
     }
-    if (!excused && !far && !slides && options_.trusted_ncc > 0 && score_[i] >= options_.trusted_ncc) {
+    if (!excused && !far && !slides && options_.trusted_ncc > 0 && score_[i] >= options_.trusted_ncc &&
+        !(i < edge_r_.size() && edge_r_[i] < 0)) {
       // Off its neighbours' fit, but a clean disc where it was found: the marker is measured, the fit is what
       // departs (beside a thin edge pressed into the gel the field changes by 7-12 px over one spacing, and correct
       // tracks correlating at 0.9-1.0, 0.02-0.3 px from their markers, were left to the spline). Clutter that biases
@@ -1655,6 +1656,7 @@ void MarkerTracker::repair_references(const cv::Mat& grey) {
       continue;
     }
     reference_[i] = to;
+    if (i < edge_r_.size() && edge_r_[i] != 0) edge_r_[i] = d->edge_radius;  // measured (kept_edge_radius): now known
     r = {};
     changed = true;
   }

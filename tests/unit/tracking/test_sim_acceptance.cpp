@@ -118,7 +118,8 @@ TEST(SimRegression, AllClassesAt640Typical) {
   // Seen 2026-12-22, the day's changes merged (radial edges, edge-tested re-acquisition, edge radii; adoption on a
   // moving gel and beyond the lattice's edge): median 0.062 px, field RMSE 0.280 px, 98.295 % tracked, 0 swaps.
   // 2026-12-22 (session 10): reference repair at rest, adoption on the last steady estimates, excused tracks on a spot
-  // of another edge radius replaced: 0.062 px, 0.258 px, 98.353 %, 0.
+  // of another edge radius replaced, no trust over the fit without a clean reference edge: 0.062 px, 0.255 px,
+  // 98.353 %, 0.
   EXPECT_LE(total.field_marker_rmse(), 0.27);
   EXPECT_GE(total.tracked_fraction(), 0.982);
   EXPECT_LE(total.swaps, 0);

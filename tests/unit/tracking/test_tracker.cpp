@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <memory>
 #include <numeric>
 #include <random>
@@ -105,6 +106,22 @@ std::vector<float> refine_errors(const cv::Mat& img, const std::vector<cv::Point
     if (d) err.push_back(std::hypot(d->position.x - c.x, d->position.y - c.y));
   }
   return err;
+}
+
+// The reference taken on a still scene with marker `target` hidden and `spot` (a function drawing a spot of the scene
+// into the frame) standing beside it; the reference index standing for the marker, or -1 if none is within 6 px.
+int reference_with_spot(Pipeline& p, const synth::Scene& s, size_t target, const std::function<void(cv::Mat&)>& spot) {
+  std::vector<uint8_t> hidden(s.reference.size(), 0);
+  hidden[target] = 1;
+  for (int f = 0; f < 10; ++f) {
+    cv::Mat img = s.render(synth::none(), {}, 1.f, 0.6f, 2.f, 900 + f, hidden);
+    spot(img);
+    p.process(img);
+  }
+  if (!p.tracker().has_reference()) return -1;
+  const auto m = match_reference(p.tracker(), s, 6.f);
+  const auto it = std::find(m.begin(), m.end(), static_cast<int>(target));
+  return it == m.end() ? -1 : static_cast<int>(it - m.begin());
 }
 
 }  // namespace
@@ -1145,18 +1162,9 @@ TEST(Tracker, RepairsAReferenceTakenOnASceneSpot) {
     PipelineOptions po;
     po.tracker.repair_frames = frames;
     Pipeline p(po);
-    std::vector<uint8_t> hidden(s.reference.size(), 0);
-    hidden[target] = 1;
-    for (int f = 0; f < 10; ++f) {
-      cv::Mat img = s.render(synth::none(), {}, 1.f, 0.6f, 2.f, 900 + f, hidden);
-      draw_spot(img, spot, 6.f, 20);
-      p.process(img);
-    }
-    ASSERT_TRUE(p.tracker().has_reference());
-    const auto m = match_reference(p.tracker(), s, 6.f);
-    const auto it = std::find(m.begin(), m.end(), static_cast<int>(target));
-    ASSERT_NE(it, m.end());
-    const auto i = static_cast<size_t>(it - m.begin());
+    const int k = reference_with_spot(p, s, target, [&](cv::Mat& img) { draw_spot(img, spot, 6.f, 20); });
+    ASSERT_GE(k, 0);
+    const auto i = static_cast<size_t>(k);
     const cv::Point2f before = p.tracker().reference()[i];
     const float error_before = std::hypot(before.x - at.x, before.y - at.y);
     ASSERT_GT(error_before, 2.f) << "the spot must stand for the marker";
@@ -1253,5 +1261,52 @@ TEST(Tracker, ReplacesAnExcusedTrackOnASpotOfAnotherSize) {
     std::printf("excused_edge_px %.1f: frames 7-10 replaced %d, in the field %d\n", px, replaced, in_field);
     EXPECT_EQ(replaced, px > 0 ? 4 : 0);
     EXPECT_EQ(in_field, px > 0 ? 0 : 4);
+  }
+}
+
+TEST(Tracker, TrustsNoTrackOverItsFitWhereASpotStoodForItsMarker) {
+  // As in RepairsAReferenceTakenOnASceneSpot, a spot of the scene stands for a hidden marker while the reference is
+  // taken, 3 px beside it, but an uneven one (an ellipse: its edge is no clean circle). Then the marker shows and the
+  // whole gel moves at once (no rest to repair the reference at): the track, on the marker, clean, is 3 px off its
+  // neighbours' fit by its reference's error. Trusted for its correlation it would put that error into the field;
+  // since the marker's edge was not clean when it joined the reference, the fit stands in for it. Without the edge
+  // radii measured (kept_edge_radius and trusted_edge_radius 0) it is trusted as before.
+  synth::Scene s({640, 480}, 6, false);
+  const size_t target = 97;
+  const cv::Point2f at = s.reference[target];
+  const cv::Point2f spot = at + cv::Point2f(3.f, 0.f);
+  for (bool radii : {true, false}) {
+    PipelineOptions po;
+    if (!radii) po.tracker.kept_edge_radius = po.tracker.trusted_edge_radius = 0.f;
+    Pipeline p(po);
+    const int k = reference_with_spot(p, s, target, [&](cv::Mat& img) {
+      cv::ellipse(img, cv::Point(cvRound(spot.x * 16), cvRound(spot.y * 16)), cv::Size(7 * 16, 5 * 16), 0, 0, 360,
+                  cv::Scalar(20), -1, cv::LINE_AA, 4);
+    });
+    ASSERT_GE(k, 0);
+    const auto i = static_cast<size_t>(k);
+    const cv::Point2f ref = p.tracker().reference()[i];
+    ASSERT_GT(std::hypot(ref.x - at.x, ref.y - at.y), 2.f) << "the spot must stand for the marker";
+    MarkerCheck check = MarkerCheck::Filled;
+    cv::Point2f truth, pos, fpos;
+    for (int f = 1; f <= 6; ++f) {
+      const cv::Point2f u(1.5f * static_cast<float>(f), 0.f);
+      p.process(s.render([u](cv::Point2f) { return u; }, {}, 1.f, 0.6f, 2.f, 950 + f));
+      truth = at + u;
+      check = p.tracker().checks()[i].check;
+      pos = p.tracker().positions()[i];
+      fpos = p.tracker().field_positions()[i];
+    }
+    std::printf("edge radii %d: check %s, track %.2f px from its marker, field displacement %.2f px off\n", radii,
+                std::string(check_name(check)).c_str(), std::hypot(pos.x - truth.x, pos.y - truth.y),
+                std::hypot((fpos - ref).x - (truth - at).x, (fpos - ref).y - (truth - at).y));
+    ASSERT_TRUE(p.tracker().tracked()[i]);
+    EXPECT_LT(std::hypot(pos.x - truth.x, pos.y - truth.y), 0.3f);
+    if (radii) {
+      EXPECT_EQ(check, MarkerCheck::Replaced);
+      EXPECT_LT(std::hypot((fpos - ref).x - (truth - at).x, (fpos - ref).y - (truth - at).y), 0.5f);
+    } else {
+      EXPECT_EQ(check, MarkerCheck::Trusted);
+    }
   }
 }

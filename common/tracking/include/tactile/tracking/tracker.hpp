@@ -179,7 +179,10 @@ struct TrackerOptions {
   /// A tracked marker that the consistency check would replace (off its neighbours' fit, but less than
   /// lost_fraction spacings, and not sliding over a still gel) stays in the field when its disc correlation
   /// (Detection::score) is at least this: a clean marker is measured better than the fit predicts it where the
-  /// field is steeper than the fit. 0: off (replaced as before).
+  /// field is steeper than the fit. Not for a marker whose edge was not clean when it joined the reference (measured for
+  /// kept_edge_radius / trusted_edge_radius): a spot of the scene may have stood for it then, and its reference be
+  /// several px off, which the track's correlation does not show (640x480 rotational slip seed 1001: 4.3 px off for 17
+  /// frames; field RMSE 0.258 -> 0.256 px, 320x240 unchanged). 0: off (replaced as before).
   float trusted_ncc = 0.9f;
   /// A track more than this (px x width / 640) off its neighbours' fit but excused by their spread (3 x their own
   /// residuals: a steep field, where the fit is off too) is replaced by the fit in the field when its blob's edge radius
@@ -392,7 +395,9 @@ class MarkerTracker {
   std::vector<uint8_t> was_tracked_;  // tracked_ of the frame before: positions_ - previous_ is a measured step
   std::vector<MarkerCheckInfo> checks_;
   std::vector<uint8_t> weak_;  // found by the relaxed tests only, in the last frame (relaxed_tracking)
-  std::vector<float> edge_r_;  // each marker's edge radius (radial edges) when it joined the reference, 0: unknown
+  // Each marker's edge radius (radial edges) when it joined the reference (or its reference was repaired); 0: not
+  // measured, -1: its edge was not clean then.
+  std::vector<float> edge_r_;
   std::vector<float> score_;  // disc correlation of each marker's detection in the last frame (0: not found)
   std::vector<std::vector<cv::Point2f>> history_;  // positions_ of the last drift_frames frames (a ring)
   size_t history_at_ = 0;                          // the oldest of them

@@ -1419,9 +1419,10 @@ int MarkerTracker::check_consistency(const cv::Mat& grey) {
       }
     }
   }
-  // Tracks found by the relaxed tests only (relaxed_tracking) keep their identity, but the clutter touching them biases
-  // their positions: they are left out of the field (their neighbours' fit there) and of their neighbours' fits above.
-  for (size_t i = 0; i < n; ++i) {
+  // Tracks found by the relaxed tests only (relaxed_tracking) keep their identity; the clutter touching them may bias
+  // their positions: they are left out of their neighbours' fits above, and, without relaxed_in_field, out of the field
+  // (their neighbours' fit there).
+  for (size_t i = 0; i < n && !options_.relaxed_in_field; ++i) {
     if (i < weak_.size() && weak_[i] && tracked_[i] && has_fit[i] && field_positions_[i] == positions_[i]) {
       field_positions_[i] = fit[i];
       ++outliers;

@@ -118,9 +118,9 @@ TEST(SimRegression, AllClassesAt640Typical) {
   // Seen 2026-12-22, the day's changes merged (radial edges, edge-tested re-acquisition, edge radii; adoption on a
   // moving gel and beyond the lattice's edge): median 0.062 px, field RMSE 0.280 px, 98.295 % tracked, 0 swaps.
   // 2026-12-22 (session 10): reference repair at rest, adoption on the last steady estimates, excused tracks on a spot
-  // of another edge radius replaced, no trust over the fit without a clean reference edge: 0.062 px, 0.255 px,
-  // 98.353 %, 0.
-  EXPECT_LE(total.field_marker_rmse(), 0.27);
+  // of another edge radius replaced, no trust over the fit without a clean reference edge, relaxed tracks in the
+  // field: 0.062 px, 0.253 px, 98.353 %, 0.
+  EXPECT_LE(total.field_marker_rmse(), 0.265);
   EXPECT_GE(total.tracked_fraction(), 0.982);
   EXPECT_LE(total.swaps, 0);
 }
@@ -205,7 +205,7 @@ TEST(SimRegression, TenThousandSlipFramesAt320) {
   // agreeing rays or more; with any number, 1 swap: a blob at the image's edge with 13).
   EXPECT_GE(total.tracked_fraction(), 0.99);    // the target (99.257 %)
   EXPECT_LE(total.median_error(), 0.1);         // the target
-  EXPECT_LE(total.field_marker_rmse(), 0.175);  // the target is 0.25
+  EXPECT_LE(total.field_marker_rmse(), 0.165);  // the target is 0.25 (0.152 px, 2026-12-22)
 }
 
 // A track that drifts onto a marker-sized dark dot of the scene behind an untouched gel inflates its

@@ -1112,11 +1112,16 @@ TEST(Tracker, TrustsATrackOffItsFitThatShowsItsMarkersEdge) {
 }
 
 TEST(Tracker, KeepsAMarkerTouchedByDarkClutterTracked) {
+  // A dark bar sliding past a marker 2 px from its edge: the detector's strict tests reject it. With relaxed_tracking
+  // the relaxed tests keep it tracked (in the field with relaxed_in_field, where the consistency check lets it, else
+  // left to its neighbours' fit there); without, the track is lost for some frames.
   synth::Scene s({320, 240}, 6, false);
   const size_t target = 62;
-  for (bool relaxed : {true, false}) {
+  for (int mode : {2, 1, 0}) {  // relaxed and in the field; relaxed, out of the field; not relaxed
+    const bool relaxed = mode > 0;
     TrackerOptions o;
     o.relaxed_tracking = relaxed;
+    o.relaxed_in_field = mode == 2;
     const auto ref = referenced(s, o);
     Pipeline& p = *ref.pipeline;
     ASSERT_GE(ref.index_of(target), 0);
@@ -1137,8 +1142,12 @@ TEST(Tracker, KeepsAMarkerTouchedByDarkClutterTracked) {
       in_field += p.tracker().tracked()[i] && pos == fpos;
       EXPECT_LT(std::hypot(pos.x - at.x, pos.y - at.y), 2.f) << "frame " << f;
     }
-    std::printf("relaxed_tracking %d: tracked in %d of 4 frames, in the field in %d\n", relaxed, tracked, in_field);
-    if (relaxed) {
+    std::printf("relaxed_tracking %d, relaxed_in_field %d: tracked in %d of 4 frames, in the field in %d\n", relaxed,
+                mode == 2, tracked, in_field);
+    if (mode == 2) {  // in the field unless the consistency check replaces it (it did in 1 of the 4 frames)
+      EXPECT_EQ(tracked, 4);
+      EXPECT_GE(in_field, 3);
+    } else if (mode == 1) {
       EXPECT_EQ(tracked, 4);
       EXPECT_LT(in_field, tracked) << "a weak track in the field";
     } else {

@@ -25,7 +25,8 @@
 //  5. one-to-one: two markers ending closer than half the spacing (one blob) -> the one farther from its
 //     prediction is dropped for this frame;
 //  5b. a marker tracked in the last frame and missed now is searched with the relaxed tests near its prediction
-//     (dark clutter touching it): tracked, but left out of the field and of its neighbours' fits (relaxed_tracking);
+//     (dark clutter touching it): tracked, left out of its neighbours' fits (relaxed_tracking), in the field
+//     (relaxed_in_field);
 //     a marker not tracked in the last frame too, when its edge fits a circle (relaxed_edge_rms);
 //  6. markers not found are filled from the affine fit of their found neighbours' displacements and
 //     flagged; they are searched again next frame (recovery).
@@ -206,9 +207,14 @@ struct TrackerOptions {
   float neighbour_ncc = 0.9f;
   /// A marker tracked in the last frame that the detector's tests miss (dark clutter touching it) is searched again
   /// with the relaxed tests (MarkerDetector::refine relaxed) within half the search radius of its prediction. Found
-  /// so, it stays tracked, but is left out of the field (field_positions() holds its neighbours' fit) and out of the
-  /// fits the consistency check makes of its neighbours. false: off.
+  /// so, it stays tracked, but is left out of the fits the consistency check makes of its neighbours (and of the field
+  /// without relaxed_in_field). false: off.
   bool relaxed_tracking = true;
+  /// Tracks found by the relaxed tests are in the field like any other (the consistency check decides; they stay out of
+  /// their neighbours' fits). false: left out of the field (their neighbours' fit there), which was better before the
+  /// radial edges: now their displacement errors are 0.75 px RMS against 1.21 px for the fit (640x480, 2337
+  /// marker-frames), and the field RMSE 0.255 -> 0.253 px at 640x480, 0.162 -> 0.152 px at 320x240 slip (0 swaps).
+  bool relaxed_in_field = true;
   /// With relaxed_tracking, a marker NOT tracked in the last frame (lost, or never found since the reference) is
   /// searched with the relaxed tests too, and taken when the radial edges (DetectorOptions::radial_edges) fit a circle
   /// to its edge, 16 of the 24 rays or more agreeing, with an RMS of at most this fraction of the marker radius (with

@@ -422,6 +422,7 @@ int main(int argc, char** argv) {
   std::map<std::string, std::array<double, 3>> by_check;  // count, squared displacement error of track, of field pos
   std::map<std::string, std::vector<float>> by_check_err;  // the track's displacement errors
   std::map<std::string, std::array<double, 5>> disp_err_list;  // DIAG_DISPERR: frames, sums of errors, last frame
+  std::map<std::string, std::array<double, 4>> untracked_list;  // DIAG_UNTRACKED: frames, sums of fill error, moved, dark
   FieldBreakdown fb;
   double process_s = 0;
   long processed = 0;
@@ -464,6 +465,8 @@ int main(int argc, char** argv) {
       if (const char* v = std::getenv("DIAG_REPAIR")) po.tracker.repair_frames = std::atoi(v);
       if (const char* v = std::getenv("DIAG_EXCUSED_EDGE")) po.tracker.excused_edge_px = static_cast<float>(std::atof(v));
       if (const char* v = std::getenv("DIAG_SLIDE")) po.tracker.adopt_slide_fraction = static_cast<float>(std::atof(v));
+      if (const char* v = std::getenv("DIAG_TRUSTED_EDGE")) po.tracker.trusted_edge_radius = static_cast<float>(std::atof(v));
+      if (const char* v = std::getenv("DIAG_TRUSTED_NCC")) po.tracker.trusted_ncc = static_cast<float>(std::atof(v));
       if (const char* v = std::getenv("DIAG_REPAIR_PX")) po.tracker.repair_px = static_cast<float>(std::atof(v));
       if (const char* v = std::getenv("DIAG_REPAIR_STILL")) po.tracker.repair_still_px = static_cast<float>(std::atof(v));
       if (const char* v = std::getenv("DIAG_REFMOTION"))
@@ -518,6 +521,23 @@ int main(int argc, char** argv) {
           std::printf("%s f %zu status %d tracked %d filled %d outliers %d max true step %.2f\n",
                       std::string(event_name(ep.label)).c_str(), f, static_cast<int>(r.stats.status), r.stats.tracked,
                       r.stats.filled, r.stats.outliers, max_step);
+        }
+        if (const char* v = std::getenv("DIAG_PROBE")) {  // what the detector makes of track v's true marker
+          const auto ti = static_cast<size_t>(std::atoi(v));
+          if (ti < match.size() && match[ti] >= 0) {
+            const cv::Point2f tp = t.marker_px[static_cast<size_t>(match[ti])];
+            const auto& tr = p.tracker();
+            for (bool relaxed : {false, true}) {
+              const auto d = tr.detector().refine(ep.images[f], tp, 2.f, tr.marker_radius(), relaxed);
+              std::printf("  probe %zu f %zu relaxed %d: %s", ti, f, relaxed, d ? "found" : "none");
+              if (d)
+                std::printf(" at %.2f px score %.2f contrast %.0f rays %d radius %.2f rms %.3f r", std::hypot(d->position.x - tp.x, d->position.y - tp.y),
+                            d->score, d->contrast, d->edge_rays, d->edge_radius, d->edge_rms / tr.marker_radius());
+              std::printf("; visible %d seen %.2f surround dark %.2f\n", (int)t.marker_visible[static_cast<size_t>(match[ti])],
+                          t.marker_seen_fraction.empty() ? 1.f : t.marker_seen_fraction[static_cast<size_t>(match[ti])],
+                          t.marker_surround_dark.empty() ? 0.f : t.marker_surround_dark[static_cast<size_t>(match[ti])]);
+            }
+          }
         }
         if (const char* v = std::getenv("DIAG_TRACK")) {  // one track's story: position, neighbours tracked
           const auto ti = static_cast<size_t>(std::atoi(v));
@@ -648,6 +668,15 @@ int main(int argc, char** argv) {
             not_in_ref_seen_at_rest += all;
           } else if (!tracked && !swapped) {
             ++missed_in_ref;
+            if (std::getenv("DIAG_UNTRACKED") && i >= 0) {  // visible, in the reference, untracked: by marker
+              auto& u = untracked_list[std::string(event_name(ep.label)) + " " + std::to_string(s) + " marker " +
+                                       std::to_string(i)];
+              const auto ui = static_cast<size_t>(i);
+              u[0] += 1;
+              u[1] += std::hypot(pos[ui].x - t.marker_px[j].x, pos[ui].y - t.marker_px[j].y);
+              u[2] += std::hypot(t.marker_px[j].x - t.marker_ref_px[j].x, t.marker_px[j].y - t.marker_ref_px[j].y);
+              u[3] += t.marker_surround_dark.empty() ? 0.f : t.marker_surround_dark[j];
+            }
           }
           auto add = [&](const std::string& n) {
             auto& b = bins[n];
@@ -769,6 +798,9 @@ int main(int argc, char** argv) {
   for (const auto& [k, a] : disp_err_list)
     std::printf("  disperr %-50s frames %3.0f (last %3.0f): displacement error %.2f = position %.2f + reference %.2f (means)\n",
                 k.c_str(), a[0], a[4], a[1] / a[0], a[2] / a[0], a[3] / a[0]);
+  for (const auto& [k, u] : untracked_list)
+    std::printf("  untracked %-40s frames %3.0f: filled %.2f px off, moved %.2f px, surround dark %.2f (means)\n", k.c_str(),
+                u[0], u[1] / u[0], u[2] / u[0], u[3] / u[0]);
   std::printf("tracked marker-frames by check: count, displacement RMS error of the track | of its field position (px)\n");
   for (const auto& [k, a] : by_check)
   {

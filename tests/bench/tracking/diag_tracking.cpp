@@ -5,6 +5,7 @@
 // DIAG_REFMOTION, DIAG_REFMISS, DIAG_ADOPT_FAST, DIAG_ADOPT_FAST_PX
 // the detector's and tracker's options, DIAG_SMOOTH the interpolation's smoothing; DIAG_CLASS=name one event class, DIAG_SEED=s one episode; DIAG_TRACE=1 prints every frame's
 // status and counts, DIAG_SPURIOUS=1 the reference markers (and adopted ones) that stand for no true marker,
+// DIAG_EPISODE_SEED=s (with DIAG_CLASS) runs that class's episode of seed s (e.g. bench_tracking's 701..706);
 // DIAG_OFF=px the tracked markers more than px off their true marker, per frame; DIAG_REFERR=1 the reference markers
 // off their true rest position at each episode's end; DIAG_NOTREF=1 the visible true markers never in the reference;
 // DIAG_DISPERR=px the tracks in the field whose displacement is more than px off, by marker; DIAG_REPAIR,
@@ -429,7 +430,11 @@ int main(int argc, char** argv) {
   uint64_t seed = slip_only ? 50'000 : 0;
   for (int k = 0; k < per_class; ++k) {
     for (EventClass c : classes) {
-      const uint64_t s = slip_only ? ++seed : 1000 * static_cast<uint64_t>(c) + static_cast<uint64_t>(k) + 1;
+      uint64_t s = slip_only ? ++seed : 1000 * static_cast<uint64_t>(c) + static_cast<uint64_t>(k) + 1;
+      if (const char* v = std::getenv("DIAG_EPISODE_SEED")) {  // with DIAG_CLASS and 1 episode per class: this seed
+        if (k > 0) continue;
+        s = std::strtoull(v, nullptr, 10);
+      }
       if (const char* v = std::getenv("DIAG_SEED"))  // one episode only, by seed
         if (std::strtoull(v, nullptr, 10) != s) continue;
       const auto ep = gen.generate(c, s);
@@ -467,6 +472,7 @@ int main(int argc, char** argv) {
       if (const char* v = std::getenv("DIAG_SLIDE")) po.tracker.adopt_slide_fraction = static_cast<float>(std::atof(v));
       if (const char* v = std::getenv("DIAG_TRUSTED_EDGE")) po.tracker.trusted_edge_radius = static_cast<float>(std::atof(v));
       if (const char* v = std::getenv("DIAG_TRUSTED_NCC")) po.tracker.trusted_ncc = static_cast<float>(std::atof(v));
+      if (const char* v = std::getenv("DIAG_RELAXED_IN_FIELD")) po.tracker.relaxed_in_field = std::atoi(v) != 0;
       if (const char* v = std::getenv("DIAG_REPAIR_PX")) po.tracker.repair_px = static_cast<float>(std::atof(v));
       if (const char* v = std::getenv("DIAG_REPAIR_STILL")) po.tracker.repair_still_px = static_cast<float>(std::atof(v));
       if (const char* v = std::getenv("DIAG_REFMOTION"))

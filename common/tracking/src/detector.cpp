@@ -887,7 +887,10 @@ std::optional<Detection> MarkerDetector::refine(const cv::Mat& g, cv::Point2f pr
     cv::Point2f peak;
     float score = 0;
     if (!ncc_peak(g, t, predicted, search_radius + 1.f, peak, score)) return std::nullopt;
-    if (score < (relaxed ? 0.8f : 1.f) * options_.min_ncc) return std::nullopt;
+    // Relaxed, a correlation below 0.8 x min_ncc needs a clean edge circle (edge_ncc; tested after the radial edges).
+    const bool edge_only = score < (relaxed ? 0.8f : 1.f) * options_.min_ncc;
+    if (edge_only && !(relaxed && options_.radial_edges && options_.edge_ncc > 0 && score >= options_.edge_ncc))
+      return std::nullopt;
     // Contrast: the disc's core against its surround (the template's outer ring), at the integer peak.
     const int px = static_cast<int>(std::lround(peak.x)), py = static_cast<int>(std::lround(peak.y));
     double core = 0, ring = 0;
@@ -944,6 +947,8 @@ std::optional<Detection> MarkerDetector::refine(const cv::Mat& g, cv::Point2f pr
         d.edge_rms = quality.rms;
       }
     }
+    if (edge_only && !(d.edge_rays >= options_.edge_ncc_rays && d.edge_rms <= options_.edge_ncc_rms * r))
+      return std::nullopt;
     return d;
   }
   // Darkness-centroid mode (min_ncc <= 0):

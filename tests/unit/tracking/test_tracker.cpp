@@ -1130,6 +1130,48 @@ TEST(Tracker, KeepsAMarkerTouchedByDarkClutterTracked) {
   }
 }
 
+TEST(Tracker, KeepsAMarkerHalfCoveredByDarkClutterTracked) {
+  // A dark block (grey 20) right against a tracked marker's edge over its whole height: the disc template correlates
+  // at about 0.40 there, below even the relaxed tests' 0.48, while the marker's free side still fits its edge circle
+  // (17 rays, RMS 0.01 r). With DetectorOptions::edge_ncc the relaxed tests keep it tracked, on its marker; without it
+  // it is lost (filled) while the block stands there.
+  synth::Scene s({320, 240}, 6, false);
+  const size_t target = 62;
+  for (float edge_ncc : {0.3f, 0.f}) {
+    PipelineOptions po;
+    po.detector.edge_ncc = edge_ncc;
+    Pipeline p(po);
+    take_reference(p, s);
+    const auto match = match_reference(p.tracker(), s);
+    const auto it = std::find(match.begin(), match.end(), static_cast<int>(target));
+    ASSERT_NE(it, match.end());
+    const auto i = static_cast<size_t>(it - match.begin());
+    const cv::Point2f at = s.reference[target];
+    int tracked = 0;
+    for (int f = 0; f < 5; ++f) {
+      cv::Mat img = s.render(synth::none(), {}, 1.f, 0.6f, 2.f, 700 + f);
+      if (f > 0)
+        cv::rectangle(img, cv::Rect(cvRound(at.x + s.radius), cvRound(at.y - 3 * s.radius), 5, cvRound(6 * s.radius)),
+                      cv::Scalar(20), -1);
+      p.process(img);
+      if (f == 0) {
+        EXPECT_TRUE(p.tracker().tracked()[i]);
+        continue;
+      }
+      if (!p.tracker().tracked()[i]) continue;
+      ++tracked;
+      const auto pos = p.tracker().positions()[i];
+      EXPECT_LT(std::hypot(pos.x - at.x, pos.y - at.y), 0.75f) << "frame " << f;
+    }
+    std::printf("edge_ncc %.2f: tracked in %d of 4 frames beside the block\n", edge_ncc, tracked);
+    if (edge_ncc > 0) {
+      EXPECT_EQ(tracked, 4);
+    } else {
+      EXPECT_EQ(tracked, 0);
+    }
+  }
+}
+
 TEST(Tracker, RepairsAReferenceTakenOnASceneSpot) {
   // A marker hidden while the reference is taken (glare, a dark patch behind it), with a marker-like spot of the scene
   // 3 px beside it (within the lattice test's tolerance): the spot is taken as the marker. Then the spot moves away and

@@ -63,6 +63,17 @@ struct DetectorOptions {
   /// (bin/loc_tracking, typical scenes, p90 / p99 error): 640x480 0.138 / 0.67 px against the fit's 0.284 / 1.54;
   /// 320x240 0.123 / 0.32 against 0.202 / 0.92 (medians 0.062 / 0.063 against 0.068 / 0.067).
   bool radial_edges = true;
+  /// Relaxed refinement (refine's relaxed, for markers whose identity is known): a disc correlation below the relaxed
+  /// threshold (0.8 x min_ncc) but at least edge_ncc is accepted when the radial edges' circle is clean on the rays that
+  /// see the marker: at least edge_ncc_rays of 24 agreeing, their RMS at most edge_ncc_rms radii (with the relaxed
+  /// contrast test as before). Dark clutter over part of a marker's surround takes the template's correlation down to
+  /// 0.40-0.48 while its free side still fits a circle within 0.01-0.02 r on 15-18 rays (640x480 noncontact episodes:
+  /// most markers lost on a still gel). Acceptance (640x480 | 320x240 slip: field RMSE, tracked, swaps): 0.267 px,
+  /// 98.353 %, 0 | 0.162 px, 99.265 %, 0 without; 0.259 px, 98.721 %, 0 | 0.162 px, 99.437 %, 0 with (docs/tracking.md,
+  /// variants there). Needs radial_edges. 0: off.
+  float edge_ncc = 0.3f;
+  int edge_ncc_rays = 12;
+  float edge_ncc_rms = 0.04f;
   /// Optical blur of the markers' edges (Gaussian sigma, px) for the fit; <= 0: measured by the tracker on
   /// the reference markers (estimate_blur), 0.15 x the marker radius until then (the simulated sensor's
   /// 0.9 px at 640x480).
@@ -100,8 +111,9 @@ class MarkerDetector {
   /// Refines one marker near `predicted`, searching within `search_radius` px; nullopt if there is no
   /// dark spot of at least min_contrast (or it lies too close to the border). Only a window around
   /// `predicted` is read.
-  /// relaxed: looser shape tests (elongation x1.6, dark annulus up to 0.6, contrast x0.7), for markers
-  /// whose identity is already known (tracking), e.g. a marker touched by a dark edge of the scene.
+  /// relaxed: looser shape tests (elongation x1.6, dark annulus up to 0.6, contrast x0.7; in NCC mode correlation x0.8,
+  /// or down to edge_ncc with a clean edge circle), for markers whose identity is already known (tracking), e.g. a
+  /// marker touched by a dark edge of the scene.
   std::optional<Detection> refine(const cv::Mat& grey, cv::Point2f predicted, float search_radius, float radius,
                                   bool relaxed = false) const;
 

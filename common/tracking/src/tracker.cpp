@@ -934,10 +934,12 @@ int MarkerTracker::track_pass(const cv::Mat& grey, std::span<const cv::Point2f> 
     if (!d && options_.relaxed_tracking && i < tracked_.size() && (tracked_[i] || options_.relaxed_edge_rms > 0)) {
       // Tracked in the last frame, missed by the detector's tests now (dark clutter touching the marker): its identity
       // is known, so the relaxed tests are used, near the prediction only. A marker not tracked in the last frame has
-      // no track to vouch for it: found so, it must also show a circular edge (relaxed_edge_rms).
+      // no track to vouch for it: found so, it must also show a circular edge (relaxed_edge_rms; relaxed_near_fraction).
       d = detector_.refine(grey, predicted[i], 0.5f * search, radius_, true);
       if (d && dist(d->position, predicted[i]) > 0.5f * search) d.reset();
-      if (d && !tracked_[i] && !(d->edge_rays >= kReacquireEdgeRays && d->edge_rms <= options_.relaxed_edge_rms * radius_))
+      if (d && !tracked_[i] && !(d->edge_rays >= kReacquireEdgeRays && d->edge_rms <= options_.relaxed_edge_rms * radius_) &&
+          !(d->edge_rays >= options_.relaxed_near_rays && d->edge_rms <= options_.relaxed_near_rms * radius_ &&
+            dist(d->position, predicted[i]) <= options_.relaxed_near_fraction * radius_))
         d.reset();
       relaxed = d.has_value();
     }

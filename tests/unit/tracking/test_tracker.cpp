@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <memory>
 #include <numeric>
 #include <random>
@@ -965,42 +966,75 @@ TEST(Tracker, ReferenceKeepsACornerMarkerBesideAHiddenOne) {
 // A dark bar of the scene touching a tracked marker (the ring around the dot as dark as the ink) fails the detector's
 // shape tests; the marker's identity is known, so it is found again with the relaxed tests near its prediction
 // (TrackerOptions::relaxed_tracking): tracked, but left out of the field (its neighbours' fit in field_positions()).
+namespace {
+// Scene marker `target` hidden in frames 1-3 (its track lost), then shown again with `clutter` drawn over each frame
+// from frame 4 to 8: the frames of those 5 in which it is tracked (within 1 px of its marker, else a failure).
+int tracked_after_loss(const synth::Scene& s, size_t target, const TrackerOptions& o, uint64_t seed,
+                       const std::function<void(cv::Mat&, cv::Point2f)>& clutter) {
+  const auto ref = referenced(s, o);
+  Pipeline& p = *ref.pipeline;
+  EXPECT_GE(ref.index_of(target), 0);
+  if (ref.index_of(target) < 0) return -1;
+  const auto i = static_cast<size_t>(ref.index_of(target));
+  const cv::Point2f at = s.reference[target];
+  std::vector<uint8_t> hidden(s.reference.size(), 0);
+  int tracked = 0;
+  for (int f = 0; f < 9; ++f) {
+    hidden[target] = f >= 1 && f <= 3;
+    cv::Mat img = s.render(synth::none(), {}, 1.f, 0.6f, 2.f, seed + static_cast<uint64_t>(f), hidden);
+    if (f >= 4) clutter(img, at);
+    p.process(img);
+    if (f >= 1 && f <= 3) {
+      EXPECT_FALSE(p.tracker().tracked()[i]) << "hidden, frame " << f;
+    }
+    if (f < 4 || !p.tracker().tracked()[i]) continue;
+    ++tracked;
+    const auto pos = p.tracker().positions()[i];
+    EXPECT_LT(std::hypot(pos.x - at.x, pos.y - at.y), 1.f) << "frame " << f;
+  }
+  return tracked;
+}
+}  // namespace
+
 TEST(Tracker, ReacquiresALostMarkerTouchedByClutter) {
   // A marker hidden for three frames (lost), then back with a short dark bar touching it (8 px long, 1.5 px from its
   // edge), which the detector's strict tests reject: with relaxed_edge_rms the relaxed tests find it again (its round
   // edge fits a circle, 16 rays or more agreeing), without it the track waits for a frame the strict tests accept.
   synth::Scene s({320, 240}, 6, false);
-  const size_t target = 62;
   for (float edge_rms : {0.06f, 0.f}) {
     TrackerOptions o;
     o.relaxed_edge_rms = edge_rms;
-    const auto ref = referenced(s, o);
-    Pipeline& p = *ref.pipeline;
-    ASSERT_GE(ref.index_of(target), 0);
-    const auto i = static_cast<size_t>(ref.index_of(target));
-    const cv::Point2f at = s.reference[target];
-    std::vector<uint8_t> hidden(s.reference.size(), 0);
-    int tracked = 0;
-    for (int f = 0; f < 9; ++f) {
-      hidden[target] = f >= 1 && f <= 3;
-      cv::Mat img = s.render(synth::none(), {}, 1.f, 0.6f, 2.f, 600 + f, hidden);
-      if (f >= 4)
-        cv::line(img, cv::Point(cvRound(at.x + s.radius + 1.5f), cvRound(at.y - 4)),
-                 cv::Point(cvRound(at.x + s.radius + 1.5f), cvRound(at.y + 4)), cv::Scalar(60), 3, cv::LINE_AA);
-      p.process(img);
-      if (f >= 1 && f <= 3) {
-        EXPECT_FALSE(p.tracker().tracked()[i]) << "hidden, frame " << f;
-      }
-      if (f < 4 || !p.tracker().tracked()[i]) continue;
-      ++tracked;
-      const auto pos = p.tracker().positions()[i];
-      EXPECT_LT(std::hypot(pos.x - at.x, pos.y - at.y), 1.f) << "frame " << f;
-    }
+    const int tracked = tracked_after_loss(s, 62, o, 600, [&](cv::Mat& img, cv::Point2f at) {
+      cv::line(img, cv::Point(cvRound(at.x + s.radius + 1.5f), cvRound(at.y - 4)),
+               cv::Point(cvRound(at.x + s.radius + 1.5f), cvRound(at.y + 4)), cv::Scalar(60), 3, cv::LINE_AA);
+    });
     std::printf("relaxed_edge_rms %.2f: tracked again in %d of 5 frames\n", edge_rms, tracked);
     if (edge_rms > 0) {
       EXPECT_EQ(tracked, 5);
     } else {
       EXPECT_LT(tracked, 5);
+    }
+  }
+}
+
+TEST(Tracker, ReacquiresALostMarkerUnderClutterWhereItsNeighboursPutIt) {
+  // A marker hidden for three frames (lost, filled from its neighbours), then back with a dark block (grey 40) over 1 px
+  // of its right edge: the relaxed tests find it (correlation about 0.43, through DetectorOptions::edge_ncc) with 13 of
+  // 24 rays agreeing at 0.01 r, too few for the re-acquisition's 16; within half a radius of where its neighbours put
+  // it, relaxed_near_fraction takes it, and without that the track waits while the block stays.
+  synth::Scene s({320, 240}, 6, false);
+  for (float near : {0.5f, 0.f}) {
+    TrackerOptions o;
+    o.relaxed_near_fraction = near;
+    const int tracked = tracked_after_loss(s, 62, o, 800, [&](cv::Mat& img, cv::Point2f at) {
+      cv::rectangle(img, cv::Rect(cvRound(at.x + s.radius - 1.f), cvRound(at.y - 3 * s.radius), 5, cvRound(6 * s.radius)),
+                    cv::Scalar(40), -1);
+    });
+    std::printf("relaxed_near_fraction %.1f: tracked again in %d of 5 frames\n", near, tracked);
+    if (near > 0) {
+      EXPECT_EQ(tracked, 5);
+    } else {
+      EXPECT_EQ(tracked, 0);
     }
   }
 }

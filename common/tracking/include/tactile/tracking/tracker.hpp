@@ -26,7 +26,8 @@
 //     prediction is dropped for this frame;
 //  5b. a marker tracked in the last frame and missed now is searched with the relaxed tests near its prediction
 //     (dark clutter touching it): tracked, but left out of the field and of its neighbours' fits (relaxed_tracking);
-//     a marker not tracked in the last frame too, when its edge fits a circle (relaxed_edge_rms);
+//     a marker not tracked in the last frame too, when its edge fits a circle (relaxed_edge_rms; with fewer agreeing rays
+//     where its neighbours' fit puts it, relaxed_near_fraction);
 //  6. markers not found are filled from the affine fit of their found neighbours' displacements and
 //     flagged; they are searched again next frame (recovery).
 //  7. consistency: markers whose displacement disagrees with their neighbours' fit are replaced by the fit
@@ -209,6 +210,15 @@ struct TrackerOptions {
   /// / 0.06 / 0.07: 320x240 slip 98.987 / 99.001 / 99.004 / 99.002 % tracked, 0 swaps (without the edge test, 99.00 % and
   /// 1 swap; without the search 98.87 %); 640x480 97.59 / 97.60 / 97.60 / 97.61 % (97.42 %), 0 swaps. 0: off.
   float relaxed_edge_rms = 0.06f;
+  /// Such a marker (not tracked in the last frame; its prediction is its neighbours' fit) is also taken with fewer
+  /// agreeing rays, at least relaxed_near_rays of 24 with an RMS of at most relaxed_near_rms r, when the find lies within
+  /// relaxed_near_fraction marker radii of the prediction (a marker under clutter on more than a third of its edge, where
+  /// its neighbours put it; the blob that swapped with 13 rays, above, lay 11 px off). Acceptance (640x480 | 320x240 slip:
+  /// field RMSE, tracked, swaps): 0.259 px, 98.721 %, 0 | 0.162 px, 99.437 %, 0 without; 0.258 px, 98.804 %, 0 | 0.162 px,
+  /// 99.446 %, 0 with (docs/tracking.md, variants there). 0: off.
+  float relaxed_near_fraction = 0.5f;
+  int relaxed_near_rays = 12;
+  float relaxed_near_rms = 0.03f;
   /// A track far off its neighbours' fit and not excused (it would be counted lost; verify_lost found nothing) is kept,
   /// in the field, when at least coherent_neighbours of its `neighbours` nearest were tracked in this frame with
   /// displacements within coherent_px (x width / 640) of its own and it correlates at trusted_ncc or better: a band of

@@ -887,10 +887,11 @@ std::optional<Detection> MarkerDetector::refine(const cv::Mat& g, cv::Point2f pr
     cv::Point2f peak;
     float score = 0;
     if (!ncc_peak(g, t, predicted, search_radius + 1.f, peak, score)) return std::nullopt;
-    // Relaxed, a correlation below 0.8 x min_ncc needs a clean edge circle (edge_ncc; tested after the radial edges).
-    const bool edge_only = score < (relaxed ? 0.8f : 1.f) * options_.min_ncc;
-    if (edge_only && !(relaxed && options_.radial_edges && options_.edge_ncc > 0 && score >= options_.edge_ncc))
-      return std::nullopt;
+    // Relaxed, a correlation below 0.8 x min_ncc or a contrast below 0.7 x min_contrast needs a clean edge circle
+    // (edge_ncc, edge_contrast; tested after the radial edges).
+    const bool edge_tests = relaxed && options_.radial_edges;
+    bool edge_only = score < (relaxed ? 0.8f : 1.f) * options_.min_ncc;
+    if (edge_only && !(edge_tests && options_.edge_ncc > 0 && score >= options_.edge_ncc)) return std::nullopt;
     // Contrast: the disc's core against its surround (the template's outer ring), at the integer peak.
     const int px = static_cast<int>(std::lround(peak.x)), py = static_cast<int>(std::lround(peak.y));
     double core = 0, ring = 0;
@@ -907,7 +908,11 @@ std::optional<Detection> MarkerDetector::refine(const cv::Mat& g, cv::Point2f pr
       }
     }
     const float contrast = (nc && nr) ? static_cast<float>(ring / nr - core / nc) : 0.f;
-    if (contrast < (relaxed ? 0.7f : 1.f) * options_.min_contrast) return std::nullopt;
+    if (contrast < (relaxed ? 0.7f : 1.f) * options_.min_contrast) {
+      if (!(edge_tests && options_.edge_contrast > 0 && contrast >= options_.edge_contrast * options_.min_contrast))
+        return std::nullopt;
+      edge_only = true;
+    }
     Detection d;
     d.position = peak;
     d.contrast = contrast;

@@ -1164,41 +1164,83 @@ TEST(Tracker, KeepsAMarkerTouchedByDarkClutterTracked) {
   }
 }
 
+namespace {
+// A pipeline with these detector options, its reference taken on the still scene; then one clean frame and 4 frames
+// with `change` applied (rendered with this noise): the frames of those 4 in which scene marker `target` is tracked
+// (within 0.75 px of its marker, else a failure).
+int tracked_through(const synth::Scene& s, size_t target, const DetectorOptions& detector, uint64_t seed, float noise,
+                    const std::function<void(cv::Mat&, cv::Point2f, int)>& change) {
+  PipelineOptions po;
+  po.detector = detector;
+  Pipeline p(po);
+  take_reference(p, s);
+  const auto match = match_reference(p.tracker(), s);
+  const auto it = std::find(match.begin(), match.end(), static_cast<int>(target));
+  EXPECT_NE(it, match.end());
+  if (it == match.end()) return -1;
+  const auto i = static_cast<size_t>(it - match.begin());
+  const cv::Point2f at = s.reference[target];
+  int tracked = 0;
+  for (int f = 0; f < 5; ++f) {
+    cv::Mat img = s.render(synth::none(), {}, 1.f, 0.6f, f == 0 ? 2.f : noise, seed + static_cast<uint64_t>(f));
+    if (f > 0) change(img, at, f);
+    p.process(img);
+    if (f == 0) {
+      EXPECT_TRUE(p.tracker().tracked()[i]);
+      continue;
+    }
+    if (!p.tracker().tracked()[i]) continue;
+    ++tracked;
+    const auto pos = p.tracker().positions()[i];
+    EXPECT_LT(std::hypot(pos.x - at.x, pos.y - at.y), 0.75f) << "frame " << f;
+  }
+  return tracked;
+}
+}  // namespace
+
 TEST(Tracker, KeepsAMarkerHalfCoveredByDarkClutterTracked) {
   // A dark block (grey 20) right against a tracked marker's edge over its whole height: the disc template correlates
   // at about 0.40 there, below even the relaxed tests' 0.48, while the marker's free side still fits its edge circle
   // (17 rays, RMS 0.01 r). With DetectorOptions::edge_ncc the relaxed tests keep it tracked, on its marker; without it
   // it is lost (filled) while the block stands there.
   synth::Scene s({320, 240}, 6, false);
-  const size_t target = 62;
   for (float edge_ncc : {0.3f, 0.f}) {
-    PipelineOptions po;
-    po.detector.edge_ncc = edge_ncc;
-    Pipeline p(po);
-    take_reference(p, s);
-    const auto match = match_reference(p.tracker(), s);
-    const auto it = std::find(match.begin(), match.end(), static_cast<int>(target));
-    ASSERT_NE(it, match.end());
-    const auto i = static_cast<size_t>(it - match.begin());
-    const cv::Point2f at = s.reference[target];
-    int tracked = 0;
-    for (int f = 0; f < 5; ++f) {
-      cv::Mat img = s.render(synth::none(), {}, 1.f, 0.6f, 2.f, 700 + f);
-      if (f > 0)
-        cv::rectangle(img, cv::Rect(cvRound(at.x + s.radius), cvRound(at.y - 3 * s.radius), 5, cvRound(6 * s.radius)),
-                      cv::Scalar(20), -1);
-      p.process(img);
-      if (f == 0) {
-        EXPECT_TRUE(p.tracker().tracked()[i]);
-        continue;
-      }
-      if (!p.tracker().tracked()[i]) continue;
-      ++tracked;
-      const auto pos = p.tracker().positions()[i];
-      EXPECT_LT(std::hypot(pos.x - at.x, pos.y - at.y), 0.75f) << "frame " << f;
-    }
+    DetectorOptions d;
+    d.edge_ncc = edge_ncc;
+    const int tracked = tracked_through(s, 62, d, 700, 2.f, [&](cv::Mat& img, cv::Point2f at, int) {
+      cv::rectangle(img, cv::Rect(cvRound(at.x + s.radius), cvRound(at.y - 3 * s.radius), 5, cvRound(6 * s.radius)),
+                    cv::Scalar(20), -1);
+    });
     std::printf("edge_ncc %.2f: tracked in %d of 4 frames beside the block\n", edge_ncc, tracked);
     if (edge_ncc > 0) {
+      EXPECT_EQ(tracked, 4);
+    } else {
+      EXPECT_EQ(tracked, 0);
+    }
+  }
+}
+
+TEST(Tracker, KeepsAMarkerOverADarkSceneTracked) {
+  // 640x480: the scene around a tracked marker turns dark (its surround x 0.07 + 20 grey levels, noise 1): the marker's
+  // contrast falls to about 8 grey levels, under even the relaxed tests' 8.4, while its edge circle stays clean (20
+  // rays or so, RMS at most 0.03 r). With DetectorOptions::edge_contrast the relaxed tests keep it tracked; without it it
+  // is lost.
+  synth::Scene s({640, 480}, 6, false);
+  for (float edge_contrast : {0.5f, 0.f}) {
+    DetectorOptions d;
+    d.edge_contrast = edge_contrast;
+    const int tracked = tracked_through(s, 62, d, 900, 0.f, [&](cv::Mat& img, cv::Point2f at, int f) {
+      const int h = cvRound(3 * s.radius);
+      const cv::Rect roi(cvRound(at.x) - h, cvRound(at.y) - h, 2 * h + 1, 2 * h + 1);
+      cv::Mat dark, noise(roi.size(), CV_32F);
+      img(roi).convertTo(dark, CV_32F, 0.07, 20.0);
+      cv::RNG rng(static_cast<uint64_t>(f));
+      rng.fill(noise, cv::RNG::NORMAL, 0, 1.0);
+      dark += noise;
+      dark.convertTo(img(roi), CV_8U);
+    });
+    std::printf("edge_contrast %.1f: tracked in %d of 4 frames over the dark scene\n", edge_contrast, tracked);
+    if (edge_contrast > 0) {
       EXPECT_EQ(tracked, 4);
     } else {
       EXPECT_EQ(tracked, 0);

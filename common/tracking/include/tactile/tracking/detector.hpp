@@ -74,6 +74,11 @@ struct DetectorOptions {
   float edge_ncc = 0.3f;
   int edge_ncc_rays = 12;
   float edge_ncc_rms = 0.04f;
+  /// Likewise, relaxed, a contrast below the relaxed test (0.7 x min_contrast) but at least edge_contrast x min_contrast
+  /// needs that clean edge circle (a marker over a dark part of the scene, its edge still round: 640x480 breaking contact
+  /// seed 6001). Acceptance (640x480 | 320x240 slip: field RMSE, tracked, swaps): 0.258 px, 98.804 %, 0 | 0.162 px,
+  /// 99.446 %, 0 without; 0.258 px, 98.839 %, 0 | 0.161 px, 99.462 %, 0 with (docs/tracking.md). 0: off.
+  float edge_contrast = 0.5f;
   /// Optical blur of the markers' edges (Gaussian sigma, px) for the fit; <= 0: measured by the tracker on
   /// the reference markers (estimate_blur), 0.15 x the marker radius until then (the simulated sensor's
   /// 0.9 px at 640x480).
@@ -111,9 +116,9 @@ class MarkerDetector {
   /// Refines one marker near `predicted`, searching within `search_radius` px; nullopt if there is no
   /// dark spot of at least min_contrast (or it lies too close to the border). Only a window around
   /// `predicted` is read.
-  /// relaxed: looser shape tests (elongation x1.6, dark annulus up to 0.6, contrast x0.7; in NCC mode correlation x0.8,
-  /// or down to edge_ncc with a clean edge circle), for markers whose identity is already known (tracking), e.g. a
-  /// marker touched by a dark edge of the scene.
+  /// relaxed: looser shape tests (elongation x1.6, dark annulus up to 0.6, contrast x0.7; in NCC mode correlation x0.8;
+  /// correlation down to edge_ncc or contrast down to edge_contrast with a clean edge circle), for markers whose
+  /// identity is already known (tracking), e.g. a marker touched by a dark edge of the scene.
   std::optional<Detection> refine(const cv::Mat& grey, cv::Point2f predicted, float search_radius, float radius,
                                   bool relaxed = false) const;
 

@@ -805,6 +805,15 @@ void MarkerTracker::adopt(const cv::Mat& grey) {
         }
       }
     }
+    if (!steady && options_.adopt_near_frames > 0 && hits >= options_.adopt_near_frames) {
+      // Sooner when the rest estimates agree within adopt_near_px and lie on the hole's lattice site
+      // (adopt_near_fraction): clutter standing beside a marker gives steady estimates too, but off the site.
+      steady = true;
+      for (const auto& e : hole.run) steady = steady && dist(e, rest) <= options_.adopt_near_px;
+      cv::Point2f site;
+      steady = steady && lattice_site(reference_, rest, reference_.size(), basis_[0], basis_[1], spacing_, site) &&
+               dist(rest, site) <= options_.adopt_near_fraction * spacing_;
+    }
     if (!steady) continue;
     // Not a scene spot beside the site: the rest position must lie within lattice_fraction spacings of the lattice
     // site its reference neighbours put it at (the reference markers' test, snap_to_lattice).

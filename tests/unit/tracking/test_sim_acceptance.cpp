@@ -117,8 +117,11 @@ TEST(SimRegression, AllClassesAt640Typical) {
   // 0a90a0d: field RMSE 0.403 px, 97.70 % tracked, 0 swaps (before: 0.420 px, 96.83 %).
   // Seen 2026-12-22, the day's changes merged (radial edges, edge-tested re-acquisition, edge radii; adoption on a
   // moving gel and beyond the lattice's edge): median 0.062 px, field RMSE 0.280 px, 98.295 % tracked, 0 swaps.
-  EXPECT_LE(total.field_marker_rmse(), 0.29);
-  EXPECT_GE(total.tracked_fraction(), 0.980);
+  // 2026-12-22, branch tracked (relaxed tests with clean edge circles: edge_ncc, edge_contrast, relaxed_near_fraction;
+  // holes on their lattice site adopted after 3 frames, adopt_near_frames): field RMSE 0.250 px, 99.108 % tracked, 0
+  // swaps (before: 0.267 px, 98.353 %).
+  EXPECT_LE(total.field_marker_rmse(), 0.26);
+  EXPECT_GE(total.tracked_fraction(), 0.99);  // the target
   EXPECT_LE(total.swaps, 0);
 }
 

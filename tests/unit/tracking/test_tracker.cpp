@@ -537,6 +537,7 @@ TEST(Tracker, AdoptsASteadyMarkerAfterFiveFrames) {
     for (int fast : {0, 5}) {
       PipelineOptions po;
       po.tracker.adopt_fast_frames = fast;
+      po.tracker.adopt_near_frames = 0;  // the 3-frame adoption on the site: AdoptsAMarkerOnItsSiteAfterThreeFrames
       Pipeline p(po);
       for (int f = 0; f < 10; ++f) p.process(s.render(synth::none(), {f, -f}, 1.f, 0.6f, 2.f, 100 + f, hidden));
       ASSERT_TRUE(p.tracker().has_reference());
@@ -561,6 +562,44 @@ TEST(Tracker, AdoptsASteadyMarkerAfterFiveFrames) {
 // A steady, marker-like spot of the scene in a hole of the lattice, 6 px (0.17 spacings) beside the site of the marker
 // hidden there (within the 0.2 spacings the hole's search accepts), is not adopted: the adopted rest position must
 // lie on its lattice site like the reference markers' (lattice_fraction, 0.15 spacings); with that off it is.
+TEST(Tracker, AdoptsAMarkerOnItsSiteAfterThreeFrames) {
+  // A marker hidden while the reference is taken, then shown still on its lattice site: adopted after 3 frames with
+  // adopt_near_frames, not without (adopt_fast_frames needs 5); shown drifting 0.5 px per frame (rest estimates 0.5 px
+  // from their mean, beyond adopt_near_px) it is not adopted in 4 frames. (A marker-sized spot 0.15 spacings beside the
+  // site is not adopted at all: AdoptsNoSceneSpotBesideTheLatticeSite.)
+  synth::Scene s({320, 240}, 6, false);
+  std::vector<uint8_t> hidden(s.reference.size(), 0);
+  hidden[62] = 1;
+  const cv::Point2f at = s.reference[62];
+  for (float drift : {0.f, 0.5f}) {
+    for (int near : {3, 0}) {
+      PipelineOptions po;
+      po.tracker.adopt_near_frames = near;
+      Pipeline p(po);
+      for (int f = 0; f < 10; ++f) p.process(s.render(synth::none(), {f, -f}, 1.f, 0.6f, 2.f, 100 + f, hidden));
+      ASSERT_TRUE(p.tracker().has_reference());
+      const auto m0 = match_reference(p.tracker(), s);
+      ASSERT_EQ(std::find(m0.begin(), m0.end(), 62), m0.end());
+      bool adopted = false;
+      int frames = 0;
+      for (int f = 0; f < 4 && !adopted; ++f) {
+        const float dx = drift * static_cast<float>(f);
+        const auto motion = [at, dx](cv::Point2f q) {
+          return std::hypot(q.x - at.x, q.y - at.y) < 1.f ? cv::Point2f(dx, 0.f) : cv::Point2f(0.f, 0.f);
+        };
+        p.process(s.render(motion, {10 + f, -10 - f}, 1.f, 0.6f, 2.f, 300 + f));
+        const auto m = match_reference(p.tracker(), s, 0.5f);
+        adopted = std::find(m.begin(), m.end(), 62) != m.end();
+        frames = f + 1;
+      }
+      EXPECT_EQ(adopted, near == 3 && drift == 0.f) << "adopt_near_frames " << near << ", drift " << drift;
+      if (adopted) {
+        EXPECT_EQ(frames, 3);
+      }
+    }
+  }
+}
+
 TEST(Tracker, AdoptsNoSceneSpotBesideTheLatticeSite) {
   synth::Scene s({640, 480}, 6, false);
   std::vector<uint8_t> hidden(s.reference.size(), 0);

@@ -46,7 +46,7 @@
 //  9. adoption: the reference lattice's holes (markers missing from it; with adopt_outer also sites one step beyond
 //     its edge) are searched while the gel around them is still; a marker found there steadily joins the reference
 //     (appended, see adopt_markers), after adopt_fast_frames frames when its rest estimates agree within
-//     adopt_fast_px, else after reference_frames; on a moving gel where the neighbours' fit moves the hole's lattice
+//     adopt_fast_px (adopt_near_frames when they lie on its lattice site), else after reference_frames; on a moving gel where the neighbours' fit moves the hole's lattice
 //     site, after adopt_moving_frames frames (adopt_moving_frames).
 // If fewer than half the markers are found the whole frame is searched and a global shift voted between
 // detections and predictions (status Jump when that recovers them); if fewer than covered_fraction are
@@ -260,6 +260,15 @@ struct TrackerOptions {
   /// clutter standing beside a marker gives steady estimates too (320x240 slip: a blob 0.12 spacings off its site,
   /// adopted and swapped for 23 frames at 0.15). 640x480: 98.30 -> 98.35 % tracked, field 0.273 -> 0.267 px. 0: off.
   float adopt_slide_fraction = 0.1f;
+  /// A hole's marker on a still gel found adopt_near_frames frames in a row with its rest estimates within adopt_near_px
+  /// of their mean is adopted then, before adopt_fast_frames, when that mean lies within adopt_near_fraction spacings
+  /// of its lattice site (a blob of clutter beside a marker, steady too, lay 0.148 spacings off its site at 320x240
+  /// slip, seed 50053: adopted after 4 frames without the site test, 23 swapped marker-frames). Acceptance (640x480 |
+  /// 320x240 slip: field RMSE, tracked, swaps): 0.258 px, 98.839 %, 0 | 0.161 px, 99.462 %, 0 without; 0.250 px,
+  /// 99.108 %, 0 | 0.156 px, 99.572 %, 0 with (docs/tracking.md, variants there). 0 frames: off.
+  int adopt_near_frames = 3;
+  float adopt_near_px = 0.35f;
+  float adopt_near_fraction = 0.1f;
 };
 
 struct TrackingStats {

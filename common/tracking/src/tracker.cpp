@@ -805,6 +805,15 @@ void MarkerTracker::adopt(const cv::Mat& grey) {
         }
       }
     }
+    if (!steady && options_.adopt_near_frames > 0 && hits >= options_.adopt_near_frames) {
+      // Sooner when the rest estimates agree within adopt_near_px and lie on the hole's lattice site
+      // (adopt_near_fraction): clutter standing beside a marker gives steady estimates too, but off the site.
+      steady = true;
+      for (const auto& e : hole.run) steady = steady && dist(e, rest) <= options_.adopt_near_px;
+      cv::Point2f site;
+      steady = steady && lattice_site(reference_, rest, reference_.size(), basis_[0], basis_[1], spacing_, site) &&
+               dist(rest, site) <= options_.adopt_near_fraction * spacing_;
+    }
     if (!steady) continue;
     // Not a scene spot beside the site: the rest position must lie within lattice_fraction spacings of the lattice
     // site its reference neighbours put it at (the reference markers' test, snap_to_lattice).
@@ -934,10 +943,12 @@ int MarkerTracker::track_pass(const cv::Mat& grey, std::span<const cv::Point2f> 
     if (!d && options_.relaxed_tracking && i < tracked_.size() && (tracked_[i] || options_.relaxed_edge_rms > 0)) {
       // Tracked in the last frame, missed by the detector's tests now (dark clutter touching the marker): its identity
       // is known, so the relaxed tests are used, near the prediction only. A marker not tracked in the last frame has
-      // no track to vouch for it: found so, it must also show a circular edge (relaxed_edge_rms).
+      // no track to vouch for it: found so, it must also show a circular edge (relaxed_edge_rms; relaxed_near_fraction).
       d = detector_.refine(grey, predicted[i], 0.5f * search, radius_, true);
       if (d && dist(d->position, predicted[i]) > 0.5f * search) d.reset();
-      if (d && !tracked_[i] && !(d->edge_rays >= kReacquireEdgeRays && d->edge_rms <= options_.relaxed_edge_rms * radius_))
+      if (d && !tracked_[i] && !(d->edge_rays >= kReacquireEdgeRays && d->edge_rms <= options_.relaxed_edge_rms * radius_) &&
+          !(d->edge_rays >= options_.relaxed_near_rays && d->edge_rms <= options_.relaxed_near_rms * radius_ &&
+            dist(d->position, predicted[i]) <= options_.relaxed_near_fraction * radius_))
         d.reset();
       relaxed = d.has_value();
     }

@@ -1,10 +1,9 @@
 // Tracking scored on simulated episodes with ground truth (tactile::sim). The acceptance targets
 // are median marker position error <= 0.1 px, field RMSE <= 0.25 px, >= 99 % of visible markers tracked
-// and zero identity swaps over 10,000 frames of slip sequences. At 320x240 (201 slip episodes, 10,050 frames) and at
-// 640x480 (70 episodes of the 7 classes, 3500 frames) all four are met and asserted (2026-12-22: 0.063 px, 0.152 px,
-// 99.27 %, 0 swaps; 0.063 px, 0.211 px, 99.01 %, 0 swaps). The 21 episodes of AllClassesAt640Typical (the first 3 of
-// each class, harder than the rest: 0.253 px, 98.35 %) are guarded against regressions with the bounds below (see
-// docs/tracking.md).
+// and zero identity swaps over 10,000 frames of slip sequences. All four are met and asserted at 320x240 (201 slip
+// episodes, 10,050 frames: 0.063 px, 0.144 px, 99.57 %, 0 swaps) and at 640x480 (the 21 episodes of
+// AllClassesAt640Typical, the first 3 of each class: 0.062 px, 0.234 px, 99.11 %, 0; the 70 of
+// SeventyEpisodesAt640Typical: 0.063 px, 0.201 px, 99.46 %, 0), 2026-12-22 (see docs/tracking.md).
 // Definitions (sim_eval.hpp): "visible" is the simulator's FrameTruth::marker_visible (at least half of
 // the dot over a scene brighter than its ink, not missing, glared, shadowed or outside the image); field
 // RMSE is against interpolate_field of all true markers on the same grid; a swap is a tracked marker more
@@ -120,15 +119,18 @@ TEST(SimRegression, AllClassesAt640Typical) {
   // 2026-12-22 (session 10): reference repair at rest, adoption on the last steady estimates, excused tracks on a spot
   // of another edge radius replaced, no trust over the fit without a clean reference edge, relaxed tracks in the
   // field: 0.062 px, 0.253 px, 98.353 %, 0.
-  EXPECT_LE(total.field_marker_rmse(), 0.265);
-  EXPECT_GE(total.tracked_fraction(), 0.982);
+  // 2026-12-22, branch tracked (relaxed tests with clean edge circles: edge_ncc, edge_contrast, relaxed_near_fraction;
+  // holes on their lattice site adopted after 3 frames, adopt_near_frames): field RMSE 0.250 px, 99.108 % tracked, 0
+  // swaps (before: 0.267 px, 98.353 %). Both merged: 0.062 px, 0.234 px, 99.108 %, 0 swaps.
+  EXPECT_LE(total.field_marker_rmse(), 0.25);  // the targets
+  EXPECT_GE(total.tracked_fraction(), 0.99);
   EXPECT_LE(total.swaps, 0);
 }
 
 TEST(SimRegression, SeventyEpisodesAt640Typical) {
   // The targets at 640x480 (the pipeline's default sensor) on a sample large enough for them: 7 classes x 10
-  // episodes (3500 frames; the first 3 of each class are AllClassesAt640Typical's 21, harder than the rest: there
-  // 0.253 px and 98.35 %).
+  // episodes (3500 frames; the first 3 of each class are AllClassesAt640Typical's 21, harder than the rest).
+  // 2026-12-22: 0.063 px, 0.201 px, 99.456 %, 0 swaps.
   sim::SimConfig cfg;
   cfg.sensor = sim::SensorModel::fv640();
   cfg.render.encoding = sim::Encoding::Mono8;
@@ -228,7 +230,7 @@ TEST(SimRegression, TenThousandSlipFramesAt320) {
   // agreeing rays or more; with any number, 1 swap: a blob at the image's edge with 13).
   EXPECT_GE(total.tracked_fraction(), 0.99);    // the target (99.257 %)
   EXPECT_LE(total.median_error(), 0.1);         // the target
-  EXPECT_LE(total.field_marker_rmse(), 0.165);  // the target is 0.25 (0.152 px, 2026-12-22)
+  EXPECT_LE(total.field_marker_rmse(), 0.155);  // the target is 0.25 (0.144 px, 2026-12-22, both merged)
 }
 
 // A track that drifts onto a marker-sized dark dot of the scene behind an untouched gel inflates its

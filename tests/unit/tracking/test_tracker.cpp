@@ -553,6 +553,7 @@ TEST(Tracker, AdoptsASteadyMarkerAfterFiveFrames) {
     for (int fast : {0, 5}) {
       PipelineOptions po;
       po.tracker.adopt_fast_frames = fast;
+      po.tracker.adopt_near_frames = 0;  // the 3-frame adoption on the site: AdoptsAMarkerOnItsSiteAfterThreeFrames
       Pipeline p(po);
       for (int f = 0; f < 10; ++f) p.process(s.render(synth::none(), {f, -f}, 1.f, 0.6f, 2.f, 100 + f, hidden));
       ASSERT_TRUE(p.tracker().has_reference());
@@ -577,6 +578,44 @@ TEST(Tracker, AdoptsASteadyMarkerAfterFiveFrames) {
 // A steady, marker-like spot of the scene in a hole of the lattice, 6 px (0.17 spacings) beside the site of the marker
 // hidden there (within the 0.2 spacings the hole's search accepts), is not adopted: the adopted rest position must
 // lie on its lattice site like the reference markers' (lattice_fraction, 0.15 spacings); with that off it is.
+TEST(Tracker, AdoptsAMarkerOnItsSiteAfterThreeFrames) {
+  // A marker hidden while the reference is taken, then shown still on its lattice site: adopted after 3 frames with
+  // adopt_near_frames, not without (adopt_fast_frames needs 5); shown drifting 0.5 px per frame (rest estimates 0.5 px
+  // from their mean, beyond adopt_near_px) it is not adopted in 4 frames. (A marker-sized spot 0.15 spacings beside the
+  // site is not adopted at all: AdoptsNoSceneSpotBesideTheLatticeSite.)
+  synth::Scene s({320, 240}, 6, false);
+  std::vector<uint8_t> hidden(s.reference.size(), 0);
+  hidden[62] = 1;
+  const cv::Point2f at = s.reference[62];
+  for (float drift : {0.f, 0.5f}) {
+    for (int near : {3, 0}) {
+      PipelineOptions po;
+      po.tracker.adopt_near_frames = near;
+      Pipeline p(po);
+      for (int f = 0; f < 10; ++f) p.process(s.render(synth::none(), {f, -f}, 1.f, 0.6f, 2.f, 100 + f, hidden));
+      ASSERT_TRUE(p.tracker().has_reference());
+      const auto m0 = match_reference(p.tracker(), s);
+      ASSERT_EQ(std::find(m0.begin(), m0.end(), 62), m0.end());
+      bool adopted = false;
+      int frames = 0;
+      for (int f = 0; f < 4 && !adopted; ++f) {
+        const float dx = drift * static_cast<float>(f);
+        const auto motion = [at, dx](cv::Point2f q) {
+          return std::hypot(q.x - at.x, q.y - at.y) < 1.f ? cv::Point2f(dx, 0.f) : cv::Point2f(0.f, 0.f);
+        };
+        p.process(s.render(motion, {10 + f, -10 - f}, 1.f, 0.6f, 2.f, 300 + f));
+        const auto m = match_reference(p.tracker(), s, 0.5f);
+        adopted = std::find(m.begin(), m.end(), 62) != m.end();
+        frames = f + 1;
+      }
+      EXPECT_EQ(adopted, near == 3 && drift == 0.f) << "adopt_near_frames " << near << ", drift " << drift;
+      if (adopted) {
+        EXPECT_EQ(frames, 3);
+      }
+    }
+  }
+}
+
 TEST(Tracker, AdoptsNoSceneSpotBesideTheLatticeSite) {
   synth::Scene s({640, 480}, 6, false);
   std::vector<uint8_t> hidden(s.reference.size(), 0);
@@ -982,42 +1021,75 @@ TEST(Tracker, ReferenceKeepsACornerMarkerBesideAHiddenOne) {
 // A dark bar of the scene touching a tracked marker (the ring around the dot as dark as the ink) fails the detector's
 // shape tests; the marker's identity is known, so it is found again with the relaxed tests near its prediction
 // (TrackerOptions::relaxed_tracking): tracked, but left out of the field (its neighbours' fit in field_positions()).
+namespace {
+// Scene marker `target` hidden in frames 1-3 (its track lost), then shown again with `clutter` drawn over each frame
+// from frame 4 to 8: the frames of those 5 in which it is tracked (within 1 px of its marker, else a failure).
+int tracked_after_loss(const synth::Scene& s, size_t target, const TrackerOptions& o, uint64_t seed,
+                       const std::function<void(cv::Mat&, cv::Point2f)>& clutter) {
+  const auto ref = referenced(s, o);
+  Pipeline& p = *ref.pipeline;
+  EXPECT_GE(ref.index_of(target), 0);
+  if (ref.index_of(target) < 0) return -1;
+  const auto i = static_cast<size_t>(ref.index_of(target));
+  const cv::Point2f at = s.reference[target];
+  std::vector<uint8_t> hidden(s.reference.size(), 0);
+  int tracked = 0;
+  for (int f = 0; f < 9; ++f) {
+    hidden[target] = f >= 1 && f <= 3;
+    cv::Mat img = s.render(synth::none(), {}, 1.f, 0.6f, 2.f, seed + static_cast<uint64_t>(f), hidden);
+    if (f >= 4) clutter(img, at);
+    p.process(img);
+    if (f >= 1 && f <= 3) {
+      EXPECT_FALSE(p.tracker().tracked()[i]) << "hidden, frame " << f;
+    }
+    if (f < 4 || !p.tracker().tracked()[i]) continue;
+    ++tracked;
+    const auto pos = p.tracker().positions()[i];
+    EXPECT_LT(std::hypot(pos.x - at.x, pos.y - at.y), 1.f) << "frame " << f;
+  }
+  return tracked;
+}
+}  // namespace
+
 TEST(Tracker, ReacquiresALostMarkerTouchedByClutter) {
   // A marker hidden for three frames (lost), then back with a short dark bar touching it (8 px long, 1.5 px from its
   // edge), which the detector's strict tests reject: with relaxed_edge_rms the relaxed tests find it again (its round
   // edge fits a circle, 16 rays or more agreeing), without it the track waits for a frame the strict tests accept.
   synth::Scene s({320, 240}, 6, false);
-  const size_t target = 62;
   for (float edge_rms : {0.06f, 0.f}) {
     TrackerOptions o;
     o.relaxed_edge_rms = edge_rms;
-    const auto ref = referenced(s, o);
-    Pipeline& p = *ref.pipeline;
-    ASSERT_GE(ref.index_of(target), 0);
-    const auto i = static_cast<size_t>(ref.index_of(target));
-    const cv::Point2f at = s.reference[target];
-    std::vector<uint8_t> hidden(s.reference.size(), 0);
-    int tracked = 0;
-    for (int f = 0; f < 9; ++f) {
-      hidden[target] = f >= 1 && f <= 3;
-      cv::Mat img = s.render(synth::none(), {}, 1.f, 0.6f, 2.f, 600 + f, hidden);
-      if (f >= 4)
-        cv::line(img, cv::Point(cvRound(at.x + s.radius + 1.5f), cvRound(at.y - 4)),
-                 cv::Point(cvRound(at.x + s.radius + 1.5f), cvRound(at.y + 4)), cv::Scalar(60), 3, cv::LINE_AA);
-      p.process(img);
-      if (f >= 1 && f <= 3) {
-        EXPECT_FALSE(p.tracker().tracked()[i]) << "hidden, frame " << f;
-      }
-      if (f < 4 || !p.tracker().tracked()[i]) continue;
-      ++tracked;
-      const auto pos = p.tracker().positions()[i];
-      EXPECT_LT(std::hypot(pos.x - at.x, pos.y - at.y), 1.f) << "frame " << f;
-    }
+    const int tracked = tracked_after_loss(s, 62, o, 600, [&](cv::Mat& img, cv::Point2f at) {
+      cv::line(img, cv::Point(cvRound(at.x + s.radius + 1.5f), cvRound(at.y - 4)),
+               cv::Point(cvRound(at.x + s.radius + 1.5f), cvRound(at.y + 4)), cv::Scalar(60), 3, cv::LINE_AA);
+    });
     std::printf("relaxed_edge_rms %.2f: tracked again in %d of 5 frames\n", edge_rms, tracked);
     if (edge_rms > 0) {
       EXPECT_EQ(tracked, 5);
     } else {
       EXPECT_LT(tracked, 5);
+    }
+  }
+}
+
+TEST(Tracker, ReacquiresALostMarkerUnderClutterWhereItsNeighboursPutIt) {
+  // A marker hidden for three frames (lost, filled from its neighbours), then back with a dark block (grey 40) over 1 px
+  // of its right edge: the relaxed tests find it (correlation about 0.43, through DetectorOptions::edge_ncc) with 13 of
+  // 24 rays agreeing at 0.01 r, too few for the re-acquisition's 16; within half a radius of where its neighbours put
+  // it, relaxed_near_fraction takes it, and without that the track waits while the block stays.
+  synth::Scene s({320, 240}, 6, false);
+  for (float near : {0.5f, 0.f}) {
+    TrackerOptions o;
+    o.relaxed_near_fraction = near;
+    const int tracked = tracked_after_loss(s, 62, o, 800, [&](cv::Mat& img, cv::Point2f at) {
+      cv::rectangle(img, cv::Rect(cvRound(at.x + s.radius - 1.f), cvRound(at.y - 3 * s.radius), 5, cvRound(6 * s.radius)),
+                    cv::Scalar(40), -1);
+    });
+    std::printf("relaxed_near_fraction %.1f: tracked again in %d of 5 frames\n", near, tracked);
+    if (near > 0) {
+      EXPECT_EQ(tracked, 5);
+    } else {
+      EXPECT_EQ(tracked, 0);
     }
   }
 }
@@ -1152,6 +1224,90 @@ TEST(Tracker, KeepsAMarkerTouchedByDarkClutterTracked) {
       EXPECT_LT(in_field, tracked) << "a weak track in the field";
     } else {
       EXPECT_LT(tracked, 4);
+    }
+  }
+}
+
+namespace {
+// A pipeline with these detector options, its reference taken on the still scene; then one clean frame and 4 frames
+// with `change` applied (rendered with this noise): the frames of those 4 in which scene marker `target` is tracked
+// (within 0.75 px of its marker, else a failure).
+int tracked_through(const synth::Scene& s, size_t target, const DetectorOptions& detector, uint64_t seed, float noise,
+                    const std::function<void(cv::Mat&, cv::Point2f, int)>& change) {
+  PipelineOptions po;
+  po.detector = detector;
+  Pipeline p(po);
+  take_reference(p, s);
+  const auto match = match_reference(p.tracker(), s);
+  const auto it = std::find(match.begin(), match.end(), static_cast<int>(target));
+  EXPECT_NE(it, match.end());
+  if (it == match.end()) return -1;
+  const auto i = static_cast<size_t>(it - match.begin());
+  const cv::Point2f at = s.reference[target];
+  int tracked = 0;
+  for (int f = 0; f < 5; ++f) {
+    cv::Mat img = s.render(synth::none(), {}, 1.f, 0.6f, f == 0 ? 2.f : noise, seed + static_cast<uint64_t>(f));
+    if (f > 0) change(img, at, f);
+    p.process(img);
+    if (f == 0) {
+      EXPECT_TRUE(p.tracker().tracked()[i]);
+      continue;
+    }
+    if (!p.tracker().tracked()[i]) continue;
+    ++tracked;
+    const auto pos = p.tracker().positions()[i];
+    EXPECT_LT(std::hypot(pos.x - at.x, pos.y - at.y), 0.75f) << "frame " << f;
+  }
+  return tracked;
+}
+}  // namespace
+
+TEST(Tracker, KeepsAMarkerHalfCoveredByDarkClutterTracked) {
+  // A dark block (grey 20) right against a tracked marker's edge over its whole height: the disc template correlates
+  // at about 0.40 there, below even the relaxed tests' 0.48, while the marker's free side still fits its edge circle
+  // (17 rays, RMS 0.01 r). With DetectorOptions::edge_ncc the relaxed tests keep it tracked, on its marker; without it
+  // it is lost (filled) while the block stands there.
+  synth::Scene s({320, 240}, 6, false);
+  for (float edge_ncc : {0.3f, 0.f}) {
+    DetectorOptions d;
+    d.edge_ncc = edge_ncc;
+    const int tracked = tracked_through(s, 62, d, 700, 2.f, [&](cv::Mat& img, cv::Point2f at, int) {
+      cv::rectangle(img, cv::Rect(cvRound(at.x + s.radius), cvRound(at.y - 3 * s.radius), 5, cvRound(6 * s.radius)),
+                    cv::Scalar(20), -1);
+    });
+    std::printf("edge_ncc %.2f: tracked in %d of 4 frames beside the block\n", edge_ncc, tracked);
+    if (edge_ncc > 0) {
+      EXPECT_EQ(tracked, 4);
+    } else {
+      EXPECT_EQ(tracked, 0);
+    }
+  }
+}
+
+TEST(Tracker, KeepsAMarkerOverADarkSceneTracked) {
+  // 640x480: the scene around a tracked marker turns dark (its surround x 0.07 + 20 grey levels, noise 1): the marker's
+  // contrast falls to about 8 grey levels, under even the relaxed tests' 8.4, while its edge circle stays clean (20
+  // rays or so, RMS at most 0.03 r). With DetectorOptions::edge_contrast the relaxed tests keep it tracked; without it it
+  // is lost.
+  synth::Scene s({640, 480}, 6, false);
+  for (float edge_contrast : {0.5f, 0.f}) {
+    DetectorOptions d;
+    d.edge_contrast = edge_contrast;
+    const int tracked = tracked_through(s, 62, d, 900, 0.f, [&](cv::Mat& img, cv::Point2f at, int f) {
+      const int h = cvRound(3 * s.radius);
+      const cv::Rect roi(cvRound(at.x) - h, cvRound(at.y) - h, 2 * h + 1, 2 * h + 1);
+      cv::Mat dark, noise(roi.size(), CV_32F);
+      img(roi).convertTo(dark, CV_32F, 0.07, 20.0);
+      cv::RNG rng(static_cast<uint64_t>(f));
+      rng.fill(noise, cv::RNG::NORMAL, 0, 1.0);
+      dark += noise;
+      dark.convertTo(img(roi), CV_8U);
+    });
+    std::printf("edge_contrast %.1f: tracked in %d of 4 frames over the dark scene\n", edge_contrast, tracked);
+    if (edge_contrast > 0) {
+      EXPECT_EQ(tracked, 4);
+    } else {
+      EXPECT_EQ(tracked, 0);
     }
   }
 }

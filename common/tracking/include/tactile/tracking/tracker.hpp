@@ -26,8 +26,8 @@
 //     prediction is dropped for this frame;
 //  5b. a marker tracked in the last frame and missed now is searched with the relaxed tests near its prediction
 //     (dark clutter touching it): tracked, left out of its neighbours' fits (relaxed_tracking), in the field
-//     (relaxed_in_field);
-//     a marker not tracked in the last frame too, when its edge fits a circle (relaxed_edge_rms);
+//     (relaxed_in_field); a marker not tracked in the last frame too, when its edge fits a circle (relaxed_edge_rms; with
+//     fewer agreeing rays where its neighbours' fit puts it, relaxed_near_fraction);
 //  6. markers not found are filled from the affine fit of their found neighbours' displacements and
 //     flagged; they are searched again next frame (recovery).
 //  7. consistency: markers whose displacement disagrees with their neighbours' fit are replaced by the fit
@@ -46,7 +46,7 @@
 //  9. adoption: the reference lattice's holes (markers missing from it; with adopt_outer also sites one step beyond
 //     its edge) are searched while the gel around them is still; a marker found there steadily joins the reference
 //     (appended, see adopt_markers), after adopt_fast_frames frames when its rest estimates agree within
-//     adopt_fast_px, else after reference_frames; on a moving gel where the neighbours' fit moves the hole's lattice
+//     adopt_fast_px (adopt_near_frames when they lie on its lattice site), else after reference_frames; on a moving gel where the neighbours' fit moves the hole's lattice
 //     site, after adopt_moving_frames frames (adopt_moving_frames).
 // If fewer than half the markers are found the whole frame is searched and a global shift voted between
 // detections and predictions (status Jump when that recovers them); if fewer than covered_fraction are
@@ -225,6 +225,15 @@ struct TrackerOptions {
   /// / 0.06 / 0.07: 320x240 slip 98.987 / 99.001 / 99.004 / 99.002 % tracked, 0 swaps (without the edge test, 99.00 % and
   /// 1 swap; without the search 98.87 %); 640x480 97.59 / 97.60 / 97.60 / 97.61 % (97.42 %), 0 swaps. 0: off.
   float relaxed_edge_rms = 0.06f;
+  /// Such a marker (not tracked in the last frame; its prediction is its neighbours' fit) is also taken with fewer
+  /// agreeing rays, at least relaxed_near_rays of 24 with an RMS of at most relaxed_near_rms r, when the find lies within
+  /// relaxed_near_fraction marker radii of the prediction (a marker under clutter on more than a third of its edge, where
+  /// its neighbours put it; the blob that swapped with 13 rays, above, lay 11 px off). Acceptance (640x480 | 320x240 slip:
+  /// field RMSE, tracked, swaps): 0.259 px, 98.721 %, 0 | 0.162 px, 99.437 %, 0 without; 0.258 px, 98.804 %, 0 | 0.162 px,
+  /// 99.446 %, 0 with (docs/tracking.md, variants there). 0: off.
+  float relaxed_near_fraction = 0.5f;
+  int relaxed_near_rays = 12;
+  float relaxed_near_rms = 0.03f;
   /// A track far off its neighbours' fit and not excused (it would be counted lost; verify_lost found nothing) is kept,
   /// in the field, when at least coherent_neighbours of its `neighbours` nearest were tracked in this frame with
   /// displacements within coherent_px (x width / 640) of its own and it correlates at trusted_ncc or better: a band of
@@ -266,6 +275,15 @@ struct TrackerOptions {
   /// clutter standing beside a marker gives steady estimates too (320x240 slip: a blob 0.12 spacings off its site,
   /// adopted and swapped for 23 frames at 0.15). 640x480: 98.30 -> 98.35 % tracked, field 0.273 -> 0.267 px. 0: off.
   float adopt_slide_fraction = 0.1f;
+  /// A hole's marker on a still gel found adopt_near_frames frames in a row with its rest estimates within adopt_near_px
+  /// of their mean is adopted then, before adopt_fast_frames, when that mean lies within adopt_near_fraction spacings
+  /// of its lattice site (a blob of clutter beside a marker, steady too, lay 0.148 spacings off its site at 320x240
+  /// slip, seed 50053: adopted after 4 frames without the site test, 23 swapped marker-frames). Acceptance (640x480 |
+  /// 320x240 slip: field RMSE, tracked, swaps): 0.258 px, 98.839 %, 0 | 0.161 px, 99.462 %, 0 without; 0.250 px,
+  /// 99.108 %, 0 | 0.156 px, 99.572 %, 0 with (docs/tracking.md, variants there). 0 frames: off.
+  int adopt_near_frames = 3;
+  float adopt_near_px = 0.35f;
+  float adopt_near_fraction = 0.1f;
 };
 
 struct TrackingStats {

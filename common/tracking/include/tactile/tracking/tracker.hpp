@@ -34,9 +34,10 @@
 //     in field_positions() (they stay tracked), and counted lost when far off (lost_fraction) unless verified
 //     (verify_lost: a marker found where the fit puts it takes the track over; a smooth step keeps it); a track
 //     that slid over the last drift_frames frames while its neighbours stood is never excused (drift_frames);
-//     one that correlates with the marker's disc at trusted_ncc or better, or shows its marker's edge circle
-//     (trusted_edge_radius), stays in the field unless far off; one kept for moving with the gel whose edge radius is
-//     not its marker's is lost (kept_edge_radius, a scene dot); one far
+//     one that correlates with the marker's disc at trusted_ncc or better (if its edge was clean when it joined the
+//     reference), or shows its marker's edge circle (trusted_edge_radius), stays in the field unless far off; one
+//     excused by its neighbours' spread whose blob's edge radius is not its marker's is replaced (excused_edge_px); one
+//     kept for moving with the gel whose edge radius is not its marker's is lost (kept_edge_radius, a scene dot); one far
 //     off but displaced like at least two of its neighbours, correlating at neighbour_ncc, is kept (one side of a
 //     crease, where the fit straddles it), and so is one far off that moves with coherent_neighbours of its nearest
 //     (a band under a rolling edge);
@@ -46,8 +47,11 @@
 //  9. adoption: the reference lattice's holes (markers missing from it; with adopt_outer also sites one step beyond
 //     its edge) are searched while the gel around them is still; a marker found there steadily joins the reference
 //     (appended, see adopt_markers), after adopt_fast_frames frames when its rest estimates agree within
-//     adopt_fast_px (adopt_near_frames when they lie on its lattice site), else after reference_frames; on a moving gel where the neighbours' fit moves the hole's lattice
-//     site, after adopt_moving_frames frames (adopt_moving_frames).
+//     adopt_fast_px (adopt_near_frames when they lie on its lattice site; the last adopt_fast_frames of them alone,
+//     adopt_slide_fraction), else after reference_frames; on a moving gel where the neighbours' fit moves the hole's
+//     lattice site, after adopt_moving_frames frames (adopt_moving_frames).
+//  9b. reference repair: where the gel around a marker stands, a steady offset from its neighbours' displacement with a
+//     clean edge, nearer its lattice site, moves its reference (repair_frames).
 // If fewer than half the markers are found the whole frame is searched and a global shift voted between
 // detections and predictions (status Jump when that recovers them); if fewer than covered_fraction are
 // found the sensor is taken as covered: positions are held and searched again next frame.

@@ -33,6 +33,11 @@ cv::Point2f mean_of(const std::vector<cv::Point2f>& v) {
   return v.empty() ? sum : sum * (1.f / static_cast<float>(v.size()));
 }
 
+// Every point within tol of c (a run of rest estimates steady about their mean).
+bool all_within(const std::vector<cv::Point2f>& v, cv::Point2f c, float tol) {
+  return std::all_of(v.begin(), v.end(), [&](const cv::Point2f& e) { return std::hypot(e.x - c.x, e.y - c.y) <= tol; });
+}
+
 // Median nearest-neighbour distance of a point set (O(n^2), n is a few hundred at most).
 float median_spacing(const std::vector<cv::Point2f>& p) {
   std::vector<float> nn;
@@ -593,7 +598,8 @@ void MarkerTracker::install_reference(std::vector<cv::Point2f> ref, bool holes) 
   leads_.assign(reference_.size(), {});
   repair_.assign(reference_.size(), {});
   banded_.assign(reference_.size(), 0);
-  edge_r_.assign(reference_.size(), 0.f);  // measured by finish_reference; unknown for a reference given by set_reference
+  edge_r_.assign(reference_.size(),
+                 0.f);  // measured by finish_reference; unknown for a reference given by set_reference
   history_.clear();
   run_.clear();
   history_at_ = 0;
@@ -681,7 +687,7 @@ void MarkerTracker::hole_neighbours() {
       if (m < k) h.nb.push_back(d[m].second);
       h.wide.push_back(d[m].second);
     }
-    if (!lattice_site(reference_, h.at, n, basis_[0], basis_[1], spacing_, h.site)) h.site = h.at;
+    h.site = site_of(h.at, n).value_or(h.at);
   }
 }
 
@@ -726,6 +732,12 @@ std::vector<cv::Point2f> MarkerTracker::free_sites_around(cv::Point2f p) const {
     if (!taken) out.push_back(c);
   }
   return out;
+}
+
+std::optional<cv::Point2f> MarkerTracker::site_of(cv::Point2f p, size_t skip) const {
+  cv::Point2f site;
+  if (!lattice_site(reference_, p, skip, basis_[0], basis_[1], spacing_, site)) return std::nullopt;
+  return site;
 }
 
 cv::Point2f MarkerTracker::Hole::rest() const { return mean_of(run); }
@@ -787,20 +799,16 @@ void MarkerTracker::adopt(const cv::Mat& grey) {
     cv::Point2f rest = hole.rest();
     bool steady = hits >= options_.reference_frames;
     if (!steady && options_.adopt_fast_frames > 0 && hits >= options_.adopt_fast_frames) {
-      steady = true;
-      for (const auto& e : hole.run) steady = steady && dist(e, rest) <= options_.adopt_fast_px;
+      steady = all_within(hole.run, rest, options_.adopt_fast_px);
       if (!steady && options_.adopt_slide_fraction > 0) {
         // The last adopt_fast_frames estimates alone (the clutter that biased the first ones has moved on).
-        const std::vector<cv::Point2f> last(hole.run.end() - options_.adopt_fast_frames, hole.run.end());
+        std::vector<cv::Point2f> last(hole.run.end() - options_.adopt_fast_frames, hole.run.end());
         const cv::Point2f m = mean_of(last);
-        steady = true;
-        for (const auto& e : last) steady = steady && dist(e, m) <= options_.adopt_fast_px;
-        cv::Point2f site;
-        if (steady && lattice_site(reference_, m, reference_.size(), basis_[0], basis_[1], spacing_, site) &&
-            dist(m, site) > options_.adopt_slide_fraction * spacing_)
-          steady = false;
-        if (steady) {
-          hole.run = last;
+        const auto site = site_of(m, reference_.size());
+        if (all_within(last, m, options_.adopt_fast_px) &&
+            !(site && dist(m, *site) > options_.adopt_slide_fraction * spacing_)) {
+          steady = true;
+          hole.run = std::move(last);
           rest = m;
         }
       }
@@ -808,21 +816,19 @@ void MarkerTracker::adopt(const cv::Mat& grey) {
     if (!steady && options_.adopt_near_frames > 0 && hits >= options_.adopt_near_frames) {
       // Sooner when the rest estimates agree within adopt_near_px and lie on the hole's lattice site
       // (adopt_near_fraction): clutter standing beside a marker gives steady estimates too, but off the site.
-      steady = true;
-      for (const auto& e : hole.run) steady = steady && dist(e, rest) <= options_.adopt_near_px;
-      cv::Point2f site;
-      steady = steady && lattice_site(reference_, rest, reference_.size(), basis_[0], basis_[1], spacing_, site) &&
-               dist(rest, site) <= options_.adopt_near_fraction * spacing_;
+      const auto site =
+          all_within(hole.run, rest, options_.adopt_near_px) ? site_of(rest, reference_.size()) : std::nullopt;
+      steady = site && dist(rest, *site) <= options_.adopt_near_fraction * spacing_;
     }
     if (!steady) continue;
     // Not a scene spot beside the site: the rest position must lie within lattice_fraction spacings of the lattice
     // site its reference neighbours put it at (the reference markers' test, snap_to_lattice).
-    cv::Point2f site;
-    if (options_.lattice_fraction > 0 &&
-        lattice_site(reference_, rest, reference_.size(), basis_[0], basis_[1], spacing_, site) &&
-        dist(rest, site) > options_.lattice_fraction * spacing_) {
-      hole.run.clear();
-      continue;
+    if (options_.lattice_fraction > 0) {
+      const auto site = site_of(rest, reference_.size());
+      if (site && dist(rest, *site) > options_.lattice_fraction * spacing_) {
+        hole.run.clear();
+        continue;
+      }
     }
     ready.push_back(h);
   }
@@ -904,8 +910,8 @@ bool MarkerTracker::adopt_moving(const cv::Mat& grey, Hole& hole) {
   hole.moving_last = det->position;
   if (static_cast<int>(hole.moving.size()) < options_.adopt_moving_frames) return false;
   const cv::Point2f rest = mean_of(hole.moving);
-  bool steady = dist(rest, hole.site) <= options_.lattice_fraction * spacing_;
-  for (const auto& e : hole.moving) steady = steady && dist(e, rest) <= options_.adopt_fast_px;
+  const bool steady = dist(rest, hole.site) <= options_.lattice_fraction * spacing_ &&
+                      all_within(hole.moving, rest, options_.adopt_fast_px);
   if (!steady) hole.moving.erase(hole.moving.begin());  // a sliding window of the last frames
   return steady;
 }
@@ -943,10 +949,12 @@ int MarkerTracker::track_pass(const cv::Mat& grey, std::span<const cv::Point2f> 
     if (!d && options_.relaxed_tracking && i < tracked_.size() && (tracked_[i] || options_.relaxed_edge_rms > 0)) {
       // Tracked in the last frame, missed by the detector's tests now (dark clutter touching the marker): its identity
       // is known, so the relaxed tests are used, near the prediction only. A marker not tracked in the last frame has
-      // no track to vouch for it: found so, it must also show a circular edge (relaxed_edge_rms; relaxed_near_fraction).
+      // no track to vouch for it: found so, it must also show a circular edge (relaxed_edge_rms;
+      // relaxed_near_fraction).
       d = detector_.refine(grey, predicted[i], 0.5f * search, radius_, true);
       if (d && dist(d->position, predicted[i]) > 0.5f * search) d.reset();
-      if (d && !tracked_[i] && !(d->edge_rays >= kReacquireEdgeRays && d->edge_rms <= options_.relaxed_edge_rms * radius_) &&
+      if (d && !tracked_[i] &&
+          !(d->edge_rays >= kReacquireEdgeRays && d->edge_rms <= options_.relaxed_edge_rms * radius_) &&
           !(d->edge_rays >= options_.relaxed_near_rays && d->edge_rms <= options_.relaxed_near_rms * radius_ &&
             dist(d->position, predicted[i]) <= options_.relaxed_near_fraction * radius_))
         d.reset();
@@ -1274,8 +1282,8 @@ int MarkerTracker::check_consistency(const cv::Mat& grey) {
   // Local fit (quadratic over the wider neighbourhood, else affine) of the displacements of the neighbours
   // marked in `use`, evaluated at marker i; false if fewer than 4 of them.
   const auto fit_at = [&](size_t i, std::span<const uint8_t> use, cv::Point2f& out) {
-    gather(options_.quadratic_fits ? wide_neighbours_[i] : neighbours_[i], use, reference_, positions_, reference_,
-           pts, vals);
+    gather(options_.quadratic_fits ? wide_neighbours_[i] : neighbours_[i], use, reference_, positions_, reference_, pts,
+           vals);
     if (pts.size() < 4) return false;
     cv::Point2f a;
     local_fit_at(reference_[i], pts, vals, spacing_, a);
@@ -1310,7 +1318,8 @@ int MarkerTracker::check_consistency(const cv::Mat& grey) {
   const float coherent_px = options_.coherent_px * static_cast<float>(image_size_.width) / 640.f;
   const auto coherent = [&](size_t i) {
     if (options_.coherent_neighbours <= 0) return false;
-    const int with = displaced_like(wide_neighbours_[i], mask, reference_, found, found[i] - reference_[i], coherent_px);
+    const int with =
+        displaced_like(wide_neighbours_[i], mask, reference_, found, found[i] - reference_[i], coherent_px);
     // A band marker kept for this in the last frame needs one: its band erodes from the ends otherwise (an end, lost,
     // is not found again off the fit, and leaves its band neighbour with one).
     return with >= (banded_[i] ? 1 : options_.coherent_neighbours);
@@ -1350,9 +1359,10 @@ int MarkerTracker::check_consistency(const cv::Mat& grey) {
     banded[i] = far && coherent(i);
     // Far off the fit of neighbours that straddle a crease, but displaced like those on one side of it, a clean disc:
     // the marker crossed the crease (see from_neighbours); the fit, not the track, is wrong there.
-    const bool one_side = far && !slides && options_.neighbour_ncc > 0 && score_[i] >= options_.neighbour_ncc &&
-                          displaced_like(neighbours_[i], tracked_, reference_, positions_, positions_[i] - reference_[i],
-                                         std::max(1.f, options_.search_fraction * spacing_)) >= 2;
+    const bool one_side =
+        far && !slides && options_.neighbour_ncc > 0 && score_[i] >= options_.neighbour_ncc &&
+        displaced_like(neighbours_[i], tracked_, reference_, positions_, positions_[i] - reference_[i],
+                       std::max(1.f, options_.search_fraction * spacing_)) >= 2;
     if (one_side) {
       checks_[i].check = MarkerCheck::Kept;
       continue;
@@ -1363,7 +1373,8 @@ int MarkerTracker::check_consistency(const cv::Mat& grey) {
       checks_[i].check = MarkerCheck::Refound;
       continue;
     }
-    if (excused && options_.excused_edge_px > 0 && resid[i] > options_.excused_edge_px * static_cast<float>(image_size_.width) / 640.f &&
+    if (excused && options_.excused_edge_px > 0 &&
+        resid[i] > options_.excused_edge_px * static_cast<float>(image_size_.width) / 640.f &&
         edge_mismatch(i, detector_.refine(grey, positions_[i], 1.f, radius_))) {
       // Off its fit, excused by its neighbours' spread (a steep field), but its blob's edge radius is not its marker's:
       // a round spot of the scene the track has taken, which the spread of a twisting or pressed patch hides.
@@ -1508,8 +1519,7 @@ int MarkerTracker::search_wide(const cv::Mat& grey) {
       int blobs = 0;
       for (int k = 0; k < 9 && blobs < 2; ++k) {
         const float a = static_cast<float>(k) * static_cast<float>(CV_PI) / 4.f;
-        const cv::Point2f start =
-            k == 8 ? fit : fit + 0.45f * spacing_ * cv::Point2f(std::cos(a), std::sin(a));
+        const cv::Point2f start = k == 8 ? fit : fit + 0.45f * spacing_ * cv::Point2f(std::cos(a), std::sin(a));
         auto d = detector_.refine(grey, start, search, radius_);
         if (!good(d) || (only && dist(only->position, d->position) < 0.25f * spacing_)) continue;
         only = d;
@@ -1620,7 +1630,8 @@ void MarkerTracker::repair_references(const cv::Mat& grey) {
   repair_.resize(n);
   const auto measured = [&](size_t j) {
     const MarkerCheck c = checks_[j].check;
-    return tracked_[j] && field_positions_[j] == positions_[j] && (c == MarkerCheck::Tracked || c == MarkerCheck::Trusted);
+    return tracked_[j] && field_positions_[j] == positions_[j] &&
+           (c == MarkerCheck::Tracked || c == MarkerCheck::Trusted);
   };
   std::vector<float> xs, ys, mags;
   bool changed = false;
@@ -1661,9 +1672,9 @@ void MarkerTracker::repair_references(const cv::Mat& grey) {
     // A reference off its marker's rest position is off its lattice site too: the repaired one must come nearer the
     // site (a track drifting onto a round spot of the scene beside its marker leaves it).
     const cv::Point2f to = reference_[i] + r.sum * (1.f / static_cast<float>(r.frames));
-    cv::Point2f site;
-    if (!lattice_site(reference_, reference_[i], i, basis_[0], basis_[1], spacing_, site) ||
-        dist(to, site) > options_.lattice_fraction * spacing_ || dist(to, site) > dist(reference_[i], site)) {
+    const auto site = site_of(reference_[i], i);
+    if (!site || dist(to, *site) > options_.lattice_fraction * spacing_ ||
+        dist(to, *site) > dist(reference_[i], *site)) {
       r = {};
       continue;
     }

@@ -31,6 +31,21 @@ void print(const char* what, const eval::Score& s) {
       s.field_rmse(), s.field_clean_rmse(), 100.0 * s.tracked_fraction(), s.swaps, s.spurious_reference, s.bad_status);
 }
 
+// The pipeline scored on the 640x480 typical (mono8) episodes of every class, seeds 1..per_class of each (class c's
+// seed k is 1000 c + k).
+eval::Score score_640(uint64_t per_class) {
+  sim::SimConfig cfg;
+  cfg.sensor = sim::SensorModel::fv640();
+  cfg.render.encoding = sim::Encoding::Mono8;
+  sim::EpisodeGenerator gen(cfg);
+  eval::Score total;
+  for (int c = 0; c < kNumEventClasses; ++c)
+    for (uint64_t seed = 1; seed <= per_class; ++seed)
+      total.add(eval::run_pipeline(gen.generate(static_cast<EventClass>(c), 1000 * static_cast<uint64_t>(c) + seed),
+                                   gen.options().lead_in_frames));
+  return total;
+}
+
 // Runs a fresh pipeline over an episode and calls fn(field, truth) for every frame of the labelled window.
 template <typename Fn>
 void for_each_window_field(const sim::Episode& ep, Fn fn) {
@@ -44,18 +59,7 @@ void for_each_window_field(const sim::Episode& ep, Fn fn) {
 }  // namespace
 
 TEST(SimRegression, AllClassesAt640Typical) {
-  sim::SimConfig cfg;
-  cfg.sensor = sim::SensorModel::fv640();
-  cfg.render.encoding = sim::Encoding::Mono8;
-  sim::EpisodeGenerator gen(cfg);
-  eval::Score total;
-  for (int c = 0; c < kNumEventClasses; ++c) {
-    for (uint64_t seed = 1; seed <= 3; ++seed) {
-      const auto ep = gen.generate(static_cast<EventClass>(c), 1000 * static_cast<uint64_t>(c) + seed);
-      const auto s = eval::run_pipeline(ep, gen.options().lead_in_frames);
-      total.add(s);
-    }
-  }
+  const eval::Score total = score_640(3);
   print("640x480 typical, 7 classes x 3", total);
   // Seen 2026-12-22 with the radial edges' second round only when the first moved 0.2 px: median 0.062 px, field RMSE
   // 0.293 px, 97.607 % tracked, 0 swaps.
@@ -131,17 +135,7 @@ TEST(SimRegression, SeventyEpisodesAt640Typical) {
   // The targets at 640x480 (the pipeline's default sensor) on a sample large enough for them: 7 classes x 10
   // episodes (3500 frames; the first 3 of each class are AllClassesAt640Typical's 21, harder than the rest).
   // 2026-12-22: 0.063 px, 0.201 px, 99.456 %, 0 swaps.
-  sim::SimConfig cfg;
-  cfg.sensor = sim::SensorModel::fv640();
-  cfg.render.encoding = sim::Encoding::Mono8;
-  sim::EpisodeGenerator gen(cfg);
-  eval::Score total;
-  for (int c = 0; c < kNumEventClasses; ++c) {
-    for (uint64_t seed = 1; seed <= 10; ++seed) {
-      const auto ep = gen.generate(static_cast<EventClass>(c), 1000 * static_cast<uint64_t>(c) + seed);
-      total.add(eval::run_pipeline(ep, gen.options().lead_in_frames));
-    }
-  }
+  const eval::Score total = score_640(10);
   print("640x480 typical, 7 classes x 10", total);
   EXPECT_GE(total.frames, 3500);
   EXPECT_LE(total.median_error(), 0.1);        // the targets

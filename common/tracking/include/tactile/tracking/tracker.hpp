@@ -26,8 +26,8 @@
 //     prediction is dropped for this frame;
 //  5b. a marker tracked in the last frame and missed now is searched with the relaxed tests near its prediction
 //     (dark clutter touching it): tracked, left out of its neighbours' fits (relaxed_tracking), in the field
-//     (relaxed_in_field); a marker not tracked in the last frame too, when its edge fits a circle (relaxed_edge_rms; with
-//     fewer agreeing rays where its neighbours' fit puts it, relaxed_near_fraction);
+//     (relaxed_in_field); a marker not tracked in the last frame too, when its edge fits a circle (relaxed_edge_rms;
+//     with fewer agreeing rays where its neighbours' fit puts it, relaxed_near_fraction);
 //  6. markers not found are filled from the affine fit of their found neighbours' displacements and
 //     flagged; they are searched again next frame (recovery).
 //  7. consistency: markers whose displacement disagrees with their neighbours' fit are replaced by the fit
@@ -37,8 +37,8 @@
 //     one that correlates with the marker's disc at trusted_ncc or better (if its edge was clean when it joined the
 //     reference), or shows its marker's edge circle (trusted_edge_radius), stays in the field unless far off; one
 //     excused by its neighbours' spread whose blob's edge radius is not its marker's is replaced (excused_edge_px); one
-//     kept for moving with the gel whose edge radius is not its marker's is lost (kept_edge_radius, a scene dot); one far
-//     off but displaced like at least two of its neighbours, correlating at neighbour_ncc, is kept (one side of a
+//     kept for moving with the gel whose edge radius is not its marker's is lost (kept_edge_radius, a scene dot); one
+//     far off but displaced like at least two of its neighbours, correlating at neighbour_ncc, is kept (one side of a
 //     crease, where the fit straddles it), and so is one far off that moves with coherent_neighbours of its nearest
 //     (a band under a rolling edge);
 //  8. wide search: an untracked marker whose neighbours are all tracked on a moved gel is searched up to
@@ -184,24 +184,24 @@ struct TrackerOptions {
   /// A tracked marker that the consistency check would replace (off its neighbours' fit, but less than
   /// lost_fraction spacings, and not sliding over a still gel) stays in the field when its disc correlation
   /// (Detection::score) is at least this: a clean marker is measured better than the fit predicts it where the
-  /// field is steeper than the fit. Not for a marker whose edge was not clean when it joined the reference (measured for
-  /// kept_edge_radius / trusted_edge_radius): a spot of the scene may have stood for it then, and its reference be
+  /// field is steeper than the fit. Not for a marker whose edge was not clean when it joined the reference (measured
+  /// for kept_edge_radius / trusted_edge_radius): a spot of the scene may have stood for it then, and its reference be
   /// several px off, which the track's correlation does not show (640x480 rotational slip seed 1001: 4.3 px off for 17
   /// frames; field RMSE 0.258 -> 0.256 px, 320x240 unchanged). 0: off (replaced as before).
   float trusted_ncc = 0.9f;
   /// A track more than this (px x width / 640) off its neighbours' fit but excused by their spread (3 x their own
-  /// residuals: a steep field, where the fit is off too) is replaced by the fit in the field when its blob's edge radius
-  /// differs from its marker's by more than kept_edge_radius: a round spot of the scene taken by the track, which a
-  /// twisting or pressed patch's spread excuses (640x480 rotational slip seed 1001: a track 4-6 px off its marker for
-  /// 15 frames, 2-4.5 px off its fit). 640x480 field RMSE 0.267 -> 0.258 px at 0.4 / 0.8 / 1.0 px, 0.259 at 1.5 / 2.5;
-  /// 320x240 slip unchanged (0.162 px). Costs one refine per such track. 0: off.
+  /// residuals: a steep field, where the fit is off too) is replaced by the fit in the field when its blob's edge
+  /// radius differs from its marker's by more than kept_edge_radius: a round spot of the scene taken by the track,
+  /// which a twisting or pressed patch's spread excuses (640x480 rotational slip seed 1001: a track 4-6 px off its
+  /// marker for 15 frames, 2-4.5 px off its fit). 640x480 field RMSE 0.267 -> 0.258 px at 0.4 / 0.8 / 1.0 px, 0.259
+  /// at 1.5 / 2.5; 320x240 slip unchanged (0.162 px). Costs one refine per such track. 0: off.
   float excused_edge_px = 1.0f;
-  /// Likewise, a track the consistency check would replace stays in the field (Trusted) when its blob shows a clean edge
-  /// circle (20 of 24 rays or more, RMS at most 0.03 r) whose radius is within this fraction of its marker's (measured
-  /// when it joined the reference, see kept_edge_radius): the marker's own edge, which clutter biasing the track would
-  /// change. (Of the tracks replaced at 640x480, half were within 1 px of their marker, a quarter more than 4 px off.)
-  /// Measured at 0.02 / 0.03 / 0.05: 640x480 field RMSE 0.300 -> 0.294 / 0.294 / 0.295 px, 320x240 slip 0.174 -> 0.169 /
-  /// 0.168 / 0.169 px; tracked share and swaps unchanged. 0: off.
+  /// Likewise, a track the consistency check would replace stays in the field (Trusted) when its blob shows a clean
+  /// edge circle (20 of 24 rays or more, RMS at most 0.03 r) whose radius is within this fraction of its marker's
+  /// (measured when it joined the reference, see kept_edge_radius): the marker's own edge, which clutter biasing the
+  /// track would change. (Of the tracks replaced at 640x480, half were within 1 px of their marker, a quarter more than
+  /// 4 px off.) Measured at 0.02 / 0.03 / 0.05: 640x480 field RMSE 0.300 -> 0.294 / 0.294 / 0.295 px, 320x240 slip
+  /// 0.174 -> 0.169 / 0.168 / 0.169 px; tracked share and swaps unchanged. 0: off.
   float trusted_edge_radius = 0.03f;
   /// Markers still missing after the growth are searched where each found neighbour's displacement puts them (a
   /// two-sided field: the crease of a thin edge pressed into the gel, which a marker crosses when the edge moves);
@@ -222,19 +222,20 @@ struct TrackerOptions {
   /// With relaxed_tracking, a marker NOT tracked in the last frame (lost, or never found since the reference) is
   /// searched with the relaxed tests too, and taken when the radial edges (DetectorOptions::radial_edges) fit a circle
   /// to its edge, 16 of the 24 rays or more agreeing, with an RMS of at most this fraction of the marker radius (with
-  /// the adoption on a moving gel, a blob at the image's edge with 13 agreeing rays and 0.033 r was taken 11 px from its
-  /// marker; 14 / 16 / 18 rays: 99.263 / 99.257 / 99.243 % tracked at 320x240, 0 swaps): a marker touched by clutter keeps most of
-  /// its round edge, a scene spot or a merged blob does not (relaxed finds of markers tracked in the last frame: median
-  /// 0.03 r, p95 0.05 r at 320x240; the one relaxed find that swapped onto the scene, 0.064 r). Measured at 0.04 / 0.05
-  /// / 0.06 / 0.07: 320x240 slip 98.987 / 99.001 / 99.004 / 99.002 % tracked, 0 swaps (without the edge test, 99.00 % and
-  /// 1 swap; without the search 98.87 %); 640x480 97.59 / 97.60 / 97.60 / 97.61 % (97.42 %), 0 swaps. 0: off.
+  /// the adoption on a moving gel, a blob at the image's edge with 13 agreeing rays and 0.033 r was taken 11 px from
+  /// its marker; 14 / 16 / 18 rays: 99.263 / 99.257 / 99.243 % tracked at 320x240, 0 swaps): a marker touched by
+  /// clutter keeps most of its round edge, a scene spot or a merged blob does not (relaxed finds of markers tracked in
+  /// the last frame: median 0.03 r, p95 0.05 r at 320x240; the one relaxed find that swapped onto the scene, 0.064 r).
+  /// Measured at 0.04 / 0.05 / 0.06 / 0.07: 320x240 slip 98.987 / 99.001 / 99.004 / 99.002 % tracked, 0 swaps (without
+  /// the edge test, 99.00 % and 1 swap; without the search 98.87 %); 640x480 97.59 / 97.60 / 97.60 / 97.61 % (97.42 %),
+  /// 0 swaps. 0: off.
   float relaxed_edge_rms = 0.06f;
   /// Such a marker (not tracked in the last frame; its prediction is its neighbours' fit) is also taken with fewer
-  /// agreeing rays, at least relaxed_near_rays of 24 with an RMS of at most relaxed_near_rms r, when the find lies within
-  /// relaxed_near_fraction marker radii of the prediction (a marker under clutter on more than a third of its edge, where
-  /// its neighbours put it; the blob that swapped with 13 rays, above, lay 11 px off). Acceptance (640x480 | 320x240 slip:
-  /// field RMSE, tracked, swaps): 0.259 px, 98.721 %, 0 | 0.162 px, 99.437 %, 0 without; 0.258 px, 98.804 %, 0 | 0.162 px,
-  /// 99.446 %, 0 with (docs/tracking.md, variants there). 0: off.
+  /// agreeing rays, at least relaxed_near_rays of 24 with an RMS of at most relaxed_near_rms r, when the find lies
+  /// within relaxed_near_fraction marker radii of the prediction (a marker under clutter on more than a third of its
+  /// edge, where its neighbours put it; the blob that swapped with 13 rays, above, lay 11 px off). Acceptance (640x480
+  /// | 320x240 slip: field RMSE, tracked, swaps): 0.259 px, 98.721 %, 0 | 0.162 px, 99.437 %, 0 without; 0.258
+  /// px, 98.804 %, 0 | 0.162 px, 99.446 %, 0 with (docs/tracking.md, variants there). 0: off.
   float relaxed_near_fraction = 0.5f;
   int relaxed_near_rays = 12;
   float relaxed_near_rms = 0.03f;
@@ -268,23 +269,25 @@ struct TrackerOptions {
   /// brings it nearer its lattice site and within lattice_fraction spacings of it (a track that drifted onto a round
   /// scene spot beside its marker goes away from the site: without this test, 5 swapped marker-frames at 320x240;
   /// marker_set_version() increases, reference_version() does not). Measured (640x480 field RMSE, see
-  /// docs/tracking.md): 0.280 -> 0.273 px; repair_px 0.6 / 0.75 / 1.0: 0.266 / 0.267 / 0.267 px with adopt_slide_fraction;
-  /// repair_frames 2 / 3 / 5: 0.267 / 0.267 / 0.271. 0 frames: off.
+  /// docs/tracking.md): 0.280 -> 0.273 px; repair_px 0.6 / 0.75 / 1.0: 0.266 / 0.267 / 0.267 px with
+  /// adopt_slide_fraction; repair_frames 2 / 3 / 5: 0.267 / 0.267 / 0.271. 0 frames: off.
   int repair_frames = 3;
   float repair_px = 1.0f;
   float repair_still_px = 0.25f;
-  /// A hole's marker whose rest estimates on a still gel are not steady as a whole (the first ones pulled by clutter that
-  /// then moved on) is adopted when its last adopt_fast_frames estimates are (within adopt_fast_px of their mean) and
-  /// that mean lies within this fraction of the spacing of its lattice site, at that mean. Tighter than lattice_fraction:
-  /// clutter standing beside a marker gives steady estimates too (320x240 slip: a blob 0.12 spacings off its site,
-  /// adopted and swapped for 23 frames at 0.15). 640x480: 98.30 -> 98.35 % tracked, field 0.273 -> 0.267 px. 0: off.
+  /// A hole's marker whose rest estimates on a still gel are not steady as a whole (the first ones pulled by clutter
+  /// that then moved on) is adopted when its last adopt_fast_frames estimates are (within adopt_fast_px of their mean)
+  /// and that mean lies within this fraction of the spacing of its lattice site, at that mean. Tighter than
+  /// lattice_fraction: clutter standing beside a marker gives steady estimates too (320x240 slip: a blob 0.12 spacings
+  /// off its site, adopted and swapped for 23 frames at 0.15). 640x480: 98.30 -> 98.35 % tracked, field 0.273 -> 0.267
+  /// px. 0: off.
   float adopt_slide_fraction = 0.1f;
-  /// A hole's marker on a still gel found adopt_near_frames frames in a row with its rest estimates within adopt_near_px
-  /// of their mean is adopted then, before adopt_fast_frames, when that mean lies within adopt_near_fraction spacings
-  /// of its lattice site (a blob of clutter beside a marker, steady too, lay 0.148 spacings off its site at 320x240
-  /// slip, seed 50053: adopted after 4 frames without the site test, 23 swapped marker-frames). Acceptance (640x480 |
-  /// 320x240 slip: field RMSE, tracked, swaps): 0.258 px, 98.839 %, 0 | 0.161 px, 99.462 %, 0 without; 0.250 px,
-  /// 99.108 %, 0 | 0.156 px, 99.572 %, 0 with (docs/tracking.md, variants there). 0 frames: off.
+  /// A hole's marker on a still gel found adopt_near_frames frames in a row with its rest estimates within
+  /// adopt_near_px of their mean is adopted then, before adopt_fast_frames, when that mean lies within
+  /// adopt_near_fraction spacings of its lattice site (a blob of clutter beside a marker, steady too, lay 0.148
+  /// spacings off its site at 320x240 slip, seed 50053: adopted after 4 frames without the site test, 23 swapped
+  /// marker-frames). Acceptance (640x480 | 320x240 slip: field RMSE, tracked, swaps): 0.258 px, 98.839 %, 0 | 0.161
+  /// px, 99.462 %, 0 without; 0.250 px, 99.108 %, 0 | 0.156 px, 99.572 %, 0 with (docs/tracking.md, variants there). 0
+  /// frames: off.
   int adopt_near_frames = 3;
   float adopt_near_px = 0.35f;
   float adopt_near_fraction = 0.1f;
@@ -393,6 +396,9 @@ class MarkerTracker {
   bool clean_edge(const Detection& d) const;  // 20 agreeing rays or more, RMS at most 0.03 r
   // Lattice sites one basis step from p, inside the image, with no reference marker or hole within 0.35 spacings.
   std::vector<cv::Point2f> free_sites_around(cv::Point2f p) const;
+  // Where the reference lattice (its markers other than `skip`, the basis steps of find_holes) puts p's site; none when
+  // too few markers are near.
+  std::optional<cv::Point2f> site_of(cv::Point2f p, size_t skip) const;
   enum class Verdict : uint8_t { Lost, Refound, Kept };
   Verdict verify_lost(const cv::Mat& grey, size_t i, cv::Point2f fit, bool smooth);
   bool moves_with_gel(size_t i) const;
@@ -435,29 +441,29 @@ class MarkerTracker {
   std::vector<std::vector<int>> wide_neighbours_;  // twice as many (local quadratic fits)
   // Lattice holes searched for markers to adopt (TrackerOptions::adopt_markers).
   struct Hole {
-    cv::Point2f at;        // the lattice's position for it, px (reference frame)
-    std::vector<int> nb;   // the nearest reference markers
+    cv::Point2f at;         // the lattice's position for it, px (reference frame)
+    std::vector<int> nb;    // the nearest reference markers
     std::vector<int> wide;  // twice as many (the fit on a moving gel)
     cv::Point2f site;       // its lattice site (lattice_site of its reference neighbours; at if there is none)
-    int misses = 0;        // still frames in a row not found
+    int misses = 0;         // still frames in a row not found
     cv::Point2f last{0, 0};
     // Its reference estimates (position - neighbours' displacement) in the frames in a row it was found steadily.
     std::vector<cv::Point2f> run;
-    cv::Point2f rest() const;  // their mean
+    cv::Point2f rest() const;         // their mean
     std::vector<cv::Point2f> moving;  // the same on a moving gel (adopt_moving_frames), the last frames in a row
     cv::Point2f moving_last{0, 0};
     bool rough = false;  // in one of them its neighbours were off their fits (adopt_moving_residual_px)
   };
   std::vector<Hole> holes_;
   cv::Point2f basis_[2];  // the reference lattice's basis steps (find_holes)
-  size_t frame_ = 0;  // adopt() calls, for searching long-missed holes every 4th frame
+  size_t frame_ = 0;      // adopt() calls, for searching long-missed holes every 4th frame
   // A blob the wide search follows for an untracked marker (TrackerOptions::wide_fraction).
   struct Lead {
-    int hits = 0;             // frames in a row it was found (0: none followed)
-    cv::Point2f at{0, 0};     // where, in the last of them
-    cv::Point2f before{0, 0}; // where in the frame before (the track's velocity when it takes over)
-    cv::Point2f offset{0, 0}; // at minus the neighbours' fit
-    float score = 0.f;        // its disc correlation there
+    int hits = 0;              // frames in a row it was found (0: none followed)
+    cv::Point2f at{0, 0};      // where, in the last of them
+    cv::Point2f before{0, 0};  // where in the frame before (the track's velocity when it takes over)
+    cv::Point2f offset{0, 0};  // at minus the neighbours' fit
+    float score = 0.f;         // its disc correlation there
   };
   std::vector<Lead> leads_;
   std::vector<uint8_t> banded_;  // kept in the last frame for moving with its neighbours (coherent_neighbours)

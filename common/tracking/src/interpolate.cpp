@@ -140,7 +140,7 @@ FieldInterpolator FieldInterpolator::extended(std::span<const cv::Point2f> refer
       q.row(k) << 1.0, pts[static_cast<size_t>(k)].x(), pts[static_cast<size_t>(k)].y();
     const double affine = (weights->wf.leftCols(ns) * p - q).cwiseAbs().maxCoeff();
     Eigen::MatrixXd rows = Eigen::MatrixXd::Zero(m + 3, t);  // the system's rows of the new sites, then P^T
-    rows.leftCols(n) = c.topRows(n).transpose();
+    rows.topLeftCorner(m, n) = c.topRows(n).transpose();
     rows.block(0, n, m, m) = d;
     rows.block(0, ns, m, 3) = c.bottomRows(3).transpose();
     rows.block(m, 0, 3, ns) = p.transpose();

@@ -1,4 +1,11 @@
 tactile_add_test(tracking_interpolate_test SOURCES test_interpolate.cpp LIBS tactile::tracking LABELS unit TIMEOUT 60)
+# The same tests over the interpolator compiled with assertions on (Eigen's size checks): a block assignment of the
+# wrong shape is silent in a Release build (it read past a matrix, and crashed tactile-dataset -j 2 once in
+# 7000 episodes). The object here is linked before the library's, so the tests run the checked one.
+tactile_add_test(tracking_interpolate_checked_test
+                 SOURCES test_interpolate.cpp ${PROJECT_SOURCE_DIR}/common/tracking/src/interpolate.cpp
+                 LIBS tactile::tracking Eigen3::Eigen LABELS unit TIMEOUT 120)
+target_compile_options(tracking_interpolate_checked_test PRIVATE -UNDEBUG)
 tactile_add_test(tracking_visualize_test SOURCES test_visualize.cpp LIBS tactile::tracking LABELS unit TIMEOUT 60)
 tactile_add_test(tracking_tracker_test SOURCES test_tracker.cpp LIBS tactile::tracking LABELS unit TIMEOUT 60)
 tactile_add_test(tracking_kernels_test SOURCES test_kernels.cpp LIBS tactile::tracking Eigen3::Eigen LABELS unit TIMEOUT 60)

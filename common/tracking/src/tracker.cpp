@@ -1144,6 +1144,7 @@ void MarkerTracker::fill(const std::vector<cv::Point2f>& found, const std::vecto
   }
   const bool any = !xs.empty();
   const cv::Point2f global = any ? median_point(xs, ys) : cv::Point2f(0, 0);
+  const float bound = displacement_bound();
   std::vector<cv::Point2f> next(n), pts, vals;
   for (size_t i = 0; i < n; ++i) {
     if (ok[i]) {
@@ -1157,6 +1158,7 @@ void MarkerTracker::fill(const std::vector<cv::Point2f>& found, const std::vecto
     gather(neighbours_[i], ok, reference_, found, reference_, pts, vals);
     cv::Point2f disp = global;
     if (!pts.empty()) affine_at(reference_[i], pts, vals, disp);
+    if (bound > 0 && std::hypot(disp.x, disp.y) > bound) disp = global;
     next[i] = reference_[i] + disp;
   }
   previous_ = positions_;
@@ -1470,6 +1472,7 @@ int MarkerTracker::search_wide(const cv::Mat& grey) {
   const float min_sep = 0.5f * spacing_;
   const float drift = 0.1f * spacing_;
   const float floor = options_.outlier_px * static_cast<float>(image_size_.width) / 640.f;
+  const float bound = displacement_bound();
   std::vector<float> moved, resid;
   int taken = 0;
   for (size_t i = 0; i < n; ++i) {
@@ -1497,6 +1500,7 @@ int MarkerTracker::search_wide(const cv::Mat& grey) {
     const cv::Point2f fit = positions_[i];  // filled from the neighbours, or placed at their fit by the check
     const auto good = [&](const std::optional<Detection>& d) {
       return d && d->score >= options_.wide_ncc && dist(d->position, fit) <= limit &&
+             (bound <= 0 || dist(d->position, reference_[i]) <= bound) &&
              !held_by(wide_neighbours_[i], {}, positions_, d->position, min_sep);
     };
     bool found = false;
@@ -1577,6 +1581,13 @@ void MarkerTracker::track(const cv::Mat& grey) {
         status = TrackingStatus::Jump;
         message = "marker set jumped by (" + std::to_string(shift.x) + ", " + std::to_string(shift.y) + ") px";
       }
+    }
+  }
+  const float bound = displacement_bound();
+  for (size_t i = 0; i < n && bound > 0; ++i) {
+    if (ok[i] && dist(found[i], reference_[i]) > bound) {
+      ok[i] = 0;
+      --count;
     }
   }
   stats_ = TrackingStats{};

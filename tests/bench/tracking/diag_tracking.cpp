@@ -5,11 +5,13 @@
 // DIAG_REFMOTION, DIAG_REFMISS, DIAG_ADOPT_FAST, DIAG_ADOPT_FAST_PX
 // the detector's and tracker's options, DIAG_SMOOTH the interpolation's smoothing; DIAG_CLASS=name one event class, DIAG_SEED=s one episode; DIAG_TRACE=1 prints every frame's
 // status and counts, DIAG_SPURIOUS=1 the reference markers (and adopted ones) that stand for no true marker,
-// DIAG_EPISODE_SEED=s (with DIAG_CLASS) runs that class's episode of seed s (e.g. bench_tracking's 701..706);
+// DIAG_EPISODE_SEED=s (with DIAG_CLASS) runs that class's episode of seed s (e.g. bench_tracking's 701..706),
+// DIAG_HELD_OUT=1 on the held-out objects;
 // DIAG_OFF=px the tracked markers more than px off their true marker, per frame; DIAG_REFERR=1 the reference markers
 // off their true rest position at each episode's end; DIAG_NOTREF=1 the visible true markers never in the reference;
 // DIAG_DISPERR=px the tracks in the field whose displacement is more than px off, by marker; DIAG_REPAIR,
-// DIAG_REPAIR_PX, DIAG_REPAIR_STILL, DIAG_SLIDE, DIAG_EXCUSED_EDGE set the reference repair, adopt_slide_fraction and
+// DIAG_REPAIR_PX, DIAG_REPAIR_STILL, DIAG_SLIDE, DIAG_EXCUSED_EDGE, DIAG_MAXDISP set the reference repair, adopt_slide_fraction,
+// max_displacement_fraction and
 // excused_edge_px. Always printed: the tracked marker-frames by their check (displacement errors of the track and of
 // its field position).
 //  - reference: true visible markers missing from it, spurious reference markers;
@@ -398,7 +400,9 @@ int main(int argc, char** argv) {
   }
   if (const char* v = std::getenv("DIAG_NOISE")) cfg.render.noise_sigma = std::atof(v);
   cfg.render.encoding = sim::Encoding::Mono8;
-  sim::EpisodeGenerator gen(cfg);
+  sim::EpisodeOptions eo;
+  if (const char* v = std::getenv("DIAG_HELD_OUT"); v && std::atoi(v) != 0) eo.objects = sim::ObjectSet::HeldOut;
+  sim::EpisodeGenerator gen(cfg, eo);
   const int lead_in = gen.options().lead_in_frames;
   std::vector<EventClass> classes;
   if (slip_only) {
@@ -470,6 +474,7 @@ int main(int argc, char** argv) {
       if (const char* v = std::getenv("DIAG_REPAIR")) po.tracker.repair_frames = std::atoi(v);
       if (const char* v = std::getenv("DIAG_EXCUSED_EDGE")) po.tracker.excused_edge_px = static_cast<float>(std::atof(v));
       if (const char* v = std::getenv("DIAG_SLIDE")) po.tracker.adopt_slide_fraction = static_cast<float>(std::atof(v));
+      if (const char* v = std::getenv("DIAG_MAXDISP")) po.tracker.max_displacement_fraction = static_cast<float>(std::atof(v));
       if (const char* v = std::getenv("DIAG_TRUSTED_EDGE")) po.tracker.trusted_edge_radius = static_cast<float>(std::atof(v));
       if (const char* v = std::getenv("DIAG_TRUSTED_NCC")) po.tracker.trusted_ncc = static_cast<float>(std::atof(v));
       if (const char* v = std::getenv("DIAG_RELAXED_IN_FIELD")) po.tracker.relaxed_in_field = std::atoi(v) != 0;

@@ -3,5 +3,11 @@ tactile_add_test(nn_eval_metrics_test SOURCES eval_metrics_test.cpp LIBS tactile
 if(TACTILE_WITH_TORCH)
   tactile_add_test(nn_parity_test SOURCES parity_test.cpp
     LIBS tactile::train_nets tactile::nn tactile::dataset LABELS unit TIMEOUT 120)
+  # The same parity tests over the Eigen layers and networks compiled with assertions on (Eigen's size checks): a
+  # block of the wrong shape is silent in a Release build (one such read past a matrix crashed the interpolator).
+  tactile_add_test(nn_parity_checked_test
+    SOURCES parity_test.cpp ${PROJECT_SOURCE_DIR}/common/nn/src/layers.cpp ${PROJECT_SOURCE_DIR}/common/nn/src/models.cpp
+    LIBS tactile::train_nets tactile::nn tactile::dataset Eigen3::Eigen LABELS unit TIMEOUT 180)
+  target_compile_options(nn_parity_checked_test PRIVATE -UNDEBUG)
   tactile_add_test(nn_train_test SOURCES train_test.cpp LIBS tactile::train tactile::nn LABELS unit TIMEOUT 180)
 endif()

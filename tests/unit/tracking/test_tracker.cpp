@@ -853,6 +853,52 @@ TEST(Tracker, KeepsABandOfMarkersMovingTogether) {
   }
 }
 
+TEST(Tracker, LosesTracksBeyondTheGelsReach) {
+  // A 3 x 3 block of markers (rows 4-6, columns 6-8) slides down 5 px a frame, 80 px in 16 frames, into rows 7-9,
+  // whose markers are hidden (as under a dark object behind the gel): the block moves together, so the consistency
+  // check keeps it (KeepsABandOfMarkersMovingTogether). No gel's marker moves 2 spacings: beyond
+  // max_displacement_fraction (1.5 spacings) the tracks are lost, and no estimate goes beyond it.
+  synth::Scene s({640, 480}, 6, false);
+  const auto in_block = [](size_t i) { return i / 15 >= 4 && i / 15 <= 6 && i % 15 >= 6 && i % 15 <= 8; };
+  std::vector<uint8_t> hidden(s.reference.size(), 0);
+  for (size_t i = 0; i < hidden.size(); ++i) hidden[i] = i / 15 >= 7 && i / 15 <= 9 && i % 15 >= 6 && i % 15 <= 8;
+  const auto motion = [&](int t) {
+    return [&s, &in_block, t](cv::Point2f q) {
+      for (size_t i = 0; i < s.reference.size(); ++i)
+        if (std::hypot(q.x - s.reference[i].x, q.y - s.reference[i].y) < 1.f)
+          return in_block(i) ? cv::Point2f(0.f, 5.f * static_cast<float>(t)) : cv::Point2f(0.f, 0.f);
+      return cv::Point2f(0.f, 0.f);
+    };
+  };
+  for (float bound : {0.f, 1.5f}) {
+    TrackerOptions o;
+    o.max_displacement_fraction = bound;
+    const auto [pp, m] = referenced(s, o);
+    Pipeline& p = *pp;
+    for (int t = 1; t <= 16; ++t) p.process(s.render(motion(t), {}, 1.f, 0.6f, 2.f, 300 + t, hidden));
+    const auto& trk = p.tracker();
+    const float reach = 1.5f * trk.spacing();
+    int block = 0, beyond = 0;
+    float farthest = 0.f;
+    for (size_t k = 0; k < m.size(); ++k) {
+      const cv::Point2f d = trk.positions()[k] - trk.reference()[k];
+      farthest = std::max(farthest, std::hypot(d.x, d.y));
+      if (m[k] < 0 || !in_block(static_cast<size_t>(m[k]))) continue;
+      ++block;
+      beyond += trk.tracked()[k] && std::hypot(d.x, d.y) > reach;
+    }
+    ASSERT_EQ(block, 9);
+    ASSERT_GT(80.f, reach);
+    if (bound == 0.f) {
+      EXPECT_GE(beyond, 5) << "without the bound the block is followed 80 px";
+    } else {
+      // (A lost block marker searched at its site may take the block's marker now beside it: within reach.)
+      EXPECT_EQ(beyond, 0);
+      EXPECT_LE(farthest, reach + 0.01f);
+    }
+  }
+}
+
 TEST(Tracker, CoveredSensorThenRecovery) {
   synth::Scene s({320, 240}, 7, false);
   Pipeline p;

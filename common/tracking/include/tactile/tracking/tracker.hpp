@@ -291,6 +291,15 @@ struct TrackerOptions {
   int adopt_near_frames = 3;
   float adopt_near_px = 0.35f;
   float adopt_near_fraction = 0.1f;
+  /// No marker moves farther than this many spacings from its rest position: a gel's markers move about one spacing
+  /// at most (real gels about 40 px at a 40-45 px spacing, docs/prior-art; the simulator saturates at 2.2 mm, 1.1
+  /// spacings at 640x480). A track beyond it has left its marker: it is lost (out of the field), and a marker's
+  /// estimate from its neighbours beyond it is replaced by the tracked markers' median displacement. Without it, a
+  /// held-out rotational slip (marker_pen, pipe6.tds) let a block of tracks slide 170 px down the lattice onto other
+  /// markers, moving together, kept: a field of 370 px; that episode's field RMSE 30.8 px, 204 swapped marker-frames
+  /// without, 4.5 / 3.8 / 3.4 px and 15 / 7 / 2 with 2 / 1.5 / 1.25 spacings; the 70 acceptance episodes unchanged
+  /// (docs/tracking.md). A lattice denser than the gel's reach needs a larger value. 0: off.
+  float max_displacement_fraction = 1.5f;
 };
 
 struct TrackingStats {
@@ -394,6 +403,8 @@ class MarkerTracker {
   void measure_edge_radii(const cv::Mat& grey, size_t first);
   bool edge_mismatch(size_t i, const std::optional<Detection>& d) const;
   bool clean_edge(const Detection& d) const;  // 20 agreeing rays or more, RMS at most 0.03 r
+  // max_displacement_fraction spacings (0: no bound).
+  float displacement_bound() const { return options_.max_displacement_fraction * spacing_; }
   // Lattice sites one basis step from p, inside the image, with no reference marker or hole within 0.35 spacings.
   std::vector<cv::Point2f> free_sites_around(cv::Point2f p) const;
   // Where the reference lattice (its markers other than `skip`, the basis steps of find_holes) puts p's site; none when

@@ -1,1 +1,1 @@
-tactile_executable(tactile-info SOURCES main.cpp DEPS tactile::mcap tactile::cli)
+tactile_executable(tactile-info SOURCES main.cpp DEPS tactile::mcap tactile::dataset tactile::cli)

@@ -1,13 +1,21 @@
-// tactile info FILE.mcap...: what a recording holds, like `ros2 bag info`: duration, start and end, and per
-// topic the type, message count, rate and size; the chunks' compression.
+// tactile info FILE...: what a recording holds, like `ros2 bag info`: duration, start and end, and per topic the
+// type, message count, rate and size; the chunks' compression. A dataset file (.tds) instead: its metadata, windows
+// per split and class, objects, frames, and the field magnitudes with the windows beyond what a gel allows.
 #include "tactile/cli/main.hpp"
 
+#include <algorithm>
 #include <cinttypes>
+#include <cmath>
 #include <cstdio>
 #include <ctime>
 #include <filesystem>
+#include <fstream>
 #include <map>
+#include <set>
+#include <vector>
 
+#include "tactile/core/events.hpp"
+#include "tactile/dataset/dataset.hpp"
 #include "tactile/mcap/reader.hpp"
 
 namespace {
@@ -94,6 +102,108 @@ void info(const std::string& path, bool scan) {
   std::printf("\n");
 }
 
+bool is_dataset(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  char magic[8] = {};
+  f.read(magic, sizeof magic);
+  return f.gcount() == 8 && std::string(magic, 8) == "TACTDSET";
+}
+
+// A dataset: metadata, windows per split and class, objects, frames, and per window its largest displacement (the
+// largest |d| over its cells and frames): percentiles, and the windows beyond suspect_px, which no gel reaches (a
+// tracking failure in the pipeline that made them: `tactile sim describe -c CLASS SEED` replays a generated one).
+void dataset_info(const std::string& path, double suspect_px, size_t list) {
+  namespace ds = tactile::dataset;
+  const ds::Dataset d = ds::read_dataset(path);
+  std::printf("File:              %s\n", path.c_str());
+  std::printf("Size:              %s\n", human_bytes(static_cast<double>(std::filesystem::file_size(path))).c_str());
+  std::printf("Format:            tactile dataset (docs/dataset-format.md), %zu windows\n", d.samples.size());
+  std::printf("Metadata:");
+  bool first = true;
+  for (const auto& [k, v] : d.metadata) {
+    if (k == "training_objects" || k == "held_out_objects") continue;  // listed below
+    std::printf("%s%s: %s\n", first ? "          " : "                   ", k.c_str(), v.c_str());
+    first = false;
+  }
+  if (first) std::printf("          -\n");
+  const ds::Split splits[] = {ds::Split::Train, ds::Split::Validation, ds::Split::HeldOut};
+  std::map<std::pair<int, int>, size_t> count;
+  std::map<int, std::set<std::string>> objects;
+  std::set<std::string> shapes;
+  for (const auto& s : d.samples) {
+    ++count[{static_cast<int>(s.split), static_cast<int>(s.label)}];
+    if (!s.object.empty()) objects[static_cast<int>(s.split)].insert(s.object);
+    char shape[96];
+    const int rows = s.frames.empty() ? 0 : s.frames.front().rows, cols = s.frames.empty() ? 0 : s.frames.front().cols;
+    std::snprintf(shape, sizeof shape, "%zu frames of %dx%d at %.4g Hz", s.frames.size(), rows, cols,
+                  static_cast<double>(s.rate_hz));
+    shapes.insert(shape);
+  }
+  std::printf("Windows:           %-18s", "class");
+  for (auto sp : splits) std::printf(" %10s", std::string(ds::split_name(sp)).c_str());
+  std::printf("\n");
+  for (int c = 0; c < tactile::kNumEventClasses; ++c) {
+    std::printf("                   %-18s", std::string(tactile::kEventNames[static_cast<size_t>(c)]).c_str());
+    for (auto sp : splits) std::printf(" %10zu", count[{static_cast<int>(sp), c}]);
+    std::printf("\n");
+  }
+  std::printf("Objects:");
+  first = true;
+  for (auto sp : splits) {
+    const auto& o = objects[static_cast<int>(sp)];
+    std::string names;
+    for (const auto& n : o) names += (names.empty() ? "" : ", ") + n;
+    std::printf("%s%-10s %zu: %s\n", first ? "           " : "                   ",
+                std::string(ds::split_name(sp)).c_str(), o.size(), names.empty() ? "-" : names.c_str());
+    first = false;
+  }
+  std::printf("Frames:");
+  first = true;
+  for (const auto& sh : shapes) {
+    std::printf("%s%s\n", first ? "            " : "                   ", sh.c_str());
+    first = false;
+  }
+  // Each window's largest displacement.
+  struct Peak {
+    double px;
+    const ds::Sample* s;
+  };
+  std::vector<Peak> peaks;
+  size_t non_finite = 0;
+  for (const auto& s : d.samples) {
+    double m = 0;
+    bool finite = true;
+    for (const auto& f : s.frames)
+      for (size_t i = 0; i < f.dx.size() && i < f.dy.size(); ++i) {
+        const double v = std::hypot(static_cast<double>(f.dx[i]), static_cast<double>(f.dy[i]));
+        if (!std::isfinite(v)) finite = false;
+        else m = std::max(m, v);
+      }
+    non_finite += !finite;
+    peaks.push_back({m, &s});
+  }
+  std::sort(peaks.begin(), peaks.end(), [](const Peak& a, const Peak& b) { return a.px > b.px; });
+  const auto pct = [&](double q) {
+    return peaks.empty() ? 0.0 : peaks[static_cast<size_t>((1.0 - q) * static_cast<double>(peaks.size() - 1))].px;
+  };
+  std::printf("Largest |d|:       per window (px): median %.2f, p90 %.2f, p99 %.2f, max %.2f\n", pct(0.5), pct(0.9),
+              pct(0.99), peaks.empty() ? 0.0 : peaks.front().px);
+  size_t beyond = 0;
+  for (const auto& p : peaks) beyond += p.px > suspect_px;
+  char label[48];
+  std::snprintf(label, sizeof label, "Beyond %.0f px:", suspect_px);
+  std::printf("%-19s%zu window%s%s\n", label, beyond, beyond == 1 ? "" : "s",
+              beyond ? " (more than a gel's markers move: a tracking failure in the pipeline that made them)" : "");
+  for (size_t i = 0; i < beyond && i < list; ++i) {
+    const auto& s = *peaks[i].s;
+    std::printf("                   %8.1f px  %-10s %-18s %-16s seed %" PRIu64 "\n", peaks[i].px,
+                std::string(ds::split_name(s.split)).c_str(), std::string(tactile::event_name(s.label)).c_str(),
+                s.object.c_str(), s.seed);
+  }
+  if (beyond > list) std::printf("                   ... and %zu more\n", beyond - list);
+  if (non_finite) std::printf("Non-finite:        %zu windows hold NaN or infinite values\n", non_finite);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -101,15 +211,26 @@ int main(int argc, char** argv) {
     CLI::App app{
         "Show what MCAP recordings hold, like `ros2 bag info`: duration, start, end, messages,\n"
         "compression and, per topic, type, count, rate and payload size.\n"
-        "A file cut short by a crash has no summary: repair it with `tactile mcap recover`."};
+        "A file cut short by a crash has no summary: repair it with `tactile mcap recover`.\n"
+        "A dataset file (tactile dataset, .tds): metadata, windows per split and class, objects, frames,\n"
+        "and the field magnitudes, with the windows beyond what a gel allows (--suspect-px)."};
     std::vector<std::string> files;
     bool fast = false;
-    app.add_option("files", files, "MCAP files")->required()->check(CLI::ExistingFile);
-    app.add_flag("--summary-only", fast, "read only the summary (no per-topic sizes; fast on huge files)");
+    double suspect_px = 60;
+    size_t list = 10;
+    app.add_option("files", files, "MCAP recordings or dataset files")->required()->check(CLI::ExistingFile);
+    app.add_flag("--summary-only", fast, "MCAP: read only the summary (no per-topic sizes; fast on huge files)");
+    app.add_option("--suspect-px", suspect_px,
+                   "datasets: list windows with a displacement beyond this (px; a 640x480 FingerVision's gel moves "
+                   "its markers about 45 px at most; halve it at 320x240)")
+        ->capture_default_str()
+        ->check(CLI::PositiveNumber);
+    app.add_option("--list", list, "datasets: how many of those windows to list")->capture_default_str();
     tactile::cli::parse(app, argc, argv);
     for (size_t i = 0; i < files.size(); ++i) {
       if (i) std::printf("\n");
-      info(files[i], !fast);
+      if (is_dataset(files[i])) dataset_info(files[i], suspect_px, list);
+      else info(files[i], !fast);
     }
     return 0;
   });

@@ -237,6 +237,11 @@ int main(int argc, char** argv) {
     for (const auto& p : classifiers) clfs.emplace_back(fs::path(p).stem().string(), nn::load_classifier(p));
     for (const auto& p : predictors) preds.emplace_back(fs::path(p).stem().string(), nn::load_predictor(p));
 
+    // A model's label in the tables and the CSVs: its architecture, with the file's name where they differ
+    // (several files of one architecture side by side).
+    const auto model_label = [](const std::string& stem, const nn::ModelSpec& spec) {
+      return stem == spec.arch ? spec.arch : stem + " (" + spec.arch + ")";
+    };
     std::ostringstream md;
     md << "# Evaluation report\n\nDataset: `" << data_path << "` (" << data.samples.size() << " windows";
     for (const auto& [k, v] : data.metadata) md << "; " << k << ": " << v;
@@ -298,7 +303,7 @@ int main(int argc, char** argv) {
           tf = median_ms(timing_runs, [&] { (void)clf->probabilities(w); });
         }
         const auto& sp_ = clf->spec();
-        md << "| " << sp_.arch << " | " << num("%.2f", 100 * sc.accuracy) << " | " << num("%.2f", 100 * sc.macro_precision)
+        md << "| " << model_label(clfs[ci].first, sp_) << " | " << num("%.2f", 100 * sc.accuracy) << " | " << num("%.2f", 100 * sc.macro_precision)
            << " | " << num("%.2f", 100 * sc.macro_recall) << " | " << num("%.2f", 100 * sc.macro_f1) << " | "
            << num("%.2f", tf) << " | " << sp_.input.n_in << " | " << info(sp_, "end_epoch") << " (best "
            << info(sp_, "best_epoch") << ") | " << info(sp_, "train_cpu_seconds") << " / " << info(sp_, "train_seconds")
@@ -402,7 +407,7 @@ int main(int argc, char** argv) {
         Row row;
         static const char* const kBaselineNames[kBaselines] = {"copy last frame", "linear extrapolation",
                                                                "mean of the last 3 frames"};
-        row.name = m < preds.size() ? preds[m].second->spec().arch : kBaselineNames[m - preds.size()];
+        row.name = m < preds.size() ? model_label(preds[m].first, preds[m].second->spec()) : kBaselineNames[m - preds.size()];
         row.mse.assign(H, {});
         row.ssim.assign(H, {});
         std::vector<std::vector<Field>> keep;

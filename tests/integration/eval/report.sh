@@ -9,13 +9,15 @@ rm -rf "$tmp"; mkdir -p "$tmp"
 fail() { echo "FAIL: $*"; for f in "$tmp"/*.log; do echo "== $f"; tail -15 "$f"; done; exit 1; }
 "$bin/tactile-dataset" -o "$tmp/d.tds" --source truth --per-class 10 --held-out-per-class 3 -q > "$tmp/dataset.log" 2>&1 ||
   fail "tactile-dataset"
-"$bin/tactile-eval" -d "$tmp/d.tds" -c "$models/lstm.tnn" -p "$models/pixelmotionnet.tnn" -o "$tmp/out" \
+# A second file of the same architecture is labelled by its file name.
+cp "$models/pixelmotionnet.tnn" "$tmp/pmn_copy.tnn"
+"$bin/tactile-eval" -d "$tmp/d.tds" -c "$models/lstm.tnn" -p "$models/pixelmotionnet.tnn" -p "$tmp/pmn_copy.tnn" -o "$tmp/out" \
   --timing-runs 2 --errors "$tmp/errors.csv" --window-mse "$tmp/windows.csv" > "$tmp/eval.log" 2>&1 || fail "tactile-eval"
 r="$tmp/out/report.md"
 for s in "## Table 1: classification, validation split" "## Table 1: classification, held-out objects" \
          "## Table 2: prediction, validation split" "## Table 2: prediction, held-out objects" \
          "Accuracy per object (held-out objects" "| linear extrapolation | MSE |" "| copy last frame | MSE |" "| mean of the last 3 frames | MSE |" \
-         "Frame-1 MSE per class (validation split"; do
+         "Frame-1 MSE per class (validation split" "| pixelmotionnet | MSE |" "| pmn_copy (pixelmotionnet) | MSE |"; do
   grep -qF "$s" "$r" || fail "report.md has no '$s'"
 done
 for p in confusion_lstm_validation confusion_lstm_held_out curves_lstm curves_pixelmotionnet strip_validation_0; do

@@ -35,13 +35,17 @@ int main(int argc, char** argv) {
     std::vector<std::string> sensors{"left"};
     int count = 60, domain = -1, grid_at = -1, grid_side = 20;
     uint32_t seed = 1;
-    double rate = 30.0, stamp0 = 1'700'000'000.0, wait_s = 10.0, settle_s = 1.0, linger_s = 1.0;
+    double rate = 30.0, wall_rate = 0.0, stamp0 = 1'700'000'000.0, wait_s = 10.0, settle_s = 1.0, linger_s = 1.0;
     bool now_stamps = false;
     std::vector<int> drop, duplicate, nan_at;
     std::vector<std::string> gaps, back, csv;
     app.add_option("-s,--sensor", sensors, "sensor(s) to publish for (same stream on each)")->delimiter(',');
     app.add_option("-n,--count", count, "fields to publish")->capture_default_str();
     app.add_option("-r,--rate", rate, "fields per second, wall clock and stamps")->capture_default_str();
+    app.add_option("--wall-rate", wall_rate,
+                   "fields sent per second of wall clock, stamps still at --rate (0: --rate); slower sending keeps "
+                   "a busy machine from making a service skip windows")
+        ->capture_default_str();
     app.add_option("--seed", seed, "synthetic field seed")->capture_default_str();
     app.add_option("--stamp0", stamp0, "stamp of field 0, seconds")->capture_default_str();
     app.add_flag("--now", now_stamps, "stamp each field with the wall clock when it is sent (latency benchmark)");
@@ -89,7 +93,7 @@ int main(int argc, char** argv) {
       if (pub->matched() == 0) throw tactile::Error("no subscriber on '" + pub->topic() + "' after " + std::to_string(wait_s) + " s");
     std::this_thread::sleep_for(std::chrono::milliseconds(static_cast<int64_t>(settle_s * 1000)));
 
-    const auto period = std::chrono::nanoseconds(static_cast<int64_t>(1e9 / rate));
+    const auto period = std::chrono::nanoseconds(static_cast<int64_t>(1e9 / (wall_rate > 0 ? wall_rate : rate)));
     auto next = std::chrono::steady_clock::now();
     double offset_s = 0.0;  // accumulated gaps
     int sent = 0;

@@ -196,7 +196,11 @@ predictor_forecast)
   echo_json tactile/left/predicted tactile_msgs/msg/PredictedFields 19 "$tmp/predicted.jsonl"; e1=$!
   echo_json tactile/left/forecast tactile_msgs/msg/ContactForecast 19 "$tmp/forecast.jsonl"; e2=$!
   echo_json diagnostics $DIAG "" "$tmp/diag.jsonl"; d=$!; pids+=($d)
-  "$tbin/inference-field-pub" -s left -n 60 --settle 1 --linger 0.8 > "$tmp/pub.log" 2>&1 || fail "publisher"
+  # Sent at 10 Hz of wall clock (stamps 30 Hz): a window every 200 ms, so a machine busy with other tests does not
+  # make the predictor skip one (skipped_busy=0 below; at 30 Hz, a window every 66 ms, that is the likely cause of
+  # this test's one failure under ctest -j 2).
+  "$tbin/inference-field-pub" -s left -n 60 --wall-rate 10 --settle 1 --linger 0.8 > "$tmp/pub.log" 2>&1 ||
+    fail "publisher"
   wait $e1 || fail "predicted echo (got $(wc -l < "$tmp/predicted.jsonl"))"
   wait $e2 || fail "forecast echo (got $(wc -l < "$tmp/forecast.jsonl"))"
   sleep 0.4; kill $d 2>/dev/null
@@ -209,7 +213,8 @@ predictor_forecast)
   "$bin/tactile-predictor" -m "$M/pixelmotionnet.tnn" --no-forecast -p 3 -s right > "$tmp/predictor2.log" 2>&1 &
   pr=$!; pids+=($pr)
   echo_json tactile/right/predicted tactile_msgs/msg/PredictedFields 19 "$tmp/predicted2.jsonl"; e1=$!
-  "$tbin/inference-field-pub" -s right -n 60 --settle 1 --linger 0.5 > "$tmp/pub.log" 2>&1 || fail "publisher 2"
+  "$tbin/inference-field-pub" -s right -n 60 --wall-rate 10 --settle 1 --linger 0.5 > "$tmp/pub.log" 2>&1 ||
+    fail "publisher 2"
   wait $e1 || fail "predicted echo 2 (got $(wc -l < "$tmp/predicted2.jsonl"))"
   check predicted "$tmp/predicted2.jsonl" right 3 30 30
   grep -q "forecast off" "$tmp/predictor2.log" || fail "predictor did not say the forecast is off"

@@ -514,7 +514,7 @@ int main(int argc, char** argv) {
     md << "## Learning curves\n\n";
     auto curves = [&](const std::string& name, const nn::ModelSpec& s) {
       const auto c = parse_history(info(s, "history", ""));
-      write_png(fs::path(out_dir) / ("curves_" + name + ".png"), curves_png(c, name + " (" + s.arch + ")", s.is_classifier()));
+      write_png(fs::path(out_dir) / ("curves_" + name + ".png"), curves_png(c, model_label(name, s), s.is_classifier()));
       md << "![curves " << name << "](curves_" << name << ".png)\n";
     };
     for (auto& [name, c] : clfs) curves(name, c->spec());

@@ -332,6 +332,10 @@ MarkerTracker::MarkerTracker(TrackerOptions options, DetectorOptions detector)
   if (options_.search_fraction <= 0 || options_.gate_fraction <= 0 || options_.neighbours < 1) {
     throw InvalidInput("TrackerOptions: search_fraction, gate_fraction and neighbours must be positive");
   }
+  if (!(options_.max_displacement_fraction >= 0)) {
+    throw InvalidInput("TrackerOptions: max_displacement_fraction " + std::to_string(options_.max_displacement_fraction) +
+                       " must be >= 0 (0: no bound)");
+  }
   stats_.reference_frames_left = options_.reference_frames;
 }
 

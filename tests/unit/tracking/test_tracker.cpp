@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <functional>
+#include <limits>
 #include <memory>
 #include <numeric>
 #include <random>
@@ -889,6 +890,11 @@ TEST(Tracker, LosesTracksBeyondTheGelsReach) {
     }
     ASSERT_EQ(block, 9);
     ASSERT_GT(80.f, reach);
+    TrackerOptions bad;
+    bad.max_displacement_fraction = std::numeric_limits<float>::quiet_NaN();
+    EXPECT_THROW(MarkerTracker{bad}, InvalidInput);
+    bad.max_displacement_fraction = -1.f;
+    EXPECT_THROW(MarkerTracker{bad}, InvalidInput);
     if (bound == 0.f) {
       EXPECT_GE(beyond, 5) << "without the bound the block is followed 80 px";
     } else {

@@ -9,7 +9,6 @@
 #include <cstdio>
 #include <ctime>
 #include <filesystem>
-#include <fstream>
 #include <map>
 #include <set>
 #include <vector>
@@ -100,13 +99,6 @@ void info(const std::string& path, bool scan) {
     first = false;
   }
   std::printf("\n");
-}
-
-bool is_dataset(const std::string& path) {
-  std::ifstream f(path, std::ios::binary);
-  char magic[8] = {};
-  f.read(magic, sizeof magic);
-  return f.gcount() == 8 && std::string(magic, 8) == "TACTDSET";
 }
 
 // A dataset: metadata, windows per split and class, objects, frames, and per window its largest displacement (the
@@ -229,7 +221,7 @@ int main(int argc, char** argv) {
     tactile::cli::parse(app, argc, argv);
     for (size_t i = 0; i < files.size(); ++i) {
       if (i) std::printf("\n");
-      if (is_dataset(files[i])) dataset_info(files[i], suspect_px, list);
+      if (tactile::dataset::is_dataset_file(files[i])) dataset_info(files[i], suspect_px, list);
       else info(files[i], !fast);
     }
     return 0;

@@ -13,6 +13,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <fstream>
 #include <numeric>
 #include <random>
 #include <thread>
@@ -564,6 +565,13 @@ Dataset read_dataset(const std::filesystem::path& path, ReadOptions options) {
   for (auto& p : parts)
     for (auto& s : p) d.samples.push_back(std::move(s));
   return d;
+}
+
+bool is_dataset_file(const std::filesystem::path& path) {
+  std::ifstream f(path, std::ios::binary);
+  char magic[sizeof(kMagic)] = {};
+  f.read(magic, sizeof magic);
+  return f.gcount() == static_cast<std::streamsize>(sizeof magic) && std::memcmp(magic, kMagic, sizeof magic) == 0;
 }
 
 Summary read_summary(const std::filesystem::path& path) {

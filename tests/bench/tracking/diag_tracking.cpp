@@ -39,6 +39,19 @@ using namespace tactile;
 using namespace tactile::tracking;
 
 namespace {
+// An option from the environment, if set (DIAG_* switches): numbers as written, flags as integers (0 off).
+void env_option(const char* name, float& x) {
+  if (const char* v = std::getenv(name)) x = static_cast<float>(std::atof(v));
+}
+void env_option(const char* name, double& x) {
+  if (const char* v = std::getenv(name)) x = std::atof(v);
+}
+void env_option(const char* name, int& x) {
+  if (const char* v = std::getenv(name)) x = std::atoi(v);
+}
+void env_option(const char* name, bool& x) {
+  if (const char* v = std::getenv(name)) x = std::atoi(v) != 0;
+}
 struct Bin {
   std::vector<float> e;
   long visible = 0, tracked = 0;
@@ -443,47 +456,43 @@ int main(int argc, char** argv) {
         if (std::strtoull(v, nullptr, 10) != s) continue;
       const auto ep = gen.generate(c, s);
       PipelineOptions po;
-      if (const char* v = std::getenv("DIAG_POLISH")) po.detector.polish = std::atoi(v) != 0;
-      if (const char* v = std::getenv("DIAG_FIT")) po.detector.subpixel_fit = std::atoi(v) != 0;
-      if (const char* v = std::getenv("DIAG_SMOOTH")) po.interpolation.smoothing = std::atof(v);
-      if (const char* v = std::getenv("DIAG_MIN_NCC")) po.detector.min_ncc = static_cast<float>(std::atof(v));
-      if (const char* v = std::getenv("DIAG_LOST")) po.tracker.lost_fraction = static_cast<float>(std::atof(v));
-      if (const char* v = std::getenv("DIAG_GATE")) po.tracker.gate_fraction = static_cast<float>(std::atof(v));
-      if (const char* v = std::getenv("DIAG_SEARCH")) po.tracker.search_fraction = static_cast<float>(std::atof(v));
-      if (const char* v = std::getenv("DIAG_OUTLIER")) po.tracker.outlier_px = static_cast<float>(std::atof(v));
-      if (const char* v = std::getenv("DIAG_QUAD")) po.tracker.quadratic_fits = std::atoi(v) != 0;
-      if (const char* v = std::getenv("DIAG_ADOPT")) po.tracker.adopt_markers = std::atoi(v) != 0;
-      if (const char* v = std::getenv("DIAG_ADOPT_STILL")) po.tracker.adopt_still_px = static_cast<float>(std::atof(v));
-      if (const char* v = std::getenv("DIAG_ADOPT_FAST")) po.tracker.adopt_fast_frames = std::atoi(v);
-      if (const char* v = std::getenv("DIAG_ADOPT_FAST_PX")) po.tracker.adopt_fast_px = static_cast<float>(std::atof(v));
-      if (const char* v = std::getenv("DIAG_ADOPT_MOVING")) po.tracker.adopt_moving_frames = std::atoi(v);
-      if (const char* v = std::getenv("DIAG_ADOPT_MOVING_NCC"))
-        po.tracker.adopt_moving_ncc = static_cast<float>(std::atof(v));
-      if (const char* v = std::getenv("DIAG_ADOPT_MOVING_RESIDUAL"))
-        po.tracker.adopt_moving_residual_px = static_cast<float>(std::atof(v));
-      if (const char* v = std::getenv("DIAG_ADOPT_OUTER")) po.tracker.adopt_outer = std::atoi(v) != 0;
-      if (const char* v = std::getenv("DIAG_COMPLETE")) po.tracker.complete_lattice = std::atoi(v) != 0;
-      if (const char* v = std::getenv("DIAG_LATTICE")) po.tracker.lattice_fraction = static_cast<float>(std::atof(v));
-      if (const char* v = std::getenv("DIAG_KEEPSTEP")) po.tracker.keep_step_fraction = static_cast<float>(std::atof(v));
-      if (const char* v = std::getenv("DIAG_NBNCC")) po.tracker.neighbour_ncc = static_cast<float>(std::atof(v));
-      if (const char* v = std::getenv("DIAG_COHERENT")) po.tracker.coherent_neighbours = std::atoi(v);
-      if (const char* v = std::getenv("DIAG_COHERENT_PX")) po.tracker.coherent_px = static_cast<float>(std::atof(v));
-      if (const char* v = std::getenv("DIAG_WIDE")) po.tracker.wide_fraction = static_cast<float>(std::atof(v));
-      if (const char* v = std::getenv("DIAG_WIDE_NCC")) po.tracker.wide_ncc = static_cast<float>(std::atof(v));
-      if (const char* v = std::getenv("DIAG_WIDE_FRAMES")) po.tracker.wide_frames = std::atoi(v);
-      if (const char* v = std::getenv("DIAG_REPAIR")) po.tracker.repair_frames = std::atoi(v);
-      if (const char* v = std::getenv("DIAG_EXCUSED_EDGE")) po.tracker.excused_edge_px = static_cast<float>(std::atof(v));
-      if (const char* v = std::getenv("DIAG_SLIDE")) po.tracker.adopt_slide_fraction = static_cast<float>(std::atof(v));
-      if (const char* v = std::getenv("DIAG_MAXDISP")) po.tracker.max_displacement_fraction = static_cast<float>(std::atof(v));
-      if (const char* v = std::getenv("DIAG_TRUSTED_EDGE")) po.tracker.trusted_edge_radius = static_cast<float>(std::atof(v));
-      if (const char* v = std::getenv("DIAG_TRUSTED_NCC")) po.tracker.trusted_ncc = static_cast<float>(std::atof(v));
-      if (const char* v = std::getenv("DIAG_RELAXED_IN_FIELD")) po.tracker.relaxed_in_field = std::atoi(v) != 0;
-      if (const char* v = std::getenv("DIAG_REPAIR_PX")) po.tracker.repair_px = static_cast<float>(std::atof(v));
-      if (const char* v = std::getenv("DIAG_REPAIR_STILL")) po.tracker.repair_still_px = static_cast<float>(std::atof(v));
-      if (const char* v = std::getenv("DIAG_REFMOTION"))
-        po.tracker.max_reference_motion = static_cast<float>(std::atof(v));
-      if (const char* v = std::getenv("DIAG_REFMISS"))
-        po.tracker.max_reference_misses = static_cast<float>(std::atof(v));
+      env_option("DIAG_POLISH", po.detector.polish);
+      env_option("DIAG_FIT", po.detector.subpixel_fit);
+      env_option("DIAG_SMOOTH", po.interpolation.smoothing);
+      env_option("DIAG_MIN_NCC", po.detector.min_ncc);
+      env_option("DIAG_LOST", po.tracker.lost_fraction);
+      env_option("DIAG_GATE", po.tracker.gate_fraction);
+      env_option("DIAG_SEARCH", po.tracker.search_fraction);
+      env_option("DIAG_OUTLIER", po.tracker.outlier_px);
+      env_option("DIAG_QUAD", po.tracker.quadratic_fits);
+      env_option("DIAG_ADOPT", po.tracker.adopt_markers);
+      env_option("DIAG_ADOPT_STILL", po.tracker.adopt_still_px);
+      env_option("DIAG_ADOPT_FAST", po.tracker.adopt_fast_frames);
+      env_option("DIAG_ADOPT_FAST_PX", po.tracker.adopt_fast_px);
+      env_option("DIAG_ADOPT_MOVING", po.tracker.adopt_moving_frames);
+      env_option("DIAG_ADOPT_MOVING_NCC", po.tracker.adopt_moving_ncc);
+      env_option("DIAG_ADOPT_MOVING_RESIDUAL", po.tracker.adopt_moving_residual_px);
+      env_option("DIAG_ADOPT_OUTER", po.tracker.adopt_outer);
+      env_option("DIAG_COMPLETE", po.tracker.complete_lattice);
+      env_option("DIAG_LATTICE", po.tracker.lattice_fraction);
+      env_option("DIAG_KEEPSTEP", po.tracker.keep_step_fraction);
+      env_option("DIAG_NBNCC", po.tracker.neighbour_ncc);
+      env_option("DIAG_COHERENT", po.tracker.coherent_neighbours);
+      env_option("DIAG_COHERENT_PX", po.tracker.coherent_px);
+      env_option("DIAG_WIDE", po.tracker.wide_fraction);
+      env_option("DIAG_WIDE_NCC", po.tracker.wide_ncc);
+      env_option("DIAG_WIDE_FRAMES", po.tracker.wide_frames);
+      env_option("DIAG_REPAIR", po.tracker.repair_frames);
+      env_option("DIAG_EXCUSED_EDGE", po.tracker.excused_edge_px);
+      env_option("DIAG_SLIDE", po.tracker.adopt_slide_fraction);
+      env_option("DIAG_MAXDISP", po.tracker.max_displacement_fraction);
+      env_option("DIAG_TRUSTED_EDGE", po.tracker.trusted_edge_radius);
+      env_option("DIAG_TRUSTED_NCC", po.tracker.trusted_ncc);
+      env_option("DIAG_RELAXED_IN_FIELD", po.tracker.relaxed_in_field);
+      env_option("DIAG_REPAIR_PX", po.tracker.repair_px);
+      env_option("DIAG_REPAIR_STILL", po.tracker.repair_still_px);
+      env_option("DIAG_REFMOTION", po.tracker.max_reference_motion);
+      env_option("DIAG_REFMISS", po.tracker.max_reference_misses);
       Pipeline p(po);
       FrameResult r;
       std::vector<int> match;

@@ -77,6 +77,17 @@ TEST(Dataset, SingleThreadAndEmptyFile) {
   EXPECT_EQ(read_dataset(dir / "b.tds", {.threads = 1}).samples, d.samples);
 }
 
+TEST(Dataset, IsDatasetFileReadsTheMagic) {
+  const auto dir = tmp_dir("magic");
+  write_dataset(dir / "d.tds", Dataset{});
+  std::ofstream(dir / "other.bin", std::ios::binary) << "\x89MCAP0\r\n";
+  std::ofstream(dir / "short.bin", std::ios::binary) << "TACT";
+  EXPECT_TRUE(is_dataset_file(dir / "d.tds"));
+  EXPECT_FALSE(is_dataset_file(dir / "other.bin"));
+  EXPECT_FALSE(is_dataset_file(dir / "short.bin"));
+  EXPECT_FALSE(is_dataset_file(dir / "missing.tds"));
+}
+
 TEST(Dataset, IncrementalWriterKeepsPartialUntilClose) {
   const auto dir = tmp_dir("incremental");
   Writer w(dir / "g.tds", {{"k", "v"}}, {.samples_per_chunk = 4});

@@ -137,6 +137,15 @@ inline Motion none() {
   return [](cv::Point2f) { return cv::Point2f(0, 0); };
 }
 
+/// Marker i (the one whose reference lies within 1 px of the point) moved by u[i], any other point by `elsewhere`.
+inline Motion per_marker(const Scene& s, std::vector<cv::Point2f> u, cv::Point2f elsewhere = {0, 0}) {
+  return [ref = s.reference, u = std::move(u), elsewhere](cv::Point2f q) {
+    for (size_t i = 0; i < ref.size(); ++i)
+      if (std::hypot(q.x - ref[i].x, q.y - ref[i].y) < 1.f) return u[i];
+    return elsewhere;
+  };
+}
+
 /// Gaussian-windowed shear u, twist theta (rad) and dilation k around centre c with length scale s.
 inline Motion contact(cv::Point2f c, float s, cv::Point2f u, float theta = 0.f, float k = 0.f) {
   return [=](cv::Point2f p) {

@@ -820,11 +820,7 @@ TEST(Tracker, KeepsABandOfMarkersMovingTogether) {
     std::vector<cv::Point2f> u(s.reference.size(), {0.3f * static_cast<float>(t), 0.f});
     for (size_t i = 0; i < u.size(); ++i)
       if (on_band(static_cast<int>(i)) || i == alone) u[i] += 4.f * static_cast<float>(std::min(t, 4)) * along;
-    return [&s, u](cv::Point2f q) {
-      for (size_t i = 0; i < s.reference.size(); ++i)
-        if (std::hypot(q.x - s.reference[i].x, q.y - s.reference[i].y) < 1.f) return u[i];
-      return u[0];
-    };
+    return synth::per_marker(s, u, u[0]);
   };
   for (int coherent : {2, 0}) {
     TrackerOptions o;
@@ -864,12 +860,10 @@ TEST(Tracker, LosesTracksBeyondTheGelsReach) {
   std::vector<uint8_t> hidden(s.reference.size(), 0);
   for (size_t i = 0; i < hidden.size(); ++i) hidden[i] = i / 15 >= 7 && i / 15 <= 9 && i % 15 >= 6 && i % 15 <= 8;
   const auto motion = [&](int t) {
-    return [&s, &in_block, t](cv::Point2f q) {
-      for (size_t i = 0; i < s.reference.size(); ++i)
-        if (std::hypot(q.x - s.reference[i].x, q.y - s.reference[i].y) < 1.f)
-          return in_block(i) ? cv::Point2f(0.f, 5.f * static_cast<float>(t)) : cv::Point2f(0.f, 0.f);
-      return cv::Point2f(0.f, 0.f);
-    };
+    std::vector<cv::Point2f> u(s.reference.size(), {0.f, 0.f});
+    for (size_t i = 0; i < u.size(); ++i)
+      if (in_block(i)) u[i] = {0.f, 5.f * static_cast<float>(t)};
+    return synth::per_marker(s, std::move(u));
   };
   for (float bound : {0.f, 1.5f}) {
     TrackerOptions o;

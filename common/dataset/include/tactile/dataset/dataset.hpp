@@ -118,6 +118,10 @@ struct Summary {
 };
 Summary read_summary(const std::filesystem::path& path);
 
+/// Whether the file starts with a dataset's magic (cheap: reads 8 bytes; says nothing of the rest). False for a
+/// file that cannot be opened.
+bool is_dataset_file(const std::filesystem::path& path);
+
 /// The paper's resampling: every stride-th frame counted back from the newest one (so the newest frame is
 /// always kept; 30 frames, stride 2 -> frames 1, 3, ..., 29), oldest first.
 std::vector<Field> resample(std::span<const Field> frames, int stride = 2);

@@ -83,6 +83,12 @@ void GenerateOptions::validate() const {
   if (per_class + held_out_per_class == 0) throw InvalidInput("nothing to generate: --per-class and --held-out-per-class are 0");
   if (!(validation_fraction >= 0 && validation_fraction <= 1))
     throw InvalidInput("--validation " + std::to_string(validation_fraction) + " outside 0..1");
+  for (size_t i = 0; i < classes.size(); ++i) {
+    if (static_cast<int>(classes[i]) < 0 || static_cast<int>(classes[i]) >= kNumEventClasses)
+      throw InvalidInput("--classes: class " + std::to_string(static_cast<int>(classes[i])) + " is not one of the 7");
+    for (size_t j = 0; j < i; ++j)
+      if (classes[j] == classes[i]) throw InvalidInput("--classes: " + std::string(event_name(classes[i])) + " given twice");
+  }
   if (threads < 1 || threads > 64) throw InvalidInput("--threads " + std::to_string(threads) + " outside 1..64");
   sensor.validate();
   render.validate();
@@ -101,12 +107,20 @@ GenerateReport generate_dataset(const GenerateOptions& opt, const std::filesyste
       stubs.push_back(std::move(s));
     }
   dataset::assign_validation_split(stubs, opt.split_seed, opt.validation_fraction);
-  // Jobs interleave the classes, so any prefix of the file is balanced.
+  // Jobs interleave the classes, so any prefix of the file is balanced. The split is drawn over all 7 classes
+  // (per class, with the class in the seed), so leaving classes out changes no other window.
+  auto chosen = [&](int c) {
+    return opt.classes.empty() ||
+           std::find(opt.classes.begin(), opt.classes.end(), static_cast<EventClass>(c)) != opt.classes.end();
+  };
   std::vector<Job> jobs;
-  for (size_t k = 0; k < stubs.size(); ++k)
-    jobs.push_back({0, static_cast<int>(k % kNumEventClasses), static_cast<int>(k / kNumEventClasses), stubs[k].split});
+  for (size_t k = 0; k < stubs.size(); ++k) {
+    const int c = static_cast<int>(k % kNumEventClasses);
+    if (chosen(c)) jobs.push_back({0, c, static_cast<int>(k / kNumEventClasses), stubs[k].split});
+  }
   for (int j = 0; j < opt.held_out_per_class; ++j)
-    for (int c = 0; c < kNumEventClasses; ++c) jobs.push_back({1, c, j, dataset::Split::HeldOut});
+    for (int c = 0; c < kNumEventClasses; ++c)
+      if (chosen(c)) jobs.push_back({1, c, j, dataset::Split::HeldOut});
 
   sim::SimConfig cfg;
   cfg.sensor = opt.sensor;
@@ -128,6 +142,11 @@ GenerateReport generate_dataset(const GenerateOptions& opt, const std::filesyste
       {"field", "Lagrangian: cell (r,c) = displacement (px) of the gel point whose reference is grid point (r,c)"},
   };
   if (!opt.command_line.empty()) meta["command_line"] = opt.command_line;
+  if (!opt.classes.empty()) {
+    std::string names;
+    for (EventClass c : opt.classes) names += (names.empty() ? "" : ",") + std::string(event_name(c));
+    meta["classes"] = names;
+  }
   std::string train_names, held_names;
   for (const auto& o : sim::objects(sim::ObjectSet::Training)) train_names += (train_names.empty() ? "" : ",") + o.name;
   for (const auto& o : sim::objects(sim::ObjectSet::HeldOut)) held_names += (held_names.empty() ? "" : ",") + o.name;

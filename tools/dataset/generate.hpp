@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include "tactile/core/events.hpp"
 #include "tactile/sim/simulator.hpp"
@@ -27,6 +28,9 @@ struct GenerateOptions {
   std::string preset = "typical";  ///< recorded in the metadata
   uint64_t seed = 1;               ///< episode seeds derive from it
   uint64_t split_seed = 1;         ///< seed of the stratified 9:1 split
+  /// Only these classes (empty: all 7). A window keeps its seed and split whichever classes are chosen, so
+  /// a subset is the same episodes as the full set's windows of those classes (the predictors train on 4).
+  std::vector<EventClass> classes;
   int threads = 1;
   bool progress = true;
   std::string command_line;  ///< recorded in the metadata

@@ -61,6 +61,11 @@ int main(int argc, char** argv) {
     app.add_option("-j,--threads", go.threads, "worker threads (the file is the same for any count)")
         ->check(CLI::Range(1, 64))
         ->capture_default_str();
+    std::vector<std::string> class_names;
+    app.add_option("--classes", class_names,
+                   "only these classes, comma-separated (e.g. the predictors' 4: translational_slip,"
+                   "rotational_slip,stable,noncontact); each window is the same episode as in the full set")
+        ->delimiter(',');
     app.add_flag("-q,--quiet", quiet, "no progress bar");
 
     std::string info_file;
@@ -127,6 +132,15 @@ int main(int argc, char** argv) {
     go.render = sim::RenderOptions::preset(preset);
     go.preset = preset;
     go.progress = !quiet;
+    for (const auto& n : class_names) {
+      const auto c = event_from_name(n);
+      if (!c) {
+        std::string all;
+        for (auto k : kEventNames) all += (all.empty() ? "" : ", ") + std::string(k);
+        throw InvalidInput("--classes: '" + n + "' is not a class (" + all + ")");
+      }
+      go.classes.push_back(*c);
+    }
     for (int i = 0; i < argc; ++i) go.command_line += (i ? " " : "") + std::string(argv[i]);
     const auto rep = datagen::generate_dataset(go, out);
     std::printf("%s: %llu windows (%llu validation, %llu held-out) in %.1f s from %s\n", out.c_str(),

@@ -72,6 +72,24 @@ TEST(DatasetGen, SameFileForAnyThreadCount) {
   EXPECT_NE(dataset::read_dataset(tmp("t3.tds")).samples[0], a.samples[0]);
 }
 
+TEST(DatasetGen, AClassSubsetIsTheFullSetsWindowsOfThoseClasses) {
+  auto o = small_truth();
+  generate_dataset(o, tmp("all.tds"));
+  o.classes = {EventClass::RotationalSlip, EventClass::Noncontact};
+  const auto rep = generate_dataset(o, tmp("two.tds"));
+  EXPECT_EQ(rep.samples, 22u);
+  const auto all = dataset::read_dataset(tmp("all.tds"));
+  const auto two = dataset::read_dataset(tmp("two.tds"));
+  EXPECT_EQ(two.metadata.at("classes"), "rotational_slip,noncontact");
+  std::vector<dataset::Sample> expected;
+  for (const auto& s : all.samples)
+    if (s.label == EventClass::RotationalSlip || s.label == EventClass::Noncontact) expected.push_back(s);
+  ASSERT_EQ(two.samples.size(), expected.size());
+  for (size_t i = 0; i < expected.size(); ++i) EXPECT_EQ(two.samples[i], expected[i]) << "sample " << i;
+  o.classes = {EventClass::Stable, EventClass::Stable};
+  EXPECT_THROW(generate_dataset(o, tmp("bad.tds")), InvalidInput);
+}
+
 TEST(DatasetGen, PipelineSourceTracksRenderedFrames) {
   GenerateOptions o;
   o.per_class = 1;

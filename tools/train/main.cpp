@@ -34,7 +34,7 @@ int main(int argc, char** argv) {
   app.add_option("--epochs", cfg.max_epochs, "maximum epochs")->capture_default_str();
   app.add_option("--patience", cfg.patience, "early stopping: epochs without a better validation loss")
       ->capture_default_str();
-  app.add_option("--time-budget", cfg.time_budget_s, "stop after the epoch that passes this many seconds (0: none)");
+  app.add_option("--time-budget", cfg.time_budget_s, "wall-clock seconds: start no epoch that would end past them at the last epoch's length (0: none)");
   app.add_option("--max-train", cfg.max_train, "use at most this many training windows (0: all)");
   app.add_flag("--future-loss", cfg.future_loss, "predictors: train on the MSE of the future frames only");
   app.add_flag("--mirror", cfg.mirror, "augment: mirror training windows left-right / top-bottom at random");

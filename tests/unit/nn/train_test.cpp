@@ -157,6 +157,13 @@ TEST(Train, DeterministicAndResumable) {
   EXPECT_THROW(train::train(data, c3), InvalidInput);
 }
 
+TEST(Train, TimeBudgetStartsNoEpochThatWouldEndPastIt) {
+  EXPECT_TRUE(train::another_epoch_fits(100, 50, 0)) << "no budget";
+  EXPECT_TRUE(train::another_epoch_fits(100, 50, 150));
+  EXPECT_FALSE(train::another_epoch_fits(101, 50, 150)) << "the next epoch would end at 151 s";
+  EXPECT_FALSE(train::another_epoch_fits(160, 50, 150));
+}
+
 TEST(Train, MirrorAugmentationIsDeterministic) {
   const auto data = synthetic(12, 6);
   auto cfg = small("lstm");

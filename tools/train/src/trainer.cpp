@@ -334,8 +334,8 @@ TrainResult train(const dataset::Dataset& data, const TrainConfig& cfg_in) {
       ++bad;
     }
     const bool early_stop = bad >= cfg.patience;
-    const bool stop = early_stop ||
-                      (cfg.time_budget_s > 0 && static_cast<double>(monotonic_ns() - t0) * 1e-9 > cfg.time_budget_s);
+    const bool stop = early_stop || !another_epoch_fits(static_cast<double>(monotonic_ns() - t0) * 1e-9, st.seconds,
+                                                        cfg.time_budget_s);
     if (!ck.empty()) {
       torch::serialize::OutputArchive am, ao;
       net->save(am);
@@ -397,6 +397,10 @@ TrainResult train(const dataset::Dataset& data, const TrainConfig& cfg_in) {
       }
   }
   return result;
+}
+
+bool another_epoch_fits(double elapsed_s, double last_epoch_s, double budget_s) {
+  return budget_s <= 0 || elapsed_s + last_epoch_s <= budget_s;
 }
 
 }  // namespace tactile::train

@@ -30,7 +30,9 @@ struct TrainConfig {
   std::string optimizer = "adam";
   int max_epochs = 60;
   int patience = 6;        ///< early stopping: epochs without a better validation loss
-  double time_budget_s = 0;  ///< stop after the epoch that passes this many seconds (0: none)
+  /// Wall-clock budget (0: none): no epoch is started that would, at the last epoch's length, end past it; a
+  /// run always trains at least one epoch.
+  double time_budget_s = 0;
   int max_train = 0;       ///< use at most this many training windows (0: all); a seeded choice
   /// Augmentation: each training window is mirrored left-right and/or top-bottom with probability 1/2 each
   /// (columns reversed and dX negated; rows reversed and dY negated). Every class maps onto itself under a
@@ -87,5 +89,9 @@ Windows make_windows(const std::vector<const dataset::Sample*>& samples, int str
 /// The learning history as text, one line per epoch "epoch,train_loss,train_acc,val_loss,val_acc,lr,seconds,cpu_seconds"
 /// (stored in the model's info["history"]; tactile-eval plots it).
 std::string history_csv(const std::vector<EpochStats>& history);
+
+/// The time-budget rule: after an epoch that ended `elapsed_s` into the run and took `last_epoch_s`, another
+/// one is started only if it would end within `budget_s` (0: no budget) at the same length.
+bool another_epoch_fits(double elapsed_s, double last_epoch_s, double budget_s);
 
 }  // namespace tactile::train

@@ -453,20 +453,24 @@ int main(int argc, char** argv) {
             for (int k = 0; k < H; ++k) *window_mse << "," << num("%.6g", row.ssim[static_cast<size_t>(k)][i]);
             *window_mse << "\n";
           }
-      md << "\nFrame-1 MSE per class (" << sp.name << ", px^2; where the error comes from):\n\n| Model |";
       const EventClass predictor_classes[] = {EventClass::TranslationalSlip, EventClass::RotationalSlip,
                                               EventClass::Stable, EventClass::Noncontact};
-      for (EventClass c : predictor_classes) md << " " << event_name(c) << " |";
-      md << "\n|---|---|---|---|---|\n";
-      for (const auto& row : rows) {
-        md << "| " << row.name << " |";
-        for (EventClass c : predictor_classes) {
-          std::vector<double> v;
-          for (size_t i = 0; i < windows.size(); ++i)
-            if (windows[i]->label == c) v.push_back(row.mse[0][i]);
-          md << " " << (v.empty() ? std::string("-") : num("%.4f", eval::mean_std(v).mean)) << " |";
+      // Frame 1 by class: the MSE (where the error comes from) and the SSIM (which classes hold the mean down).
+      for (const bool ssim_table : {false, true}) {
+        md << "\nFrame-1 " << (ssim_table ? "SSIM" : "MSE") << " per class (" << sp.name
+           << (ssim_table ? ")" : ", px^2; where the error comes from)") << ":\n\n| Model |";
+        for (EventClass c : predictor_classes) md << " " << event_name(c) << " |";
+        md << "\n|---|---|---|---|---|\n";
+        for (const auto& row : rows) {
+          md << "| " << row.name << " |";
+          for (EventClass c : predictor_classes) {
+            std::vector<double> v;
+            for (size_t i = 0; i < windows.size(); ++i)
+              if (windows[i]->label == c) v.push_back(ssim_table ? row.ssim[0][i] : row.mse[0][i]);
+            md << " " << (v.empty() ? std::string("-") : num("%.4f", eval::mean_std(v).mean)) << " |";
+          }
+          md << "\n";
         }
-        md << "\n";
       }
       md << "\n";
       for (const auto& [name, p] : preds) {

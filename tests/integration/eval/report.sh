@@ -17,7 +17,7 @@ r="$tmp/out/report.md"
 for s in "## Table 1: classification, validation split" "## Table 1: classification, held-out objects" \
          "## Table 2: prediction, validation split" "## Table 2: prediction, held-out objects" \
          "Accuracy per object (held-out objects" "| linear extrapolation | MSE |" "| copy last frame | MSE |" "| mean of the last 3 frames | MSE |" \
-         "Frame-1 MSE per class (validation split" "| pixelmotionnet | MSE |" "| pmn_copy (pixelmotionnet) | MSE |"; do
+         "Frame-1 MSE per class (validation split" "Frame-1 SSIM per class (held-out objects)" "| pixelmotionnet | MSE |" "| pmn_copy (pixelmotionnet) | MSE |"; do
   grep -qF "$s" "$r" || fail "report.md has no '$s'"
 done
 for p in confusion_lstm_validation confusion_lstm_held_out curves_lstm curves_pixelmotionnet strip_validation_0; do

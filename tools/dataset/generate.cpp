@@ -84,7 +84,7 @@ void GenerateOptions::validate() const {
   if (!(validation_fraction >= 0 && validation_fraction <= 1))
     throw InvalidInput("--validation " + std::to_string(validation_fraction) + " outside 0..1");
   for (size_t i = 0; i < classes.size(); ++i) {
-    if (static_cast<int>(classes[i]) < 0 || static_cast<int>(classes[i]) >= kNumEventClasses)
+    if (!is_event_id(static_cast<int>(classes[i])))
       throw InvalidInput("--classes: class " + std::to_string(static_cast<int>(classes[i])) + " is not one of the 7");
     for (size_t j = 0; j < i; ++j)
       if (classes[j] == classes[i]) throw InvalidInput("--classes: " + std::string(event_name(classes[i])) + " given twice");
@@ -142,16 +142,19 @@ GenerateReport generate_dataset(const GenerateOptions& opt, const std::filesyste
       {"field", "Lagrangian: cell (r,c) = displacement (px) of the gel point whose reference is grid point (r,c)"},
   };
   if (!opt.command_line.empty()) meta["command_line"] = opt.command_line;
-  if (!opt.classes.empty()) {
-    std::string names;
-    for (EventClass c : opt.classes) names += (names.empty() ? "" : ",") + std::string(event_name(c));
-    meta["classes"] = names;
-  }
-  std::string train_names, held_names;
-  for (const auto& o : sim::objects(sim::ObjectSet::Training)) train_names += (train_names.empty() ? "" : ",") + o.name;
-  for (const auto& o : sim::objects(sim::ObjectSet::HeldOut)) held_names += (held_names.empty() ? "" : ",") + o.name;
-  meta["training_objects"] = train_names;
-  meta["held_out_objects"] = held_names;
+  // Comma-separated names of a list (the metadata's lists).
+  const auto joined = [](const auto& items, const auto& name_of) {
+    std::string s;
+    for (const auto& x : items) {
+      if (!s.empty()) s += ',';
+      s += name_of(x);
+    }
+    return s;
+  };
+  const auto object_name = [](const sim::ObjectProps& o) { return o.name; };
+  if (!opt.classes.empty()) meta["classes"] = joined(opt.classes, [](EventClass c) { return event_name(c); });
+  meta["training_objects"] = joined(sim::objects(sim::ObjectSet::Training), object_name);
+  meta["held_out_objects"] = joined(sim::objects(sim::ObjectSet::HeldOut), object_name);
 
   dataset::Writer writer(path, meta);
   std::optional<ProgressBar> bar;

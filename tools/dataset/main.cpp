@@ -4,6 +4,7 @@
 #include <string>
 
 #include "generate.hpp"
+#include "tactile/cli/event_classes.hpp"
 #include "tactile/cli/main.hpp"
 #include "tactile/core/error.hpp"
 #include "tactile/dataset/csv.hpp"
@@ -63,7 +64,7 @@ int main(int argc, char** argv) {
         ->capture_default_str();
     std::vector<std::string> class_names;
     app.add_option("--classes", class_names,
-                   "only these classes, comma-separated (e.g. the predictors' 4: translational_slip,"
+                   "only these classes, comma-separated names or ids (e.g. the predictors' 4: translational_slip,"
                    "rotational_slip,stable,noncontact); each window is the same episode as in the full set")
         ->delimiter(',');
     app.add_flag("-q,--quiet", quiet, "no progress bar");
@@ -132,15 +133,7 @@ int main(int argc, char** argv) {
     go.render = sim::RenderOptions::preset(preset);
     go.preset = preset;
     go.progress = !quiet;
-    for (const auto& n : class_names) {
-      const auto c = event_from_name(n);
-      if (!c) {
-        std::string all;
-        for (auto k : kEventNames) all += (all.empty() ? "" : ", ") + std::string(k);
-        throw InvalidInput("--classes: '" + n + "' is not a class (" + all + ")");
-      }
-      go.classes.push_back(*c);
-    }
+    go.classes = cli::event_classes(class_names, "--classes");
     for (int i = 0; i < argc; ++i) go.command_line += (i ? " " : "") + std::string(argv[i]);
     const auto rep = datagen::generate_dataset(go, out);
     std::printf("%s: %llu windows (%llu validation, %llu held-out) in %.1f s from %s\n", out.c_str(),

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "pictures.hpp"
+#include "tactile/cli/event_classes.hpp"
 #include "tactile/cli/main.hpp"
 #include "tactile/core/error.hpp"
 #include "tactile/sim/episode.hpp"
@@ -15,23 +16,7 @@ namespace {
 using namespace tactile;
 
 std::vector<EventClass> parse_classes(const std::vector<std::string>& names) {
-  std::vector<EventClass> out;
-  for (const auto& n : names) {
-    if (n == "all") {
-      for (int c = 0; c < kNumEventClasses; ++c) out.push_back(static_cast<EventClass>(c));
-      continue;
-    }
-    const auto c = event_from_name(n);
-    if (!c) {
-      std::string known;
-      for (auto k : kEventNames) {
-        known += ' ';
-        known += k;
-      }
-      throw InvalidInput("--class '" + n + "' is not a class (all," + known + ", or an id 0-6)");
-    }
-    out.push_back(*c);
-  }
+  auto out = cli::event_classes(names, "--class");
   if (out.empty()) throw InvalidInput("--class: give at least one class or 'all'");
   return out;
 }

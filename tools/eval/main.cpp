@@ -222,6 +222,10 @@ int main(int argc, char** argv) {
   app.add_option("--window-mse", window_mse_path,
                  "predictors: write every window's MSE and SSIM at frames 1..5 per model and baseline as CSV (model, "
                  "split, class, object, seed, mse_1..mse_5, ssim_1..ssim_5)");
+  bool mirror_variant = false;
+  app.add_flag("--mirror-average", mirror_variant,
+               "predictors: also evaluate each one with the mirror average switched (on if the file has it off, off "
+               "if on: the mean of the rollouts of the four mirror images, four times the forward time)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -235,7 +239,15 @@ int main(int argc, char** argv) {
     std::vector<std::pair<std::string, std::unique_ptr<nn::Classifier>>> clfs;
     std::vector<std::pair<std::string, std::unique_ptr<nn::Predictor>>> preds;
     for (const auto& p : classifiers) clfs.emplace_back(fs::path(p).stem().string(), nn::load_classifier(p));
-    for (const auto& p : predictors) preds.emplace_back(fs::path(p).stem().string(), nn::load_predictor(p));
+    for (const auto& p : predictors) {
+      preds.emplace_back(fs::path(p).stem().string(), nn::load_predictor(p));
+      if (!mirror_variant) continue;
+      nn::ModelFile f = nn::read_model_file(p);
+      const bool on = !f.spec.flag("mirror_average");
+      f.spec.hyper["mirror_average"] = on ? 1 : 0;
+      preds.emplace_back(fs::path(p).stem().string() + (on ? " + mirror average" : " without mirror average"),
+                         nn::make_predictor(f));
+    }
 
     // A model's label in the tables and the CSVs: its architecture, with the file's name where they differ
     // (several files of one architecture side by side).
@@ -414,8 +426,13 @@ int main(int argc, char** argv) {
         ProgressBar bar(row.name + " " + sp.name, resampled.size());
         for (size_t i = 0; i < resampled.size(); ++i) {
           const auto& r = resampled[i];
-          const std::span<const Field> hist(r.data(), static_cast<size_t>(n_in));
-          std::vector<Field> out = m < preds.size() ? preds[m].second->predict(hist, H) : baseline(m - preds.size(), r);
+          // Models read the sensor-rate window up to the newest history frame (a half_step network also reads
+          // the frames between its model frames); the baselines the model-rate history.
+          const auto& frames = windows[i]->frames;
+          std::vector<Field> out =
+              m < preds.size()
+                  ? preds[m].second->predict_stream(std::span(frames).first(frames.size() - static_cast<size_t>(H * stride)), H)
+                  : baseline(m - preds.size(), r);
           for (int k = 0; k < H; ++k) {
             row.mse[static_cast<size_t>(k)].push_back(eval::mse(r[static_cast<size_t>(n_in + k)], out[static_cast<size_t>(k)]));
             row.ssim[static_cast<size_t>(k)].push_back(eval::ssim(r[static_cast<size_t>(n_in + k)], out[static_cast<size_t>(k)], L));
@@ -425,8 +442,9 @@ int main(int argc, char** argv) {
         }
         bar.finish();
         if (m < preds.size()) {
-          const std::span<const Field> hist(resampled.front().data(), static_cast<size_t>(n_in));
-          row.tf = median_ms(std::max(1, timing_runs / 4), [&] { (void)preds[m].second->predict(hist, H); });
+          const auto& frames = windows.front()->frames;
+          const auto stream = std::span(frames).first(frames.size() - static_cast<size_t>(H * stride));
+          row.tf = median_ms(std::max(1, timing_runs / 4), [&] { (void)preds[m].second->predict_stream(stream, H); });
         }
         outputs.push_back(std::move(keep));
         rows.push_back(std::move(row));

@@ -132,8 +132,7 @@ void LearnedEventSource::observe(const sim::ContactState& state, double t, std::
   }
   if (!forecast_) return;
   if (auto step = s.forecast.push(s.result.field, stamp); step.window) {
-    const auto step_ns = to_ns(forecast_window_.stride / options_.camera_rate_hz);
-    const auto r = forecaster_->run(*step.window, step_ns);
+    const auto r = forecaster_->run(*step.window, forecaster_->step_ns(forecast_window_));
     grasp::ForecastInput f;
     f.sensor = state.sensor;
     for (size_t h = 0; h < r.classes.size(); ++h) {

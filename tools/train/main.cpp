@@ -37,6 +37,9 @@ int main(int argc, char** argv) {
   app.add_option("--time-budget", cfg.time_budget_s, "wall-clock seconds: start no epoch that would end past them at the last epoch's length (0: none)");
   app.add_option("--max-train", cfg.max_train, "use at most this many training windows (0: all)");
   app.add_flag("--future-loss", cfg.future_loss, "predictors: train on the MSE of the future frames only");
+  app.add_option("--horizon-weight-power", cfg.horizon_weight_power,
+                 "predictors with --future-loss: weight horizon k's error by k^-P, mean 1 (0: all alike)")
+      ->capture_default_str();
   app.add_flag("--mirror", cfg.mirror, "augment: mirror training windows left-right / top-bottom at random");
   app.add_flag("--phases", cfg.phases,
                "augment: draw each training window from a random stride phase (phase p drops the newest p frames)");

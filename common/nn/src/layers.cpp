@@ -77,6 +77,21 @@ LstmCell LstmCell::load(const ModelFile& f, const std::string& name, int64_t in,
   return l;
 }
 
+namespace {
+// c' = f*c + i*tanh(g), h' = o*tanh(c') from the gate pre-activations g = [i, f, g, o].
+void lstm_update(const Vec& g, Vec& h, Vec& c) {
+  const Eigen::Index H = h.size();
+  for (Eigen::Index j = 0; j < H; ++j) {
+    const float i = sigmoid(g[j]);
+    const float f = sigmoid(g[H + j]);
+    const float gg = std::tanh(g[2 * H + j]);
+    const float o = sigmoid(g[3 * H + j]);
+    c[j] = f * c[j] + i * gg;
+    h[j] = o * std::tanh(c[j]);
+  }
+}
+}  // namespace
+
 Vec LstmCell::run(const Eigen::MatrixXf& xs) const {
   const Eigen::Index H = w_hh.cols();
   Eigen::MatrixXf pre = w_ih * xs;  // all input projections in one product
@@ -87,16 +102,20 @@ Vec LstmCell::run(const Eigen::MatrixXf& xs) const {
   for (Eigen::Index t = 0; t < xs.cols(); ++t) {
     g.noalias() = pre.col(t);
     if (t > 0) g.noalias() += w_hh * h;
-    for (Eigen::Index j = 0; j < H; ++j) {
-      const float i = sigmoid(g[j]);
-      const float f = sigmoid(g[H + j]);
-      const float gg = std::tanh(g[2 * H + j]);
-      const float o = sigmoid(g[3 * H + j]);
-      c[j] = f * c[j] + i * gg;
-      h[j] = o * std::tanh(c[j]);
-    }
+    lstm_update(g, h, c);
   }
   return h;
+}
+
+void LstmCell::step(const Vec& x, Vec& h, Vec& c) const {
+  if (h.size() == 0) {
+    h = Vec::Zero(w_hh.cols());
+    c = h;
+  }
+  Vec g = b;
+  g.noalias() += w_ih * x;
+  g.noalias() += w_hh * h;
+  lstm_update(g, h, c);
 }
 
 ConvLstmCell ConvLstmCell::load(const ModelFile& f, const std::string& name, int64_t in, int64_t hidden, int64_t k) {
@@ -106,7 +125,7 @@ ConvLstmCell ConvLstmCell::load(const ModelFile& f, const std::string& name, int
   return c;
 }
 
-void ConvLstmCell::step(const Maps& x, Maps& h, Maps& c) const {
+void ConvLstmCell::step(const Maps& x, Maps& h, Maps& c, const Vec* gate_bias) const {
   const Eigen::Index hw = static_cast<Eigen::Index>(x.h) * x.w;
   if (h.m.size() == 0) {
     h.m = Mat::Zero(hidden, hw);
@@ -114,7 +133,8 @@ void ConvLstmCell::step(const Maps& x, Maps& h, Maps& c) const {
     h.w = x.w;
     c = h;
   }
-  const Maps g = conv(concat(x, h));
+  Maps g = conv(concat(x, h));
+  if (gate_bias != nullptr) g.m.colwise() += *gate_bias;
   const Eigen::Index H = hidden;
   for (Eigen::Index j = 0; j < H; ++j) {
     for (Eigen::Index p = 0; p < hw; ++p) {

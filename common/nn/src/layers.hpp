@@ -47,6 +47,8 @@ struct LstmCell {
   int64_t hidden() const { return w_hh.cols(); }
   /// Runs over the columns of xs (D x T, one frame per column) from zero state; returns the last h.
   Vec run(const Eigen::MatrixXf& xs) const;
+  /// One step from (h, c), updated in place (zero-size on the first step means zero state).
+  void step(const Vec& x, Vec& h, Vec& c) const;
 };
 
 /// ConvLSTM cell: gates = Conv2d(cat[x, h]) with 4*H output channels, chunks i, f, g, o;
@@ -55,8 +57,9 @@ struct ConvLstmCell {
   Conv2d conv;
   int hidden = 0;
   static ConvLstmCell load(const ModelFile& f, const std::string& name, int64_t in, int64_t hidden, int64_t k);
-  /// One step; h and c are updated in place (zero-size on the first step means zero state).
-  void step(const Maps& x, Maps& h, Maps& c) const;
+  /// One step; h and c are updated in place (zero-size on the first step means zero state). gate_bias (4H), if
+  /// given, is added to the gates of every cell.
+  void step(const Maps& x, Maps& h, Maps& c, const Vec* gate_bias = nullptr) const;
 };
 
 Maps relu(Maps x);

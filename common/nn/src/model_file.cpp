@@ -62,6 +62,11 @@ bool ModelSpec::flag(const std::string& key) const {
   return true;
 }
 
+int64_t ModelSpec::optional_size(const std::string& key) const {
+  const auto it = hyper.find(key);
+  return it == hyper.end() || it->second == 0 ? 0 : size(key);
+}
+
 int64_t ModelSpec::size(const std::string& key) const {
   const auto it = hyper.find(key);
   if (it == hyper.end()) throw InvalidInput("model '" + arch + "': hyperparameter '" + key + "' missing");

@@ -152,20 +152,37 @@ class PixelMotionNet final : public Predictor {
       throw InvalidInput("model 'pixelmotionnet': grid " + std::to_string(spec_.input.rows) + "x" +
                          std::to_string(spec_.input.cols) + " must have even sides");
     motion_input_ = spec_.flag("motion_input");
-    enc_ = Conv2d::load(f, "enc", motion_input_ ? 4 : 2, e, 3);
+    half_step_ = spec_.flag("half_step");
+    if (half_step_ && spec_.input.stride % 2 != 0)
+      throw InvalidInput("model 'pixelmotionnet': half_step needs an even stride, the file has " +
+                         std::to_string(spec_.input.stride));
+    global_ = spec_.optional_size("global");
+    enc_ = Conv2d::load(f, "enc", 2 + (motion_input_ ? 2 : 0) + (half_step_ ? 2 : 0), e, 3);
+    if (global_ > 0) {
+      glstm_ = LstmCell::load(f, "glstm", 2 * e, global_);
+      gproj_ = Linear::load(f, "gproj", global_, 4 * h);
+    }
     cell_ = ConvLstmCell::load(f, "cell", e, h, 3);
     dec1_ = Conv2d::load(f, "dec1", h + e, d, 3);
     dec2_ = Conv2d::load(f, "dec2", d, 2, 3);
   }
-  std::vector<Field> predict(std::span<const Field> history, int horizons) const override {
+  std::vector<Field> rollout(std::span<const Field> history, std::span<const Field> mids,
+                             int horizons) const override {
     check_history(history, horizons, spec_.arch);
     auto xs = input_maps(history, spec_.input, history.size(), spec_.arch);
-    Maps h, c, y, prev;
+    if (half_step_ && !mids.empty() && mids.size() + 1 != history.size())
+      throw InvalidInput("predictor '" + spec_.arch + "': " + std::to_string(mids.size()) +
+                         " half-step frames for a history of " + std::to_string(history.size()) + " (needs " +
+                         std::to_string(history.size() - 1) + " or none)");
+    const auto ms = half_step_ ? input_maps(mids, spec_.input, mids.size(), spec_.arch) : std::vector<Maps>{};
+    State st;
+    Maps y, prev;
     std::vector<Field> out;
     const size_t total = xs.size() + static_cast<size_t>(horizons) - 1;
     for (size_t t = 0; t < total; ++t) {
       Maps x = t < xs.size() ? xs[t] : y;
-      y = step(x, prev, h, c);
+      const Maps* mid = t >= 1 && t < xs.size() && t - 1 < ms.size() ? &ms[t - 1] : nullptr;
+      y = step(x, prev, mid, st);
       prev = std::move(x);
       if (t + 1 >= xs.size()) out.push_back(to_field(y, spec_.input));
     }
@@ -173,24 +190,49 @@ class PixelMotionNet final : public Predictor {
   }
 
  private:
-  // next = x + motion(x, state); with motion_input the encoder also reads the step x - prev (0 at the first frame).
-  Maps step(const Maps& x, const Maps& prev, Maps& h, Maps& c) const {
-    Maps in_step;
+  struct State {
+    Maps h, c;       // ConvLSTM
+    Vec gh, gc;      // global LSTM (hyper "global")
+  };
+  // next = x + motion(x, state). The encoder reads x, with motion_input also the step x - prev (0 at the first
+  // frame), with half_step also x - mid (the frame half a step back; the midpoint of prev and x where unknown).
+  Maps step(const Maps& x, const Maps& prev, const Maps* mid, State& st) const {
+    Maps in = x;
+    const bool have_prev = prev.m.size() == x.m.size();
     if (motion_input_) {
       Maps d = x;
-      if (prev.m.size() == x.m.size()) d.m -= prev.m;
+      if (have_prev) d.m -= prev.m;
       else d.m.setZero();
-      in_step = detail::concat(x, d);
+      in = detail::concat(in, d);
     }
-    const Maps e = detail::relu(enc_(motion_input_ ? in_step : x));
-    cell_.step(detail::maxpool2(e), h, c);
-    const Maps d = detail::relu(dec1_(detail::concat(detail::upsample2(h), e)));
+    if (half_step_) {
+      Maps d = x;
+      if (mid != nullptr) d.m -= mid->m;
+      else if (have_prev) d.m = 0.5f * (x.m - prev.m);
+      else d.m.setZero();
+      in = detail::concat(in, d);
+    }
+    const Maps e = detail::relu(enc_(in));
+    const Maps p = detail::maxpool2(e);
+    Vec gate_bias;
+    if (global_ > 0) {  // an LSTM over the pooled features' mean and max, added to every cell's gates
+      Vec g(2 * p.m.rows());
+      g.head(p.m.rows()) = p.m.rowwise().mean();
+      g.tail(p.m.rows()) = p.m.rowwise().maxCoeff();
+      glstm_.step(g, st.gh, st.gc);
+      gate_bias = gproj_(st.gh);
+    }
+    cell_.step(p, st.h, st.c, global_ > 0 ? &gate_bias : nullptr);
+    const Maps d = detail::relu(dec1_(detail::concat(detail::upsample2(st.h), e)));
     Maps next = dec2_(d);
     next.m += x.m;
     return next;
   }
-  bool motion_input_ = false;
+  bool motion_input_ = false, half_step_ = false;
+  int64_t global_ = 0;
   Conv2d enc_;
+  LstmCell glstm_;
+  Linear gproj_;
   ConvLstmCell cell_;
   Conv2d dec1_, dec2_;
 };
@@ -204,7 +246,8 @@ class ConvLstmPredictor final : public Predictor {
     cell2_ = ConvLstmCell::load(f, "cell2", h1, h2, 3);
     out_ = Conv2d::load(f, "out", h2, 2, 3);
   }
-  std::vector<Field> predict(std::span<const Field> history, int horizons) const override {
+  std::vector<Field> rollout(std::span<const Field> history, std::span<const Field> /*mids*/,
+                             int horizons) const override {
     check_history(history, horizons, spec_.arch);
     auto xs = input_maps(history, spec_.input, history.size(), spec_.arch);
     Maps h1, c1, h2, c2, y;
@@ -246,7 +289,8 @@ class PredNet final : public Predictor {
     r0c_ = static_cast<int>(r0);
     r1c_ = static_cast<int>(r1);
   }
-  std::vector<Field> predict(std::span<const Field> history, int horizons) const override {
+  std::vector<Field> rollout(std::span<const Field> history, std::span<const Field> /*mids*/,
+                             int horizons) const override {
     check_history(history, horizons, spec_.arch);
     auto xs = input_maps(history, spec_.input, history.size(), spec_.arch);
     const int H = spec_.input.rows;
@@ -316,6 +360,64 @@ std::vector<Field> resample_stream(std::span<const Field> frames, int stride, in
     out.push_back(frames[static_cast<size_t>(i)]);
   std::reverse(out.begin(), out.end());
   return out;
+}
+
+Field mirrored(const Field& f, bool left_right, bool top_bottom) {
+  if (f.rows < 0 || f.cols < 0 || f.dx.size() != f.size() || f.dy.size() != f.size())
+    throw InvalidInput("mirrored: field is " + std::to_string(f.rows) + "x" + std::to_string(f.cols) + " with " +
+                       std::to_string(f.dx.size()) + " / " + std::to_string(f.dy.size()) + " values");
+  Field m(f.rows, f.cols);
+  m.bounds = f.bounds;
+  for (int r = 0; r < f.rows; ++r)
+    for (int c = 0; c < f.cols; ++c) {
+      const int sr = top_bottom ? f.rows - 1 - r : r, sc = left_right ? f.cols - 1 - c : c;
+      m.x(r, c) = left_right ? -f.x(sr, sc) : f.x(sr, sc);
+      m.y(r, c) = top_bottom ? -f.y(sr, sc) : f.y(sr, sc);
+    }
+  return m;
+}
+
+std::vector<Field> Predictor::predict(std::span<const Field> history, std::span<const Field> mids,
+                                      int horizons) const {
+  if (!spec_.flag("mirror_average")) return rollout(history, mids, horizons);
+  std::vector<Field> sum;
+  for (int m = 0; m < 4; ++m) {
+    const bool lr = (m & 1) != 0, tb = (m & 2) != 0;
+    auto mirror_all = [&](std::span<const Field> v) {
+      std::vector<Field> out;
+      out.reserve(v.size());
+      for (const auto& f : v) out.push_back(mirrored(f, lr, tb));
+      return out;
+    };
+    const auto h = mirror_all(history), md = mirror_all(mids);
+    const auto out = mirror_all(rollout(h, md, horizons));  // a mirror is its own inverse
+    if (sum.empty()) {
+      sum = out;
+      continue;
+    }
+    for (size_t k = 0; k < sum.size(); ++k)
+      for (size_t c = 0; c < sum[k].size(); ++c) {
+        sum[k].dx[c] += out[k].dx[c];
+        sum[k].dy[c] += out[k].dy[c];
+      }
+  }
+  for (auto& f : sum)
+    for (size_t c = 0; c < f.size(); ++c) {
+      f.dx[c] *= 0.25f;
+      f.dy[c] *= 0.25f;
+    }
+  return sum;
+}
+
+std::vector<Field> Predictor::predict_stream(std::span<const Field> sensor_frames, int horizons) const {
+  const int stride = spec_.input.stride;
+  const auto history = resample_stream(sensor_frames, stride, input_frames());
+  if (!reads_half_steps() || history.size() < 2) return predict(history, {}, horizons);
+  // The frames half a stride before history[1..]: counted back from the newest one's predecessor by half.
+  const size_t half = static_cast<size_t>(stride / 2);
+  const auto mids = resample_stream(sensor_frames.first(sensor_frames.size() - half), stride,
+                                    static_cast<int>(history.size()) - 1);
+  return predict(history, mids, horizons);
 }
 
 std::vector<float> Classifier::probabilities(std::span<const Field> window) const {

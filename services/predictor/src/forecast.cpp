@@ -1,5 +1,7 @@
 #include "tactile/inference/forecast.hpp"
 
+#include <algorithm>
+
 #include "tactile/core/error.hpp"
 #include "tactile/core/time.hpp"
 
@@ -29,27 +31,47 @@ int Forecaster::history_frames() const {
   return classifier_ ? std::max(p, classifier_->input_frames()) : p;
 }
 
+int Forecaster::window_frames() const {
+  return predictor_->reads_half_steps() ? 2 * history_frames() - 1 : history_frames();
+}
+
 WindowConfig Forecaster::window_config(WindowConfig base) const {
   const auto& in = predictor_->spec().input;
-  base.stride = in.stride;
-  base.frames = history_frames();
+  // A predictor that reads the frames half a model step back gets a window at twice the model rate.
+  base.stride = predictor_->reads_half_steps() ? in.stride / 2 : in.stride;
+  base.frames = window_frames();
   base.rows = in.rows;
   base.cols = in.cols;
   base.validate();
   return base;
 }
 
+int64_t Forecaster::step_ns(const WindowConfig& window) const {
+  return static_cast<int64_t>(predictor_->spec().input.stride) * window.period_ns();
+}
+
 ForecastResult Forecaster::run(const Sampled& observed, int64_t step_ns) const {
-  const auto need = static_cast<size_t>(history_frames());
+  const auto need = static_cast<size_t>(window_frames());
   if (observed.frames.size() < need || observed.stamps_ns.size() != observed.frames.size())
     throw InvalidInput("forecast: window has " + std::to_string(observed.frames.size()) + " frames (" +
                        std::to_string(observed.stamps_ns.size()) + " stamps), needs " + std::to_string(need));
   if (step_ns <= 0) throw InvalidInput("forecast: step " + std::to_string(step_ns) + " ns must be > 0");
   ForecastResult r;
   const auto np = static_cast<size_t>(predictor_->input_frames());
-  const std::span<const Field> history(observed.frames.data() + (observed.frames.size() - np), np);
+  const bool half = predictor_->reads_half_steps();
+  // Model-rate frames, oldest first (a half-step window: every other frame back from the newest).
+  std::vector<Field> model_frames;
+  const std::vector<Field>* frames = &observed.frames;
+  if (half) {
+    for (size_t k = 0; k < static_cast<size_t>(history_frames()); ++k)
+      model_frames.push_back(observed.frames[observed.frames.size() - 1 - 2 * k]);
+    std::reverse(model_frames.begin(), model_frames.end());
+    frames = &model_frames;
+  }
+  const std::span<const Field> history(frames->data() + (frames->size() - np), np);
   int64_t t0 = monotonic_ns();
-  r.predicted = predictor_->predict(history, horizons_);
+  r.predicted = half ? predictor_->predict_stream(std::span(observed.frames).last(2 * np - 1), horizons_)
+                     : predictor_->predict(history, horizons_);
   r.predict_ns = monotonic_ns() - t0;
   if (r.predicted.size() != static_cast<size_t>(horizons_))
     throw InvalidInput("forecast: predictor '" + predictor_->spec().arch + "' returned " +
@@ -59,7 +81,7 @@ ForecastResult Forecaster::run(const Sampled& observed, int64_t step_ns) const {
   if (!classifier_) return r;
 
   const auto nc = static_cast<size_t>(classifier_->input_frames());
-  std::vector<Field> seq(observed.frames.end() - static_cast<std::ptrdiff_t>(nc), observed.frames.end());
+  std::vector<Field> seq(frames->end() - static_cast<std::ptrdiff_t>(nc), frames->end());
   t0 = monotonic_ns();
   for (int h = 0; h < horizons_; ++h) {
     // Slide by one: drop the oldest frame, append prediction h+1, so the window ends in the prediction.

@@ -111,7 +111,7 @@ PredictorService::PredictorService(dds::Participant& participant, PredictorConfi
   o.every = config_.every;
   o.diagnostics_period = config_.diagnostics_period;
   o.stale_after_s = config_.stale_after_s;
-  const int64_t step_ns = static_cast<int64_t>(o.window.stride) * o.window.period_ns();
+  const int64_t step_ns = forecaster_->step_ns(o.window);
   const std::string forecast_name = config_.model_name + "+" + config_.classifier_name;
   pipeline_ = std::make_unique<SensorPipeline>(participant, o, [&](const std::string& sensor) {
     return std::make_unique<PredictorOutput>(participant, sensor, config_, forecaster_, step_ns, config_.model_name,

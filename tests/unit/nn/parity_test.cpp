@@ -147,6 +147,12 @@ TEST(Parity, PredictorsOnRandomWindows) {
   // PixelMotionNet whose encoder also reads the frame-to-frame step (`--hyper motion_input=1`).
   check_predictor("pixelmotionnet", random_window(rng, 10, 1.5f), 5, 5, {{"motion_input", 1}});
   check_predictor("pixelmotionnet", random_window(rng, 1, 0.5f), 3, 6, {{"motion_input", 1}});
+  // The mean of the four mirror images' rollouts (`mirror_average`), for any predictor.
+  for (const char* a : kPredictors)
+    check_predictor(a, random_window(rng, 10, 1.5f), 5, 9, {{"mirror_average", 1}});
+  // ... and with the global context LSTM (`--hyper global=N`).
+  check_predictor("pixelmotionnet", random_window(rng, 10, 1.5f), 5, 7, {{"motion_input", 1}, {"global", 6}});
+  check_predictor("pixelmotionnet", random_window(rng, 2, 0.5f), 4, 8, {{"global", 5}});
 }
 
 TEST(Parity, MotionInputChangesThePredictionAndIsChecked) {
@@ -166,6 +172,96 @@ TEST(Parity, MotionInputChangesThePredictionAndIsChecked) {
   auto bad = file;
   bad.spec.hyper["motion_input"] = 2;
   EXPECT_THROW(nn::make_predictor(bad), InvalidInput);
+}
+
+// PixelMotionNet `half_step`: torch reads the sensor-rate window split as the trainer splits it (model frames
+// 0, 2, ...; mids 1, 3, ...); tactile::nn resamples the same stream itself in predict_stream.
+TEST(Parity, HalfStepReadsTheFramesBetweenAndMatches) {
+  torch::set_num_threads(1);
+  std::mt19937 rng(4);
+  const int n_in = 10, horizons = 5;
+  const auto stream = random_window(rng, 2 * (n_in - 1) + 1 + 3, 1.5f);  // 3 older frames the model must not read
+  auto [net, file] = build("pixelmotionnet", 11, {{"motion_input", 1}, {"half_step", 1}, {"global", 4}});
+  file.spec.input.stride = 2;
+  file.spec.input.n_in = n_in;
+  EXPECT_EQ(file.tensors.at("enc.weight").shape[1], 6);  // x, x - prev, x - mid
+  const auto pred = nn::make_predictor(file);
+  ASSERT_TRUE(pred->reads_half_steps());
+  torch::NoGradGuard ng;
+  const auto x = to_tensor(std::span(stream).last(2 * (n_in - 1) + 1), file.spec.input);
+  const auto frames = x.slice(1, 0, x.size(1), 2), mids = x.slice(1, 1, x.size(1), 2);
+  ASSERT_EQ(frames.size(1), n_in);
+  ASSERT_EQ(mids.size(1), n_in - 1);
+  const auto ref = net->predict(frames, horizons, mids)[0];
+  const auto got = pred->predict_stream(stream, horizons);
+  ASSERT_EQ(static_cast<int>(got.size()), horizons);
+  const auto& in = file.spec.input;
+  float worst = 0.f;
+  for (int k = 0; k < horizons; ++k) {
+    const auto r = ref[n_in - 1 + k];
+    worst = std::max(worst, max_abs_diff(got[static_cast<size_t>(k)].dx, (r[0] * in.std[0] + in.mean[0]).flatten()));
+    worst = std::max(worst, max_abs_diff(got[static_cast<size_t>(k)].dy, (r[1] * in.std[1] + in.mean[1]).flatten()));
+  }
+  EXPECT_LT(worst, kTol);
+  // The frames between matter: the same model frames with other frames between predict differently.
+  auto other = stream;
+  other[other.size() - 2] = other[other.size() - 1];
+  const auto a = got[0].dx, b = pred->predict_stream(other, 1)[0].dx;
+  float diff = 0.f;
+  for (size_t i = 0; i < a.size(); ++i) diff = std::max(diff, std::abs(a[i] - b[i]));
+  EXPECT_GT(diff, 1e-6f);
+  // Without the frames between (model-rate history only) the midpoints stand in, as in torch without mids.
+  const auto hist = nn::resample_stream(stream, 2, n_in);
+  const auto ref2 = net->predict(frames, 1)[0][n_in - 1];
+  EXPECT_LT(max_abs_diff(pred->predict(hist, 1)[0].dx, (ref2[0] * in.std[0] + in.mean[0]).flatten()), kTol);
+  // Misaligned frames between, and an odd stride, are refused.
+  EXPECT_THROW(pred->predict(hist, std::span(hist).first(3), 1), InvalidInput);
+  auto odd = file;
+  odd.spec.input.stride = 3;
+  EXPECT_THROW(nn::make_predictor(odd), InvalidInput);
+}
+
+TEST(Parity, MirrorAverageIsTheMeanOfTheFourMirroredRollouts) {
+  std::mt19937 rng(5);
+  const auto w = random_window(rng, 10, 1.5f);
+  // A mirror negates one component and is its own inverse.
+  const Field m = nn::mirrored(w[3], true, false);
+  EXPECT_FLOAT_EQ(m.x(2, 0), -w[3].x(2, kFieldCols - 1));
+  EXPECT_FLOAT_EQ(m.y(2, 0), w[3].y(2, kFieldCols - 1));
+  const Field t = nn::mirrored(w[3], false, true);
+  EXPECT_FLOAT_EQ(t.y(0, 4), -w[3].y(kFieldRows - 1, 4));
+  EXPECT_EQ(nn::mirrored(nn::mirrored(w[3], true, true), true, true), w[3]);
+  Field bad = w[0];
+  bad.dx.pop_back();
+  EXPECT_THROW(nn::mirrored(bad, true, false), InvalidInput);
+
+  auto [net, file] = build("pixelmotionnet", 12, {{"motion_input", 1}});
+  const auto plain = nn::make_predictor(file);
+  auto avg_file = file;
+  avg_file.spec.hyper["mirror_average"] = 1;
+  const auto avg = nn::make_predictor(avg_file);
+  std::vector<Field> sum;
+  for (int k = 0; k < 4; ++k) {
+    std::vector<Field> h;
+    for (const auto& f : w) h.push_back(nn::mirrored(f, k & 1, k & 2));
+    const auto out = plain->predict(h, 2);
+    for (size_t j = 0; j < out.size(); ++j) {
+      const Field back = nn::mirrored(out[j], k & 1, k & 2);
+      if (sum.size() <= j) sum.push_back(back);
+      else
+        for (size_t c = 0; c < back.size(); ++c) sum[j].dx[c] += back.dx[c], sum[j].dy[c] += back.dy[c];
+    }
+  }
+  const auto got = avg->predict(w, 2);
+  float worst = 0.f, diff = 0.f;
+  const auto one = plain->predict(w, 2);
+  for (size_t j = 0; j < 2; ++j)
+    for (size_t c = 0; c < got[j].size(); ++c) {
+      worst = std::max(worst, std::abs(got[j].dx[c] - 0.25f * sum[j].dx[c]));
+      diff = std::max(diff, std::abs(got[j].dx[c] - one[j].dx[c]));
+    }
+  EXPECT_LT(worst, 1e-5f);
+  EXPECT_GT(diff, 1e-5f);  // the average is not the plain rollout
 }
 
 TEST(Parity, AllModelsOnRealWindows) {

@@ -131,6 +131,62 @@ TEST(Train, PixelMotionNetLossFalls) {
   }
 }
 
+// PixelMotionNet `half_step` trains on sensor-rate windows split into model frames and the frames between them;
+// the exported model, fed the same windows through tactile::nn's predict_stream, scores the validation loss
+// training measured (the trainer's split and the library's resampling agree).
+TEST(Train, HalfStepValidationLossIsWhatTheLibraryScores) {
+  const auto data = synthetic(16, 4);
+  auto cfg = small("pixelmotionnet");
+  cfg.max_epochs = 2;
+  cfg.future_loss = true;
+  cfg.hyper["motion_input"] = 1;
+  cfg.hyper["half_step"] = 1;
+  cfg.horizon_weight_power = 2;  // weights the training loss only: validation stays the plain future MSE
+  const auto r = train::train(data, cfg);
+  EXPECT_EQ(r.model.tensors.at("enc.weight").shape[1], 6);
+  EXPECT_LT(r.history.back().val_loss, r.history.front().val_loss);
+  const auto p = nn::make_predictor(r.model);
+  ASSERT_TRUE(p->reads_half_steps());
+  const auto& in = r.model.spec.input;
+  const int H = 5, stride = 2;
+  double sum = 0;
+  size_t n = 0;
+  for (const auto* s : data.of_split(dataset::Split::Validation)) {
+    const auto truth = dataset::resample(s->frames, stride);  // model frames, the newest H of them the future
+    const auto out = p->predict_stream(std::span(s->frames).first(s->frames.size() - H * stride), H);
+    for (int k = 0; k < H; ++k) {
+      const Field& t = truth[truth.size() - static_cast<size_t>(H - k)];
+      for (size_t c = 0; c < t.size(); ++c) {
+        const double ex = (out[static_cast<size_t>(k)].dx[c] - t.dx[c]) / in.std[0];
+        const double ey = (out[static_cast<size_t>(k)].dy[c] - t.dy[c]) / in.std[1];
+        sum += ex * ex + ey * ey;
+        n += 2;
+      }
+    }
+  }
+  EXPECT_NEAR(sum / static_cast<double>(n), std::stod(r.model.spec.info.at("best_val_loss")),
+              1e-4 * std::stod(r.model.spec.info.at("best_val_loss")));
+  cfg.stride = 3;
+  EXPECT_THROW(train::train(data, cfg), InvalidInput);  // no frame half a step back
+}
+
+TEST(Train, HorizonWeightsChangeTheTrainingAndAreChecked) {
+  const auto data = synthetic(12, 6);
+  auto cfg = small("pixelmotionnet");
+  cfg.max_epochs = 1;
+  cfg.future_loss = true;
+  const auto plain = train::train(data, cfg);
+  cfg.horizon_weight_power = 2;
+  const auto weighted = train::train(data, cfg);
+  EXPECT_NE(plain.model.tensors.at("dec2.weight").data, weighted.model.tensors.at("dec2.weight").data);
+  EXPECT_EQ(std::stod(weighted.model.spec.info.at("horizon_weight_power")), 2.0);
+  cfg.future_loss = false;
+  EXPECT_THROW(train::train(data, cfg), InvalidInput);  // weights apply to the future-frame loss
+  cfg.future_loss = true;
+  cfg.horizon_weight_power = -1;
+  EXPECT_THROW(train::train(data, cfg), InvalidInput);
+}
+
 TEST(Train, DeterministicAndResumable) {
   const auto data = synthetic(12, 3);
   auto cfg = small("lstm");

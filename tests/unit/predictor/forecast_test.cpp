@@ -14,8 +14,8 @@ namespace {
 constexpr int64_t kPeriod = 33'333'333;
 constexpr int64_t kT0 = 1'700'000'000'000'000'000;
 
-Sampled observed_window(int frames, int newest, uint32_t seed = 4) {
-  WindowConfig c{.stride = 2, .frames = frames, .rows = 30, .cols = 30};
+Sampled observed_window(int frames, int newest, uint32_t seed = 4, int stride = 2) {
+  WindowConfig c{.stride = stride, .frames = frames, .rows = 30, .cols = 30};
   EventWindow w(c);
   for (int n = 0; n <= newest; ++n) w.push(test::synthetic_field(n, seed), kT0 + n * kPeriod);
   return w.sample();
@@ -52,6 +52,42 @@ TEST(Forecaster, PredictsFromTheLastNInAndClassifiesWindowsEndingInThePrediction
     EXPECT_EQ(r.classes[h], clf->classify(win));
   }
   EXPECT_GT(r.predict_ns, 0);
+}
+
+// A predictor that reads the frames half a model step back (PixelMotionNet `half_step`) gets a window at the
+// sensor's rate; it predicts from all of it, the classifier windows hold the model-rate frames only.
+TEST(Forecaster, AHalfStepPredictorReadsTheSensorRateWindow) {
+  auto file = test::random_pixelmotionnet(3, 10);
+  file.spec.hyper["half_step"] = 1;
+  std::mt19937 rng(9);
+  file.tensors["enc.weight"] = test::random_tensor({4, 4, 3, 3}, rng, 0.2f);  // x and x - mid
+  std::shared_ptr<const nn::Predictor> pred = nn::make_predictor(file);
+  std::shared_ptr<const nn::Classifier> clf = nn::make_classifier(test::random_lstm(5, 12));
+  const Forecaster f(pred, clf, 3);
+  EXPECT_EQ(f.history_frames(), 12);
+  EXPECT_EQ(f.window_frames(), 23);
+  const WindowConfig wc = f.window_config({});
+  EXPECT_EQ(wc.stride, 1);
+  EXPECT_EQ(wc.frames, 23);
+  EXPECT_EQ(f.step_ns(wc), 2 * kPeriod);  // predictions are still model steps apart
+
+  const Sampled obs = observed_window(23, 40, 4, 1);
+  const ForecastResult r = f.run(obs, f.step_ns(wc));
+  const auto expect = pred->predict_stream(obs.frames, 3);
+  ASSERT_EQ(r.predicted.size(), 3u);
+  for (size_t h = 0; h < 3; ++h) {
+    EXPECT_EQ(r.predicted[h], expect[h]) << h;
+    EXPECT_EQ(r.stamps_ns[h], kT0 + 40 * kPeriod + static_cast<int64_t>(h + 1) * 2 * kPeriod);
+  }
+  // Horizon 1's classifier window: the 11 newest model-rate frames (every other one back from the newest), then
+  // prediction 1.
+  std::vector<Field> win;
+  for (int k = 10; k >= 0; --k) win.push_back(obs.frames[obs.frames.size() - 1 - 2 * static_cast<size_t>(k)]);
+  win.push_back(expect[0]);
+  const auto p = clf->probabilities(win);
+  for (size_t c = 0; c < 7; ++c) EXPECT_FLOAT_EQ(r.probabilities[0][c], p[c]) << c;
+  // A model-rate window is too short for it.
+  EXPECT_THROW(f.run(observed_window(12, 40), f.step_ns(wc)), InvalidInput);
 }
 
 TEST(Forecaster, WithoutClassifierOnlyPredicts) {

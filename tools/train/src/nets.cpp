@@ -17,13 +17,16 @@ struct ConvLstmCellImpl : torch::nn::Module {
   ConvLstmCellImpl(int64_t in, int64_t hidden, int64_t k) : hidden(hidden) {
     conv = register_module("conv", make_conv(in + hidden, 4 * hidden, k));
   }
-  // h, c: undefined tensors on the first step mean zero state.
-  void step(const torch::Tensor& x, torch::Tensor& h, torch::Tensor& c) {
+  // h, c: undefined tensors on the first step mean zero state. gate_bias [B, 4H], if defined, is added to the
+  // gates of every cell (a per-window input the same everywhere, e.g. a global context).
+  void step(const torch::Tensor& x, torch::Tensor& h, torch::Tensor& c, const torch::Tensor& gate_bias = {}) {
     if (!h.defined()) {
       h = torch::zeros({x.size(0), hidden, x.size(2), x.size(3)}, x.options());
       c = torch::zeros_like(h);
     }
-    auto g = conv->forward(torch::cat({x, h}, 1)).chunk(4, 1);
+    auto pre = conv->forward(torch::cat({x, h}, 1));
+    if (gate_bias.defined()) pre = pre + gate_bias.unsqueeze(2).unsqueeze(3);
+    auto g = pre.chunk(4, 1);
     c = torch::sigmoid(g[1]) * c + torch::sigmoid(g[0]) * torch::tanh(g[2]);
     h = torch::sigmoid(g[3]) * torch::tanh(c);
   }
@@ -121,19 +124,37 @@ class Predictor : public NetImpl {
   torch::Tensor classify(const torch::Tensor&) override {
     throw InvalidInput("model '" + spec_.arch + "' is a predictor, not a classifier");
   }
-  torch::Tensor predict(const torch::Tensor& x, int horizons) override {
+  torch::Tensor predict(const torch::Tensor& x, int horizons) override { return predict(x, horizons, {}); }
+  // `mirror_average` (evaluation only): the mean of the rollouts of the four mirror images, each mirrored back.
+  torch::Tensor predict(const torch::Tensor& x, int horizons, const torch::Tensor& mids) override {
+    if (is_training() || !spec_.flag("mirror_average")) return rollout(x, horizons, mids);
+    torch::Tensor sum;
+    for (int m = 0; m < 4; ++m) {
+      const bool lr = (m & 1) != 0, tb = (m & 2) != 0;
+      auto out = mirror(rollout(mirror(x, lr, tb), horizons, mids.defined() ? mirror(mids, lr, tb) : mids), lr, tb);
+      sum = sum.defined() ? sum + out : out;
+    }
+    return sum * 0.25;
+  }
+
+ protected:
+  torch::Tensor mirror(const torch::Tensor& x, bool lr, bool tb) const {
+    return mirror_fields(x, lr, tb, spec_.input.mean, spec_.input.std);
+  }
+  torch::Tensor rollout(const torch::Tensor& x, int horizons, const torch::Tensor& mids) {
     reset();
     std::vector<torch::Tensor> out;
     torch::Tensor y;
     const int64_t total = x.size(1) + horizons - 1;
     for (int64_t t = 0; t < total; ++t) {
+      mid_ = mids.defined() && t >= 1 && t < x.size(1) ? mids.select(1, t - 1) : torch::Tensor();
       y = step(t < x.size(1) ? x.select(1, t) : y);
       out.push_back(y);
     }
     return torch::stack(out, 1);
   }
 
- protected:
+  torch::Tensor mid_;  // the frame half a step before this step's input, if known
   virtual void reset() = 0;
   virtual torch::Tensor step(const torch::Tensor& x) = 0;  // frame t -> prediction of frame t+1
 };
@@ -143,29 +164,47 @@ class PixelMotionNetImpl final : public Predictor {
   explicit PixelMotionNetImpl(nn::ModelSpec s) : Predictor(std::move(s)) {
     const int64_t e = spec_.size("encoder"), h = spec_.size("hidden"), d = spec_.size("decoder");
     motion_input_ = spec_.flag("motion_input");
-    enc = register_module("enc", make_conv(motion_input_ ? 4 : 2, e, 3));
+    global_ = spec_.optional_size("global");
+    half_step_ = spec_.flag("half_step");
+    enc = register_module("enc", make_conv(2 + (motion_input_ ? 2 : 0) + (half_step_ ? 2 : 0), e, 3));
+    if (global_ > 0) {
+      glstm = register_module("glstm", torch::nn::LSTMCell(2 * e, global_));
+      gproj = register_module("gproj", torch::nn::Linear(global_, 4 * h));
+    }
     cell = register_module("cell", ConvLstmCell(e, h, 3));
     dec1 = register_module("dec1", make_conv(h + e, d, 3));
     dec2 = register_module("dec2", make_conv(d, 2, 3));
   }
-  void reset() override { h_ = c_ = prev_ = torch::Tensor(); }
+  void reset() override { h_ = c_ = prev_ = gh_ = gc_ = torch::Tensor(); }
   torch::Tensor step(const torch::Tensor& x) override {
-    torch::Tensor in = x;
-    if (motion_input_) {  // the encoder also reads the step from the previous frame (0 at the first)
-      in = torch::cat({x, prev_.defined() ? x - prev_ : torch::zeros_like(x)}, 1);
-      prev_ = x;
+    std::vector<torch::Tensor> in{x};
+    if (motion_input_)  // the encoder also reads the step from the previous frame (0 at the first)
+      in.push_back(prev_.defined() ? x - prev_ : torch::zeros_like(x));
+    if (half_step_)  // ... and the step from the frame half a step back (the midpoint beyond the input)
+      in.push_back(mid_.defined() ? x - mid_ : prev_.defined() ? 0.5 * (x - prev_) : torch::zeros_like(x));
+    prev_ = x;
+    auto e = torch::relu(enc->forward(torch::cat(in, 1)));
+    auto p = torch::max_pool2d(e, 2);
+    torch::Tensor gate_bias;
+    if (global_ > 0) {  // global context: an LSTM over the pooled features' mean and max, added to every cell's gates
+      auto g = torch::cat({p.mean({2, 3}), p.amax({2, 3})}, 1);
+      if (!gh_.defined()) gh_ = gc_ = torch::zeros({g.size(0), global_}, g.options());
+      std::tie(gh_, gc_) = glstm->forward(g, std::make_tuple(gh_, gc_));
+      gate_bias = gproj->forward(gh_);
     }
-    auto e = torch::relu(enc->forward(in));
-    cell->step(torch::max_pool2d(e, 2), h_, c_);
+    cell->step(p, h_, c_, gate_bias);
     auto d = torch::relu(dec1->forward(torch::cat({upsample2(h_), e}, 1)));
     return x + dec2->forward(d);  // the skip connection: current frame + predicted pixel motion
   }
   torch::nn::Conv2d enc{nullptr}, dec1{nullptr}, dec2{nullptr};
   ConvLstmCell cell{nullptr};
+  torch::nn::LSTMCell glstm{nullptr};
+  torch::nn::Linear gproj{nullptr};
 
  private:
-  bool motion_input_ = false;
-  torch::Tensor h_, c_, prev_;
+  bool motion_input_ = false, half_step_ = false;
+  int64_t global_ = 0;
+  torch::Tensor h_, c_, prev_, gh_, gc_;
 };
 
 class ConvLstmPredictorImpl final : public Predictor {
@@ -227,6 +266,16 @@ class PredNetImpl final : public Predictor {
 };
 
 }  // namespace
+
+torch::Tensor mirror_fields(torch::Tensor x, bool left_right, bool top_bottom, const float mean[2], const float sd[2]) {
+  for (int axis = 0; axis < 2; ++axis) {
+    if (!(axis == 0 ? left_right : top_bottom)) continue;
+    x = x.flip({axis == 0 ? -1 : -2});
+    auto c = x.select(-3, axis).neg() - 2.0 * mean[axis] / sd[axis];
+    x = axis == 0 ? torch::stack({c, x.select(-3, 1)}, -3) : torch::stack({x.select(-3, 0), c}, -3);
+  }
+  return x;
+}
 
 nn::ModelSpec default_spec(const std::string& arch) {
   nn::ModelSpec s;

@@ -46,23 +46,16 @@ double cpu_now() {
 
 struct Loss {
   double loss = 0, acc = 0;
+  double frame1 = -1;  // >= 0: accumulate the frame-1 MSE in px^2 (validation of predictors)
 };
 
 // Mirrors the normalised windows of a batch ({n, t, 2, rows, cols}) by per-window flags drawn from rng:
-// bit 0 left-right (columns reversed, dX negated), bit 1 top-bottom (rows reversed, dY negated). In raw
-// units a mirrored component is -d; normalised, (-d - m) / s = -x - 2 m / s.
+// bit 0 left-right, bit 1 top-bottom (mirror_fields).
 torch::Tensor mirrored(const torch::Tensor& x, std::mt19937_64& rng, const float mean[2], const float sd[2]) {
   std::vector<torch::Tensor> out;
   for (int64_t i = 0; i < x.size(0); ++i) {
     const auto bits = rng() & 3u;
-    torch::Tensor w = x[i];
-    for (int axis = 0; axis < 2; ++axis) {
-      if (!(bits & (1u << axis))) continue;
-      w = w.flip({axis == 0 ? 3 : 2});
-      auto c = w.select(1, axis).neg() - 2.0 * mean[axis] / sd[axis];
-      w = axis == 0 ? torch::stack({c, w.select(1, 1)}, 1) : torch::stack({w.select(1, 0), c}, 1);
-    }
-    out.push_back(w);
+    out.push_back(mirror_fields(x[i], (bits & 1u) != 0, (bits & 2u) != 0, mean, sd));
   }
   return torch::stack(out, 0);
 }
@@ -152,8 +145,18 @@ TrainResult train(const dataset::Dataset& data, const TrainConfig& cfg_in) {
     for (int i = 0; i < cfg.max_train; ++i) sub.push_back(train_s[static_cast<size_t>(idx[static_cast<size_t>(i)])]);
     train_s = std::move(sub);
   }
-  Windows tw = make_windows(train_s, cfg.stride, frames);
-  Windows vw = make_windows(val_s, cfg.stride, frames);
+  // PixelMotionNet `half_step` also reads the sensor frame between two model frames: its windows are kept at
+  // the sensor's rate (every frame of the model frames' span) and split into the two in the loss.
+  const bool half_step = !classifier && spec.flag("half_step");
+  if (half_step && cfg.stride % 2 != 0)
+    throw InvalidInput("train: half_step needs an even stride (the frame half a step back), not " +
+                       std::to_string(cfg.stride));
+  auto windows = [&](const std::vector<const dataset::Sample*>& v, int phase) {
+    return half_step ? make_windows(v, 1, cfg.stride * (frames - 1) + 1, phase)
+                     : make_windows(v, cfg.stride, frames, phase);
+  };
+  Windows tw = windows(train_s, 0);
+  Windows vw = windows(val_s, 0);
   spec.input.rows = static_cast<int>(tw.rows);
   spec.input.cols = static_cast<int>(tw.cols);
 
@@ -188,7 +191,7 @@ TrainResult train(const dataset::Dataset& data, const TrainConfig& cfg_in) {
   if (phases > 1) {
     std::vector<torch::Tensor> all{xtrain};
     for (int p = 1; p < phases; ++p) {
-      Windows twp = make_windows(train_s, cfg.stride, frames, p);
+      Windows twp = windows(train_s, p);
       all.push_back(normed(twp));
     }
     xtrain = torch::cat(all, 0);
@@ -209,6 +212,20 @@ TrainResult train(const dataset::Dataset& data, const TrainConfig& cfg_in) {
     throw InvalidInput("train: optimizer '" + cfg.optimizer + "' is not adam or adamw");
   torch::optim::Optimizer& opt = *opt_ptr;
 
+  // Horizon k's weight in the training loss, k^-p scaled to mean 1 ([1, horizons, 1, 1, 1]; undefined: alike).
+  if (!std::isfinite(cfg.horizon_weight_power) || cfg.horizon_weight_power < 0 || cfg.horizon_weight_power > 10)
+    throw InvalidInput("train: horizon weight power " + std::to_string(cfg.horizon_weight_power) + " not in 0..10");
+  if (cfg.horizon_weight_power > 0 && !cfg.future_loss)
+    throw InvalidInput("train: a horizon weight power needs the future-frame loss (--future-loss)");
+  torch::Tensor horizon_weights;
+  if (cfg.horizon_weight_power > 0) {
+    std::vector<float> w(static_cast<size_t>(cfg.horizons));
+    double sum = 0;
+    for (int k = 0; k < cfg.horizons; ++k)
+      sum += (w[static_cast<size_t>(k)] = static_cast<float>(std::pow(k + 1.0, -cfg.horizon_weight_power)));
+    for (auto& v : w) v = static_cast<float>(v * cfg.horizons / sum);
+    horizon_weights = torch::tensor(w).reshape({1, cfg.horizons, 1, 1, 1});
+  }
   // Loss of one batch; predictors: MSE over every predicted frame (teacher-forced inside the input, fed back
   // beyond it); `future_only` restricts it to the horizons (the validation metric).
   auto batch_loss = [&](const torch::Tensor& x, const torch::Tensor& y, bool future_only, Loss& acc_out) {
@@ -217,16 +234,32 @@ TrainResult train(const dataset::Dataset& data, const TrainConfig& cfg_in) {
       acc_out.acc += z.argmax(1).eq(y).sum().item<double>();
       return torch::nn::functional::cross_entropy(z, y);
     }
-    auto inputs = x.slice(1, 0, cfg.n_in);
-    auto out = net->predict(inputs, cfg.horizons);  // predicts frames 1 .. n_in + horizons - 1
-    auto target = x.slice(1, 1, cfg.n_in + cfg.horizons);
-    if (future_only) return torch::mse_loss(out.slice(1, cfg.n_in - 1), target.slice(1, cfg.n_in - 1));
+    torch::Tensor frames_x = x, mids;
+    if (half_step) {  // sensor-rate window: model frames 0, stride, ...; mids halfway between them
+      frames_x = x.slice(1, 0, x.size(1), cfg.stride);
+      mids = x.slice(1, cfg.stride / 2, x.size(1), cfg.stride).slice(1, 0, cfg.n_in - 1);
+    }
+    auto inputs = frames_x.slice(1, 0, cfg.n_in);
+    auto out = net->predict(inputs, cfg.horizons, mids);  // predicts frames 1 .. n_in + horizons - 1
+    auto target = frames_x.slice(1, 1, cfg.n_in + cfg.horizons);
+    if (future_only) {
+      auto of = out.slice(1, cfg.n_in - 1), tf = target.slice(1, cfg.n_in - 1);
+      if (acc_out.frame1 >= 0) {  // validation: frame-1 MSE in px^2 (per channel times its std^2)
+        auto d = (of.select(1, 0) - tf.select(1, 0)).pow(2).mean({0, 2, 3});
+        acc_out.frame1 += (d[0].item<double>() * spec.input.std[0] * spec.input.std[0] +
+                           d[1].item<double>() * spec.input.std[1] * spec.input.std[1]) * 0.5 * of.size(0);
+      }
+      if (horizon_weights.defined() && torch::GradMode::is_enabled())  // training, not validation
+        return ((of - tf).pow(2) * horizon_weights).mean();
+      return torch::mse_loss(of, tf);
+    }
     return torch::mse_loss(out, target);
   };
   auto evaluate = [&]() {
     torch::NoGradGuard ng;
     net->eval();
     Loss L;
+    if (!classifier) L.frame1 = 0;
     const int64_t n = xval.size(0);
     for (int64_t b = 0; b < n; b += 128) {
       const int64_t e = std::min(n, b + 128);
@@ -234,6 +267,7 @@ TrainResult train(const dataset::Dataset& data, const TrainConfig& cfg_in) {
     }
     L.loss /= static_cast<double>(n);
     L.acc /= static_cast<double>(n);
+    if (L.frame1 > 0) L.frame1 /= static_cast<double>(n);
     return L;
   };
 
@@ -321,7 +355,8 @@ TrainResult train(const dataset::Dataset& data, const TrainConfig& cfg_in) {
         std::snprintf(s, sizeof s, "loss %.4f acc %.1f%% | val loss %.4f acc %.2f%%", st.train_loss,
                       100 * st.train_acc, st.val_loss, 100 * st.val_acc);
       else
-        std::snprintf(s, sizeof s, "mse %.5f | val future mse %.5f", st.train_loss, st.val_loss);
+        std::snprintf(s, sizeof s, "mse %.5f | val future mse %.5f, frame 1 %.4f px^2", st.train_loss, st.val_loss,
+                      V.frame1);
       bar->finish(s);
     }
     if (V.loss < best) {
@@ -378,7 +413,10 @@ TrainResult train(const dataset::Dataset& data, const TrainConfig& cfg_in) {
   info["threads"] = std::to_string(cfg.threads);
   info["mirror"] = cfg.mirror ? "1" : "0";
   info["phases"] = std::to_string(phases);
-  if (!classifier) info["future_loss"] = cfg.future_loss ? "1" : "0";
+  if (!classifier) {
+    info["future_loss"] = cfg.future_loss ? "1" : "0";
+    info["horizon_weight_power"] = std::to_string(cfg.horizon_weight_power);
+  }
   info["history"] = history_csv(result.history);
   // Summed over the epochs of every run that contributed (a resumed run keeps the earlier epochs' times).
   double epoch_seconds = 0, cpu_seconds = 0;

@@ -41,6 +41,8 @@ struct ModelSpec {
   int64_t size(const std::string& key) const;
   /// A switch in hyper: absent or 0 is off, 1 on; any other value is an error naming the model and key.
   bool flag(const std::string& key) const;
+  /// An optional size in hyper: absent or 0 is 0 (the part is off), otherwise size(key).
+  int64_t optional_size(const std::string& key) const;
 };
 
 struct Tensor {

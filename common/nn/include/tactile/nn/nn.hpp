@@ -51,12 +51,31 @@ class Predictor {
   /// Runs the network over `history` (model rate, oldest first) and rolls it out: element k-1 of the
   /// result is the predicted field k model steps after the newest history frame (k = 1..horizons); each
   /// prediction is fed back as the next input.
-  virtual std::vector<Field> predict(std::span<const Field> history, int horizons) const = 0;
+  std::vector<Field> predict(std::span<const Field> history, int horizons) const { return predict(history, {}, horizons); }
+  /// The same, with the sensor frames half a model step before history[1..] (mids[j-1] lies between history[j-1]
+  /// and history[j]; history.size() - 1 of them, or none) for a network that reads them (reads_half_steps());
+  /// others ignore them. Beyond the history, or without mids, the midpoint of the two frames stands in.
+  /// A model with the switch `mirror_average` returns the mean of the rollouts of the four mirror images of the
+  /// input (left-right, top-bottom, both), each mirrored back: four times the work.
+  std::vector<Field> predict(std::span<const Field> history, std::span<const Field> mids, int horizons) const;
+  /// True if the network reads the sensor frames between its model frames (PixelMotionNet `half_step`).
+  bool reads_half_steps() const { return spec_.flag("half_step"); }
+  /// predict() from a stream at the sensor's rate (oldest first): its newest frame is the newest history frame;
+  /// the history is every stride-th frame back from it (the last input_frames() of them) and, for
+  /// reads_half_steps(), the frames half a stride before them.
+  std::vector<Field> predict_stream(std::span<const Field> sensor_frames, int horizons) const;
 
  protected:
   explicit Predictor(ModelSpec spec) : spec_(std::move(spec)) {}
+  /// One rollout of the network (predict() without the mirror average).
+  virtual std::vector<Field> rollout(std::span<const Field> history, std::span<const Field> mids,
+                                     int horizons) const = 0;
   ModelSpec spec_;
 };
+
+/// The field mirrored left-right (columns reversed, dX negated) if `left_right`, top-bottom (rows reversed, dY
+/// negated) if `top_bottom`; the contact events map onto themselves (a slip stays a slip).
+Field mirrored(const Field& f, bool left_right, bool top_bottom);
 
 /// Builds the network a model file describes. InvalidInput if the file is not a classifier (predictor), has
 /// an unknown architecture, missing or mis-shaped tensors, or (classifiers) class names that are not

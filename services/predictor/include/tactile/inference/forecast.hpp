@@ -36,10 +36,17 @@ class Forecaster {
   int horizons() const { return horizons_; }
   /// Observed model-rate frames needed: max(predictor N_in, classifier N_in).
   int history_frames() const;
-  /// `base` with stride, frames = history_frames() and grid of the models.
+  /// Frames of the observation window: history_frames(), or 2 history_frames() - 1 at twice the model rate for
+  /// a predictor that reads the frames half a model step back (nn::Predictor::reads_half_steps()).
+  int window_frames() const;
+  /// `base` with stride (the model's, halved for a half-step predictor), frames = window_frames() and grid of
+  /// the models.
   WindowConfig window_config(WindowConfig base) const;
-  /// Runs the cascade on `observed` (at least history_frames() frames). step_ns: time between model-rate
-  /// frames (stride / source rate), for the stamps of the predictions.
+  /// Time between model-rate frames for a window of window_config(): the model's stride x the source period.
+  int64_t step_ns(const WindowConfig& window) const;
+  /// Runs the cascade on `observed` (at least window_frames() frames, sampled as window_config() says).
+  /// step_ns: time between model-rate frames (the model's stride / source rate), for the stamps of the
+  /// predictions.
   ForecastResult run(const Sampled& observed, int64_t step_ns) const;
 
   const nn::Predictor& predictor() const { return *predictor_; }

@@ -10,6 +10,10 @@
 
 namespace tactile::train {
 
+/// Normalised fields x [..., 2, H, W] mirrored left-right (columns reversed, dX negated) and/or top-bottom (rows
+/// reversed, dY negated). In raw units a mirrored component is -d; normalised, (-d - m) / s = -x - 2 m / s.
+torch::Tensor mirror_fields(torch::Tensor x, bool left_right, bool top_bottom, const float mean[2], const float sd[2]);
+
 /// Default sizes per architecture, chosen for this 2-core CPU machine (docs/training.md).
 nn::ModelSpec default_spec(const std::string& arch);
 
@@ -22,6 +26,13 @@ class NetImpl : public torch::nn::Module {
   const nn::ModelSpec& spec() const { return spec_; }
   virtual torch::Tensor classify(const torch::Tensor& x) = 0;
   virtual torch::Tensor predict(const torch::Tensor& x, int horizons) = 0;
+  /// Predictors that read the frame half a model step back (PixelMotionNet `half_step`): mids [B, T-1, 2, H, W],
+  /// mids[:, j-1] the sensor frame between x[:, j-1] and x[:, j]. Beyond the input the midpoint of the two
+  /// frames stands in for it. Others ignore mids.
+  virtual torch::Tensor predict(const torch::Tensor& x, int horizons, const torch::Tensor& mids) {
+    (void)mids;
+    return predict(x, horizons);
+  }
 
  protected:
   nn::ModelSpec spec_;

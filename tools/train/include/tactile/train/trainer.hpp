@@ -47,6 +47,9 @@ struct TrainConfig {
   /// not of every frame (the teacher-forced one-step predictions inside the history dominate that loss 9:5 and
   /// can improve while the fed-back rollout gets worse).
   bool future_loss = false;
+  /// Predictors with future_loss: horizon k's squared error is weighted k^-p, the weights scaled to mean 1
+  /// (0: every horizon alike). The validation metric stays the unweighted future MSE.
+  double horizon_weight_power = 0;
   uint64_t seed = 1;
   int threads = 1;         ///< torch intra-op threads (docs/training.md has the measurements)
   std::map<std::string, int64_t> hyper;  ///< overrides of the default sizes

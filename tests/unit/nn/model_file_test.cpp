@@ -182,3 +182,18 @@ TEST(Resample, StreamKeepsNewestAndLimitsCount) {
   EXPECT_EQ(r.front().dx[0], 7.f);
   EXPECT_EQ(resample_stream(std::span(s).first(3), 2, 12).size(), 2u);
 }
+
+TEST(ModelSpec, SwitchesAndOptionalSizes) {
+  nn::ModelSpec s;
+  s.arch = "pixelmotionnet";
+  s.hyper = {{"hidden", 16}, {"global", 0}, {"half_step", 1}, {"bad_switch", 2}, {"neg", -3}};
+  EXPECT_EQ(s.size("hidden"), 16);
+  EXPECT_THROW(s.size("absent"), InvalidInput);
+  EXPECT_EQ(s.optional_size("absent"), 0);  // off
+  EXPECT_EQ(s.optional_size("global"), 0);  // 0: off
+  EXPECT_EQ(s.optional_size("hidden"), 16);
+  EXPECT_THROW(s.optional_size("neg"), InvalidInput);
+  EXPECT_TRUE(s.flag("half_step"));
+  EXPECT_FALSE(s.flag("absent"));
+  EXPECT_THROW(s.flag("bad_switch"), InvalidInput);
+}

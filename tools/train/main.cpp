@@ -16,10 +16,14 @@ int main(int argc, char** argv) {
   std::string data_path, out_path, sweep, command;
   std::vector<std::string> hyper;
   bool quiet = false;
-  app.add_option("--arch", cfg.arch, "lstm | convlstm | cnn_lstm | pixelmotionnet | prednet | convlstm_predictor")
-      ->required();
-  app.add_option("--dataset,-d", data_path, "dataset file (tactile dataset format, docs/dataset-format.md)")
-      ->required();
+  std::string reexport;
+  auto* arch_opt =
+      app.add_option("--arch", cfg.arch, "lstm | convlstm | cnn_lstm | pixelmotionnet | prednet | convlstm_predictor");
+  auto* data_opt =
+      app.add_option("--dataset,-d", data_path, "dataset file (tactile dataset format, docs/dataset-format.md)");
+  app.add_option("--reexport", reexport,
+                 "no training: copy this trained model to --out with the inference switches given by --hyper "
+                 "(mirror_average=0|1); the weights stay as they are");
   app.add_option("--out,-o", out_path, "model file to write (e.g. models/lstm.tnn)")->required();
   app.add_option("--n-in", cfg.n_in, "input frames N_in at the model rate (default 12 classifiers, 10 predictors)");
   app.add_option("--n-in-sweep", sweep, "comma-separated N_in values: trains one model per value, keeps the best");
@@ -62,8 +66,23 @@ int main(int argc, char** argv) {
     for (const auto& h : hyper) {
       const auto eq = h.find('=');
       if (eq == std::string::npos) throw InvalidInput("--hyper '" + h + "' is not key=value");
-      cfg.hyper[h.substr(0, eq)] = std::stoll(h.substr(eq + 1));
+      try {
+        cfg.hyper[h.substr(0, eq)] = std::stoll(h.substr(eq + 1));
+      } catch (const std::logic_error&) {
+        throw InvalidInput("--hyper '" + h + "': '" + h.substr(eq + 1) + "' is not an integer");
+      }
     }
+    if (!reexport.empty()) {
+      if (*arch_opt || *data_opt) throw InvalidInput("--reexport copies a trained model: no --arch or --dataset");
+      auto model = train::with_inference_switches(nn::read_model_file(reexport), cfg.hyper);
+      model.spec.info["reexported_by"] = command;
+      nn::write_model_file(out_path, model);
+      std::string changes;
+      for (const auto& h : hyper) changes += (changes.empty() ? "" : ", ") + h;
+      spdlog::info("wrote {} ({} with {})", out_path, reexport, changes.empty() ? "no change" : changes);
+      return 0;
+    }
+    if (!*arch_opt || !*data_opt) throw InvalidInput("--arch and --dataset are required (or --reexport MODEL)");
     std::vector<int> n_ins;
     if (!sweep.empty()) {
       std::stringstream ss(sweep);

@@ -187,6 +187,28 @@ TEST(Train, HorizonWeightsChangeTheTrainingAndAreChecked) {
   EXPECT_THROW(train::train(data, cfg), InvalidInput);
 }
 
+// mirror_average changes inference only: a run with it trains the same weights as one without (its validation
+// is the single rollout's), and only the exported file carries the switch; with_inference_switches sets it on a
+// trained model and refuses anything that would change what the weights compute.
+TEST(Train, InferenceSwitchesLeaveTheTrainingAlone) {
+  const auto data = synthetic(8, 7);
+  auto cfg = small("pixelmotionnet");
+  cfg.max_epochs = 1;
+  const auto plain = train::train(data, cfg);
+  cfg.hyper["mirror_average"] = 1;
+  const auto avg = train::train(data, cfg);
+  EXPECT_EQ(plain.model.tensors.at("dec2.weight").data, avg.model.tensors.at("dec2.weight").data);
+  EXPECT_EQ(plain.history.front().val_loss, avg.history.front().val_loss);
+  EXPECT_FALSE(plain.model.spec.flag("mirror_average"));
+  EXPECT_TRUE(avg.model.spec.flag("mirror_average"));
+  const auto set = train::with_inference_switches(plain.model, {{"mirror_average", 1}});
+  EXPECT_TRUE(set.spec.flag("mirror_average"));
+  EXPECT_EQ(set.tensors.at("dec2.weight").data, plain.model.tensors.at("dec2.weight").data);
+  EXPECT_TRUE(nn::make_predictor(set)->spec().flag("mirror_average"));
+  EXPECT_THROW(train::with_inference_switches(plain.model, {{"hidden", 4}}), InvalidInput);
+  EXPECT_THROW(train::with_inference_switches(plain.model, {{"mirror_average", 2}}), InvalidInput);
+}
+
 TEST(Train, DeterministicAndResumable) {
   const auto data = synthetic(12, 3);
   auto cfg = small("lstm");

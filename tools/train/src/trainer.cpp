@@ -123,6 +123,15 @@ TrainResult train(const dataset::Dataset& data, const TrainConfig& cfg_in) {
     throw InvalidInput("train: batch, epochs, stride and horizons must be >= 1");
   spec.input.n_in = cfg.n_in;
   spec.input.stride = cfg.stride;
+  // Inference-only switches (mirror_average) do not change training or its validation: the net is built without
+  // them and the exported file carries them.
+  std::map<std::string, int64_t> inference_switches;
+  for (const auto& k : kInferenceSwitches)
+    if (auto it = spec.hyper.find(k); it != spec.hyper.end()) {
+      (void)spec.flag(k);  // 0 or 1
+      inference_switches[k] = it->second;
+      spec.hyper.erase(it);
+    }
   torch::set_num_threads(cfg.threads);
 
   // Windows: classifiers read the last n_in frames; predictors the last n_in + horizons - 1 ... as many as
@@ -399,6 +408,7 @@ TrainResult train(const dataset::Dataset& data, const TrainConfig& cfg_in) {
   result.end_epoch = result.history.empty() ? 0 : result.history.back().epoch;
   result.seconds = static_cast<double>(monotonic_ns() - t0) * 1e-9;
   result.model = std::move(best_model);
+  for (const auto& [k, v] : inference_switches) result.model.spec.hyper[k] = v;
   auto& info = result.model.spec.info;
   info["best_epoch"] = std::to_string(result.best_epoch);
   info["end_epoch"] = std::to_string(result.end_epoch);
@@ -435,6 +445,18 @@ TrainResult train(const dataset::Dataset& data, const TrainConfig& cfg_in) {
       }
   }
   return result;
+}
+
+nn::ModelFile with_inference_switches(nn::ModelFile model, const std::map<std::string, int64_t>& switches) {
+  for (const auto& [k, v] : switches) {
+    if (std::find(kInferenceSwitches.begin(), kInferenceSwitches.end(), k) == kInferenceSwitches.end())
+      throw InvalidInput("'" + k + "' changes what the weights compute; only inference switches (mirror_average) " +
+                         "can be set on a trained model");
+    if (v != 0 && v != 1) throw InvalidInput("switch '" + k + "' = " + std::to_string(v) + " (0 or 1)");
+    if (model.spec.is_classifier()) throw InvalidInput("'" + k + "' is a predictor switch, the model is a classifier");
+    model.spec.hyper[k] = v;
+  }
+  return model;
 }
 
 bool another_epoch_fits(double elapsed_s, double last_epoch_s, double budget_s) {

@@ -2,6 +2,7 @@
 // Training with the paper's protocol (docs/training.md): batch 16, Adam, initial learning rate 4e-5
 // (classifiers) / 6e-5 (predictors) decreasing per epoch, weight decay 0.05, early stopping on the validation
 // split, deterministic from a seed, checkpoints after every epoch and resume from them.
+#include <array>
 #include <cstdint>
 #include <filesystem>
 #include <optional>
@@ -74,6 +75,14 @@ struct TrainResult {
   int end_epoch = 0;
   double seconds = 0;
 };
+
+/// Model switches that change inference only, not what the weights were trained to compute: training ignores
+/// them (the net trains and validates without them), the exported model carries them.
+inline constexpr std::array<const char*, 1> kInferenceSwitches = {"mirror_average"};
+
+/// The model with inference switches set (0 or 1; tactile-train --reexport). InvalidInput for any other key, or
+/// a value other than 0 / 1.
+nn::ModelFile with_inference_switches(nn::ModelFile model, const std::map<std::string, int64_t>& switches);
 
 /// Trains one network on the dataset's Train split, validating on its Validation split. Throws
 /// InvalidInput if a split is empty or the configuration is inconsistent.

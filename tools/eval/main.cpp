@@ -9,6 +9,8 @@
 #include <cmath>
 #include <fstream>
 #include <map>
+#include <cctype>
+#include <set>
 #include <sstream>
 
 #include "tactile/core/error.hpp"
@@ -239,6 +241,7 @@ int main(int argc, char** argv) {
     std::vector<std::pair<std::string, std::unique_ptr<nn::Classifier>>> clfs;
     std::vector<std::pair<std::string, std::unique_ptr<nn::Predictor>>> preds;
     for (const auto& p : classifiers) clfs.emplace_back(fs::path(p).stem().string(), nn::load_classifier(p));
+    std::set<std::string> mirror_variants;
     for (const auto& p : predictors) {
       preds.emplace_back(fs::path(p).stem().string(), nn::load_predictor(p));
       if (!mirror_variant) continue;
@@ -247,6 +250,7 @@ int main(int argc, char** argv) {
       f.spec.hyper["mirror_average"] = on ? 1 : 0;
       preds.emplace_back(fs::path(p).stem().string() + (on ? " + mirror average" : " without mirror average"),
                          nn::make_predictor(f));
+      mirror_variants.insert(preds.back().first);  // the same weights and learning curve as the row before
     }
 
     // A model's label in the tables and the CSVs: its architecture, with the file's name where they differ
@@ -506,7 +510,13 @@ int main(int argc, char** argv) {
         for (int k = 0; k < H; ++k)
           for (size_t c = 0; c < r[0].size(); ++c)
             vmax = std::max(vmax, std::hypot(r[static_cast<size_t>(n_in + k)].dx[c], r[static_cast<size_t>(n_in + k)].dy[c]));
-        const int scale = 4, cw = 30 * scale + 6, left = 190;
+        // The label column is as wide as the widest row name (model files with long names stay readable).
+        int left = 190;
+        for (const auto& row : rows) {
+          int base = 0;
+          left = std::max(left, cv::getTextSize(row.name, cv::FONT_HERSHEY_SIMPLEX, 0.45, 1, &base).width + 15);
+        }
+        const int scale = 4, cw = 30 * scale + 6;
         const int nrows = static_cast<int>(rows.size()) + 1;
         const int top = 60;  // title, then a header per column (future frame and its time ahead)
         cv::Mat img(top + nrows * cw, left + H * cw, CV_8UC3, cv::Scalar(255, 255, 255));
@@ -536,11 +546,15 @@ int main(int argc, char** argv) {
     md << "## Learning curves\n\n";
     auto curves = [&](const std::string& name, const nn::ModelSpec& s) {
       const auto c = parse_history(info(s, "history", ""));
-      write_png(fs::path(out_dir) / ("curves_" + name + ".png"), curves_png(c, model_label(name, s), s.is_classifier()));
-      md << "![curves " << name << "](curves_" << name << ".png)\n";
+      std::string file = "curves_" + name + ".png";  // a file name without spaces or markup, for the link
+      for (auto& ch : file)
+        if (!std::isalnum(static_cast<unsigned char>(ch)) && ch != '.' && ch != '_' && ch != '-') ch = '_';
+      write_png(fs::path(out_dir) / file, curves_png(c, model_label(name, s), s.is_classifier()));
+      md << "![curves " << name << "](" << file << ")\n";
     };
     for (auto& [name, c] : clfs) curves(name, c->spec());
-    for (auto& [name, p] : preds) curves(name, p->spec());
+    for (auto& [name, p] : preds)
+      if (!mirror_variants.count(name)) curves(name, p->spec());
     md << "\n## Models\n\n";
     for (auto& [name, c] : clfs)
       md << "- `" << name << "`: " << c->spec().arch << ", command: `" << info(c->spec(), "command") << "`\n";

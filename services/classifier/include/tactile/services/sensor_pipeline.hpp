@@ -22,7 +22,7 @@ namespace tactile::services {
 struct WindowJob {
   std::string sensor;
   std::string frame_id;         ///< header.frame_id of the newest field
-  inference::Sampled window;    ///< model-rate frames, oldest first
+  inference::Sampled window;    ///< the frames the window config samples (model rate, or twice it), oldest first
   int64_t newest_stamp_ns = 0;  ///< header.stamp of the newest field
   int64_t received_mono_ns = 0; ///< when the newest field arrived (monotonic)
   /// Diagnostics latency of an output published now: from the newest field's stamp (wall clock) if that is

@@ -116,13 +116,19 @@ void check_predictor(const std::string& arch, std::span<const Field> history, in
   EXPECT_LT(worst, kTol) << arch;
 }
 
-std::vector<Field> real_window(const std::string& name) {
-  fs::path dir = std::getenv("TACTILE_FV_RASPI") != nullptr
-                     ? fs::path(std::getenv("TACTILE_FV_RASPI"))
-                     : fs::path(std::getenv("TACTILE_SOURCE_DIR") ? std::getenv("TACTILE_SOURCE_DIR") : ".") / ".." /
-                           "shared" / "data" / "fv_raspi";
+fs::path source_dir() { return std::getenv("TACTILE_SOURCE_DIR") ? std::getenv("TACTILE_SOURCE_DIR") : "."; }
+
+// A real recording at the sensor's rate (30 Hz), or empty if the recordings are not there.
+std::vector<Field> real_stream(const std::string& name) {
+  fs::path dir = std::getenv("TACTILE_FV_RASPI") != nullptr ? fs::path(std::getenv("TACTILE_FV_RASPI"))
+                                                            : source_dir() / ".." / "shared" / "data" / "fv_raspi";
   if (!fs::exists(dir / name)) return {};
-  return dataset::resample(dataset::read_authors_csv(dir / name), 2);
+  return dataset::read_authors_csv(dir / name);
+}
+
+std::vector<Field> real_window(const std::string& name) {
+  const auto s = real_stream(name);
+  return s.empty() ? s : dataset::resample(s, 2);
 }
 
 const char* kClassifiers[] = {"lstm", "convlstm", "cnn_lstm"};
@@ -271,6 +277,44 @@ TEST(Parity, AllModelsOnRealWindows) {
   ASSERT_EQ(w.size(), 15u);
   for (const char* a : kClassifiers) check_classifier(a, w, 5);
   for (const char* a : kPredictors) check_predictor(a, std::span(w).first(10), 5, 6);
+}
+
+// The shipped predictor files (models/*.tnn, with whatever switches they carry: half_step, global,
+// mirror_average) on a real recording: torch with the file's weights against tactile::nn's predict_stream.
+TEST(Parity, ShippedPredictorsOnARealRecording) {
+  torch::set_num_threads(1);
+  const auto stream = real_stream("1_0.csv.gz");
+  if (stream.empty()) GTEST_SKIP() << "no fv_raspi recordings";
+  int checked = 0;
+  for (const char* a : kPredictors) {
+    const fs::path path = source_dir() / "models" / (std::string(a) + ".tnn");
+    if (!fs::exists(path)) continue;
+    const nn::ModelFile file = nn::read_model_file(path);
+    auto net = train::make_net(file.spec);
+    train::import_weights(*net, file);
+    net->eval();
+    const auto pred = nn::make_predictor(file);
+    const auto& in = file.spec.input;
+    const int n = in.n_in, s = in.stride, horizons = 5;
+    ASSERT_GE(static_cast<int>(stream.size()), s * (n - 1) + 1) << a;
+    const auto span = std::span(stream).last(static_cast<size_t>(s * (n - 1) + 1));  // what the history covers
+    const auto x = to_tensor(span, in);
+    torch::NoGradGuard ng;
+    const auto frames = x.slice(1, 0, x.size(1), s);
+    const auto mids = pred->reads_half_steps() ? x.slice(1, s / 2, x.size(1), s) : torch::Tensor();
+    const auto ref = net->predict(frames, horizons, mids)[0];
+    const auto got = pred->predict_stream(span, horizons);
+    ASSERT_EQ(static_cast<int>(got.size()), horizons);
+    float worst = 0.f;
+    for (int k = 0; k < horizons; ++k) {
+      const auto r = ref[n - 1 + k];
+      worst = std::max(worst, max_abs_diff(got[static_cast<size_t>(k)].dx, (r[0] * in.std[0] + in.mean[0]).flatten()));
+      worst = std::max(worst, max_abs_diff(got[static_cast<size_t>(k)].dy, (r[1] * in.std[1] + in.mean[1]).flatten()));
+    }
+    EXPECT_LT(worst, kTol) << path;
+    ++checked;
+  }
+  EXPECT_EQ(checked, 3) << "models/ should hold the three shipped predictors";
 }
 
 TEST(Parity, ImportWeightsRoundTrips) {

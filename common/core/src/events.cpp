@@ -19,4 +19,23 @@ std::optional<EventClass> event_from_name(std::string_view name) {
   return std::nullopt;
 }
 
+std::vector<EventClass> classes_named(std::string_view word) {
+  std::vector<EventClass> out;
+  if (word == "all") {
+    for (int c = 0; c < kNumEventClasses; ++c) out.push_back(static_cast<EventClass>(c));
+  } else if (const auto c = event_from_name(word)) {
+    out.push_back(*c);
+  }
+  return out;
+}
+
+std::string class_word_choices() {
+  std::string s = "all,";
+  for (auto k : kEventNames) {
+    s += ' ';
+    s += k;
+  }
+  return s + ", or an id 0-6";
+}
+
 }  // namespace tactile

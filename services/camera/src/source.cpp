@@ -94,20 +94,10 @@ std::vector<EventClass> parse_classes(const std::string& text, const std::string
   std::string item;
   while (std::getline(ss, item, '+')) {
     item = trim(item);
-    if (item == "all") {
-      for (int c = 0; c < kNumEventClasses; ++c) out.push_back(static_cast<EventClass>(c));
-      continue;
-    }
-    const auto c = event_from_name(item);
-    if (!c) {
-      std::string known;
-      for (auto k : kEventNames) {
-        known += ' ';
-        known.append(k);
-      }
-      throw InvalidInput(what + ": '" + item + "' is not a contact event class (all," + known + ", or an id 0-6)");
-    }
-    out.push_back(*c);
+    const auto named = classes_named(item);
+    if (named.empty())
+      throw InvalidInput(what + ": '" + item + "' is not a contact event class (" + class_word_choices() + ")");
+    out.insert(out.end(), named.begin(), named.end());
   }
   return out;
 }

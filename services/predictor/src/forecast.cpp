@@ -68,10 +68,10 @@ ForecastResult Forecaster::run(const Sampled& observed, int64_t step_ns) const {
     std::reverse(model_frames.begin(), model_frames.end());
     frames = &model_frames;
   }
-  const std::span<const Field> history(frames->data() + (frames->size() - np), np);
   int64_t t0 = monotonic_ns();
+  // The last N_in model-rate frames (a half-step predictor also reads the frames between them).
   r.predicted = half ? predictor_->predict_stream(std::span(observed.frames).last(2 * np - 1), horizons_)
-                     : predictor_->predict(history, horizons_);
+                     : predictor_->predict(std::span(*frames).last(np), horizons_);
   r.predict_ns = monotonic_ns() - t0;
   if (r.predicted.size() != static_cast<size_t>(horizons_))
     throw InvalidInput("forecast: predictor '" + predictor_->spec().arch + "' returned " +

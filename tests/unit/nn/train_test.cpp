@@ -207,6 +207,11 @@ TEST(Train, InferenceSwitchesLeaveTheTrainingAlone) {
   EXPECT_TRUE(nn::make_predictor(set)->spec().flag("mirror_average"));
   EXPECT_THROW(train::with_inference_switches(plain.model, {{"hidden", 4}}), InvalidInput);
   EXPECT_THROW(train::with_inference_switches(plain.model, {{"mirror_average", 2}}), InvalidInput);
+  // A classifier has no use for it: refused before training, as on a trained classifier.
+  auto clf_cfg = small("lstm");
+  clf_cfg.max_epochs = 1;
+  clf_cfg.hyper["mirror_average"] = 1;
+  EXPECT_THROW(train::train(data, clf_cfg), InvalidInput);
 }
 
 TEST(Train, DeterministicAndResumable) {

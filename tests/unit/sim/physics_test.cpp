@@ -195,8 +195,12 @@ TEST(SimPhysics, RegripChangesTheNormalLoadWithoutSlip) {
     }
     const double m0 = test::mean_magnitude(ep.truth[ep.window_begin].field_clean);
     const double m1 = test::mean_magnitude(ep.truth.back().field_clean);
-    if (gain > 1.15) EXPECT_GT(m1, m0) << "a tighter grip compresses the gel more";
-    if (gain < 0.9) EXPECT_LT(m1, m0) << "a looser grip less";
+    if (gain > 1.15) {
+      EXPECT_GT(m1, m0) << "a tighter grip compresses the gel more";
+    }
+    if (gain < 0.9) {
+      EXPECT_LT(m1, m0) << "a looser grip less";
+    }
   }
   EXPECT_GE(tighter, 2);
   EXPECT_GE(looser, 1);

@@ -46,7 +46,7 @@ double cpu_now() {
 
 struct Loss {
   double loss = 0, acc = 0;
-  double frame1 = -1;  // >= 0: accumulate the frame-1 MSE in px^2 (validation of predictors)
+  double frame1 = 0;  // predictors' validation: the frame-1 MSE in px^2
 };
 
 // Mirrors the normalised windows of a batch ({n, t, 2, rows, cols}) by per-window flags drawn from rng:
@@ -58,6 +58,17 @@ torch::Tensor mirrored(const torch::Tensor& x, std::mt19937_64& rng, const float
     out.push_back(mirror_fields(x[i], (bits & 1u) != 0, (bits & 2u) != 0, mean, sd));
   }
   return torch::stack(out, 0);
+}
+
+// Every key an inference switch, every value 0 or 1, and the model a predictor (the only switch is one).
+void check_inference_switches(const nn::ModelSpec& spec, const std::map<std::string, int64_t>& switches) {
+  for (const auto& [k, v] : switches) {
+    if (std::find(kInferenceSwitches.begin(), kInferenceSwitches.end(), k) == kInferenceSwitches.end())
+      throw InvalidInput("'" + k + "' changes what the weights compute; only inference switches (mirror_average) " +
+                         "can be set on a trained model");
+    if (v != 0 && v != 1) throw InvalidInput("switch '" + k + "' = " + std::to_string(v) + " (0 or 1)");
+    if (spec.is_classifier()) throw InvalidInput("'" + k + "' is a predictor switch, the model is a classifier");
+  }
 }
 
 }  // namespace
@@ -121,6 +132,10 @@ TrainResult train(const dataset::Dataset& data, const TrainConfig& cfg_in) {
   if (!classifier) spec.hyper["horizons"] = cfg.horizons;
   if (cfg.batch < 1 || cfg.max_epochs < 1 || cfg.stride < 1 || cfg.horizons < 1)
     throw InvalidInput("train: batch, epochs, stride and horizons must be >= 1");
+  if (!std::isfinite(cfg.horizon_weight_power) || cfg.horizon_weight_power < 0 || cfg.horizon_weight_power > 10)
+    throw InvalidInput("train: horizon weight power " + std::to_string(cfg.horizon_weight_power) + " not in 0..10");
+  if (cfg.horizon_weight_power > 0 && !cfg.future_loss)
+    throw InvalidInput("train: a horizon weight power needs the future-frame loss (--future-loss)");
   spec.input.n_in = cfg.n_in;
   spec.input.stride = cfg.stride;
   // Inference-only switches (mirror_average) do not change training or its validation: the net is built without
@@ -128,10 +143,10 @@ TrainResult train(const dataset::Dataset& data, const TrainConfig& cfg_in) {
   std::map<std::string, int64_t> inference_switches;
   for (const auto& k : kInferenceSwitches)
     if (auto it = spec.hyper.find(k); it != spec.hyper.end()) {
-      (void)spec.flag(k);  // 0 or 1
       inference_switches[k] = it->second;
       spec.hyper.erase(it);
     }
+  check_inference_switches(spec, inference_switches);
   torch::set_num_threads(cfg.threads);
 
   // Windows: classifiers read the last n_in frames; predictors the last n_in + horizons - 1 ... as many as
@@ -222,10 +237,6 @@ TrainResult train(const dataset::Dataset& data, const TrainConfig& cfg_in) {
   torch::optim::Optimizer& opt = *opt_ptr;
 
   // Horizon k's weight in the training loss, k^-p scaled to mean 1 ([1, horizons, 1, 1, 1]; undefined: alike).
-  if (!std::isfinite(cfg.horizon_weight_power) || cfg.horizon_weight_power < 0 || cfg.horizon_weight_power > 10)
-    throw InvalidInput("train: horizon weight power " + std::to_string(cfg.horizon_weight_power) + " not in 0..10");
-  if (cfg.horizon_weight_power > 0 && !cfg.future_loss)
-    throw InvalidInput("train: a horizon weight power needs the future-frame loss (--future-loss)");
   torch::Tensor horizon_weights;
   if (cfg.horizon_weight_power > 0) {
     std::vector<float> w(static_cast<size_t>(cfg.horizons));
@@ -253,13 +264,13 @@ TrainResult train(const dataset::Dataset& data, const TrainConfig& cfg_in) {
     auto target = frames_x.slice(1, 1, cfg.n_in + cfg.horizons);
     if (future_only) {
       auto of = out.slice(1, cfg.n_in - 1), tf = target.slice(1, cfg.n_in - 1);
-      if (acc_out.frame1 >= 0) {  // validation: frame-1 MSE in px^2 (per channel times its std^2)
+      if (!torch::GradMode::is_enabled()) {  // validation: frame-1 MSE in px^2 (per channel times its std^2)
         auto d = (of.select(1, 0) - tf.select(1, 0)).pow(2).mean({0, 2, 3});
         acc_out.frame1 += (d[0].item<double>() * spec.input.std[0] * spec.input.std[0] +
                            d[1].item<double>() * spec.input.std[1] * spec.input.std[1]) * 0.5 * of.size(0);
+        return torch::mse_loss(of, tf);
       }
-      if (horizon_weights.defined() && torch::GradMode::is_enabled())  // training, not validation
-        return ((of - tf).pow(2) * horizon_weights).mean();
+      if (horizon_weights.defined()) return ((of - tf).pow(2) * horizon_weights).mean();  // training only
       return torch::mse_loss(of, tf);
     }
     return torch::mse_loss(out, target);
@@ -268,7 +279,6 @@ TrainResult train(const dataset::Dataset& data, const TrainConfig& cfg_in) {
     torch::NoGradGuard ng;
     net->eval();
     Loss L;
-    if (!classifier) L.frame1 = 0;
     const int64_t n = xval.size(0);
     for (int64_t b = 0; b < n; b += 128) {
       const int64_t e = std::min(n, b + 128);
@@ -276,7 +286,7 @@ TrainResult train(const dataset::Dataset& data, const TrainConfig& cfg_in) {
     }
     L.loss /= static_cast<double>(n);
     L.acc /= static_cast<double>(n);
-    if (L.frame1 > 0) L.frame1 /= static_cast<double>(n);
+    L.frame1 /= static_cast<double>(n);
     return L;
   };
 
@@ -448,14 +458,8 @@ TrainResult train(const dataset::Dataset& data, const TrainConfig& cfg_in) {
 }
 
 nn::ModelFile with_inference_switches(nn::ModelFile model, const std::map<std::string, int64_t>& switches) {
-  for (const auto& [k, v] : switches) {
-    if (std::find(kInferenceSwitches.begin(), kInferenceSwitches.end(), k) == kInferenceSwitches.end())
-      throw InvalidInput("'" + k + "' changes what the weights compute; only inference switches (mirror_average) " +
-                         "can be set on a trained model");
-    if (v != 0 && v != 1) throw InvalidInput("switch '" + k + "' = " + std::to_string(v) + " (0 or 1)");
-    if (model.spec.is_classifier()) throw InvalidInput("'" + k + "' is a predictor switch, the model is a classifier");
-    model.spec.hyper[k] = v;
-  }
+  check_inference_switches(model.spec, switches);
+  for (const auto& [k, v] : switches) model.spec.hyper[k] = v;
   return model;
 }
 

@@ -4,7 +4,9 @@
 #include <array>
 #include <cstdint>
 #include <optional>
+#include <string>
 #include <string_view>
+#include <vector>
 
 namespace tactile {
 
@@ -28,6 +30,12 @@ constexpr std::array<std::string_view, kNumEventClasses> kEventNames = {
 std::string_view event_name(EventClass c);
 /// Accepts the snake_case name or the id as a number ("3"); nullopt if neither.
 std::optional<EventClass> event_from_name(std::string_view name);
+/// The classes a command-line word names: "all" (the 7 in order), a snake_case name or an id (one class);
+/// empty if it names none.
+std::vector<EventClass> classes_named(std::string_view word);
+/// What classes_named accepts, for error messages: "all, translational_slip rotational_slip ... breaking_contact,
+/// or an id 0-6".
+std::string class_word_choices();
 /// Valid class id (0..6)?
 constexpr bool is_event_id(int id) { return id >= 0 && id < kNumEventClasses; }
 /// True for translational slip, rotational slip and rolling: the events the orchestrator tightens on.

@@ -28,11 +28,13 @@ case "$case_name" in
 classifier_events)
   # Two sensors in one process; 60 fields at 30 Hz each: the window is ready at field 22 (12 frames at stride 2),
   # then an event every 2nd field: 22, 24, ..., 58 = 19 events per sensor.
+  # Sent at 10 Hz of wall clock (stamps 30 Hz), as in every case that counts events exactly: the fields are best
+  # effort with a history of 5, which a classifier starved of CPU for 5 periods of 30 Hz overruns.
   start_classifier -s left,right
   echo_json tactile/left/events $EV 19 "$tmp/left.jsonl"; e1=$!
   echo_json tactile/right/events $EV 19 "$tmp/right.jsonl"; e2=$!
   echo_json diagnostics $DIAG "" "$tmp/diag.jsonl"; d=$!; pids+=($d)
-  "$tbin/inference-field-pub" -s left,right -n 60 --settle 1 --linger 0.8 > "$tmp/pub.log" 2>&1 || fail "publisher"
+  "$tbin/inference-field-pub" -s left,right -n 60 --wall-rate 10 --settle 1 --linger 0.8 > "$tmp/pub.log" 2>&1 || fail "publisher"
   wait $e1 || fail "left echo (got $(wc -l < "$tmp/left.jsonl") events)"
   wait $e2 || fail "right echo (got $(wc -l < "$tmp/right.jsonl") events)"
   sleep 0.5; kill $d 2>/dev/null
@@ -56,7 +58,7 @@ classifier_faults)
   start_classifier -s left
   echo_json tactile/left/events $EV "" "$tmp/events.jsonl"; e=$!; pids+=($e)
   echo_json diagnostics $DIAG "" "$tmp/diag.jsonl"; d=$!; pids+=($d)
-  "$tbin/inference-field-pub" -s left -n 90 --settle 1 --linger 1 --drop 30 --duplicate 35 --back 40:0.1 \
+  "$tbin/inference-field-pub" -s left -n 90 --wall-rate 10 --settle 1 --linger 1 --drop 30 --duplicate 35 --back 40:0.1 \
     --gap 50:0.5 --nan 70 --grid-at 85 > "$tmp/pub.log" 2>&1 || fail "publisher"
   kill $e $d 2>/dev/null; wait $e $d 2>/dev/null
   check events "$tmp/events.jsonl" left 20
@@ -136,13 +138,16 @@ classifier_parity)
   # Through DDS the service computes exactly what the model computes offline on the same window, resampled the
   # way training reads a dataset sample: 4 windows of 30 fields, each after a 0.5 s gap (the window restarts), an
   # event on every field once ready (--every 1): fields 22..29 of each window; the one at field 29 must match.
+  # Sent at 10 Hz of wall clock (stamps 30 Hz): the fields are best effort with a history of 5, and a classifier
+  # starved of CPU for 5 periods of 30 Hz under ctest -j loses one (31 events; a CI run failed that way).
   "$tbin/inference-offline" windows "$tmp/win" --count 4 || fail "writing windows"
   "$tbin/inference-offline" classify "$M/lstm.tnn" "$tmp"/win/w0.csv "$tmp"/win/w1.csv "$tmp"/win/w2.csv \
     "$tmp"/win/w3.csv > "$tmp/offline.jsonl" || fail "offline classification"
   start_classifier -s left --every 1
   echo_json tactile/left/events $EV 32 "$tmp/events.jsonl"; e=$!
   "$tbin/inference-field-pub" -s left -n 120 --csv "$tmp"/win/w0.csv --csv "$tmp"/win/w1.csv --csv "$tmp"/win/w2.csv \
-    --csv "$tmp"/win/w3.csv --gap 30:0.5,60:0.5,90:0.5 --settle 1 --linger 0.5 > "$tmp/pub.log" 2>&1 || fail "publisher"
+    --csv "$tmp"/win/w3.csv --gap 30:0.5,60:0.5,90:0.5 --wall-rate 10 --settle 1 --linger 0.5 > "$tmp/pub.log" 2>&1 ||
+    fail "publisher"
   wait $e || fail "echo (got $(wc -l < "$tmp/events.jsonl") events)"
   check events "$tmp/events.jsonl" left 32
   node -e '
@@ -173,7 +178,8 @@ shipped_models)
   [ -n "$nin" ] || fail "classifier log has no N_in: $(cat "$tmp/classifier.log")"
   span=$(( (nin - 1) * 2 )); nev=$(( (60 - span - 1) / 2 + 1 ))
   echo_json tactile/left/events $EV $nev "$tmp/events.jsonl"; e=$!
-  "$tbin/inference-field-pub" -s left -n 60 --settle 1 --linger 0.5 > "$tmp/pub.log" 2>&1 || fail "publisher"
+  "$tbin/inference-field-pub" -s left -n 60 --wall-rate 10 --settle 1 --linger 0.5 > "$tmp/pub.log" 2>&1 ||
+    fail "publisher"
   wait $e || fail "echo (got $(wc -l < "$tmp/events.jsonl") events)"
   check events "$tmp/events.jsonl" left $nev lstm@ $span
   kill $clf; wait $clf 2>/dev/null

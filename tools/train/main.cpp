@@ -44,6 +44,10 @@ int main(int argc, char** argv) {
   app.add_option("--horizon-weight-power", cfg.horizon_weight_power,
                  "predictors with --future-loss: weight horizon k's error by k^-P, mean 1 (0: all alike)")
       ->capture_default_str();
+  app.add_option("--ema", cfg.ema,
+                 "validate and export an exponential moving average of the weights with this decay per step, e.g. "
+                 "0.999 (0: the weights themselves)")
+      ->capture_default_str();
   app.add_flag("--mirror", cfg.mirror, "augment: mirror training windows left-right / top-bottom at random");
   app.add_flag("--phases", cfg.phases,
                "augment: draw each training window from a random stride phase (phase p drops the newest p frames)");

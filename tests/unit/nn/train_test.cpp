@@ -92,6 +92,44 @@ std::pair<train::TrainResult, train::TrainResult> augmented_and_plain(const data
   return {std::move(a), std::move(c)};
 }
 
+// The validation loss of a trained predictor as tactile::nn scores it: the MSE of the normalised future frames
+// (stride 2, 5 horizons) over the validation windows, each predicted from the sensor-rate frames before them.
+double library_future_mse(const nn::ModelFile& model, const dataset::Dataset& data) {
+  const auto p = nn::make_predictor(model);
+  const auto& in = model.spec.input;
+  const int H = 5, stride = 2;
+  double sum = 0;
+  size_t n = 0;
+  for (const auto* s : data.of_split(dataset::Split::Validation)) {
+    const auto truth = dataset::resample(s->frames, stride);  // model frames, the newest H of them the future
+    const auto out = p->predict_stream(std::span(s->frames).first(s->frames.size() - H * stride), H);
+    for (int k = 0; k < H; ++k) {
+      const Field& t = truth[truth.size() - static_cast<size_t>(H - k)];
+      for (size_t c = 0; c < t.size(); ++c) {
+        const double ex = (out[static_cast<size_t>(k)].dx[c] - t.dx[c]) / in.std[0];
+        const double ey = (out[static_cast<size_t>(k)].dy[c] - t.dy[c]) / in.std[1];
+        sum += ex * ex + ey * ey;
+        n += 2;
+      }
+    }
+  }
+  return sum / static_cast<double>(n);
+}
+
+// Trains cfg for one epoch with checkpoints in a fresh folder `name`, then resumes it to cfg's epochs; cfg is
+// left as the resuming run's configuration (checkpoints, resume on).
+train::TrainResult one_epoch_then_resumed(const dataset::Dataset& data, train::TrainConfig& cfg,
+                                          const std::string& name) {
+  auto first = cfg;
+  first.checkpoint_dir = tmp_dir(name);
+  first.time_budget_s = 1e-9;  // stops after the first epoch; a budget stop must not count as early stopping
+  EXPECT_EQ(train::train(data, first).history.size(), 1u);
+  cfg = first;
+  cfg.time_budget_s = 0;
+  cfg.resume = true;
+  return train::train(data, cfg);
+}
+
 }  // namespace
 
 TEST(Train, LstmLossFallsAndModelClassifies) {
@@ -145,26 +183,8 @@ TEST(Train, HalfStepValidationLossIsWhatTheLibraryScores) {
   const auto r = train::train(data, cfg);
   EXPECT_EQ(r.model.tensors.at("enc.weight").shape[1], 6);
   EXPECT_LT(r.history.back().val_loss, r.history.front().val_loss);
-  const auto p = nn::make_predictor(r.model);
-  ASSERT_TRUE(p->reads_half_steps());
-  const auto& in = r.model.spec.input;
-  const int H = 5, stride = 2;
-  double sum = 0;
-  size_t n = 0;
-  for (const auto* s : data.of_split(dataset::Split::Validation)) {
-    const auto truth = dataset::resample(s->frames, stride);  // model frames, the newest H of them the future
-    const auto out = p->predict_stream(std::span(s->frames).first(s->frames.size() - H * stride), H);
-    for (int k = 0; k < H; ++k) {
-      const Field& t = truth[truth.size() - static_cast<size_t>(H - k)];
-      for (size_t c = 0; c < t.size(); ++c) {
-        const double ex = (out[static_cast<size_t>(k)].dx[c] - t.dx[c]) / in.std[0];
-        const double ey = (out[static_cast<size_t>(k)].dy[c] - t.dy[c]) / in.std[1];
-        sum += ex * ex + ey * ey;
-        n += 2;
-      }
-    }
-  }
-  EXPECT_NEAR(sum / static_cast<double>(n), std::stod(r.model.spec.info.at("best_val_loss")),
+  ASSERT_TRUE(nn::make_predictor(r.model)->reads_half_steps());
+  EXPECT_NEAR(library_future_mse(r.model, data), std::stod(r.model.spec.info.at("best_val_loss")),
               1e-4 * std::stod(r.model.spec.info.at("best_val_loss")));
   cfg.stride = 3;
   EXPECT_THROW(train::train(data, cfg), InvalidInput);  // no frame half a step back
@@ -222,15 +242,8 @@ TEST(Train, DeterministicAndResumable) {
   const auto b = train::train(data, cfg);
   EXPECT_EQ(a.model.tensors.at("fc2.weight").data, b.model.tensors.at("fc2.weight").data);
   // One epoch, then resume for the second: the same history and weights as two epochs straight.
-  const auto dir = tmp_dir("resume");
-  auto c1 = cfg;
-  c1.checkpoint_dir = dir;
-  c1.time_budget_s = 1e-9;  // stops after the first epoch; a budget stop must not count as early stopping
-  EXPECT_EQ(train::train(data, c1).history.size(), 1u);
-  auto c2 = c1;
-  c2.time_budget_s = 0;
-  c2.resume = true;
-  const auto c = train::train(data, c2);
+  auto c2 = cfg;
+  const auto c = one_epoch_then_resumed(data, c2, "resume");
   ASSERT_EQ(c.history.size(), 2u);
   EXPECT_DOUBLE_EQ(c.history[1].train_loss, a.history[1].train_loss);
   EXPECT_EQ(c.model.tensors.at("lstm.weight_hh").data, a.model.tensors.at("lstm.weight_hh").data);
@@ -238,6 +251,37 @@ TEST(Train, DeterministicAndResumable) {
   auto c3 = c2;
   c3.seed = 99;
   EXPECT_THROW(train::train(data, c3), InvalidInput);
+}
+
+// --ema: validation, early stopping and the export see the moving average of the weights (the exported file
+// scores the validation loss training reported, and differs from the plain run's weights); a resumed run keeps
+// the average; a decay outside [0, 1) is refused.
+TEST(Train, WeightAverageIsWhatValidatesAndExports) {
+  const auto data = synthetic(12, 8);
+  auto cfg = small("pixelmotionnet");
+  cfg.max_epochs = 2;
+  cfg.future_loss = true;
+  const auto plain = train::train(data, cfg);
+  cfg.ema = 0.9;
+  const auto avg = train::train(data, cfg);
+  EXPECT_NE(plain.model.tensors.at("dec2.weight").data, avg.model.tensors.at("dec2.weight").data);
+  EXPECT_EQ(plain.history.front().train_loss, avg.history.front().train_loss);  // training itself is the same
+  EXPECT_NE(plain.history.front().val_loss, avg.history.front().val_loss);
+  EXPECT_LT(avg.history.back().val_loss, avg.history.front().val_loss);  // the average learns too
+  const double best = std::stod(avg.model.spec.info.at("best_val_loss"));
+  EXPECT_NEAR(library_future_mse(avg.model, data), best, 1e-4 * best);
+  EXPECT_EQ(std::stod(avg.model.spec.info.at("ema")), 0.9);
+  // Resumed after one epoch: the same average as two epochs straight.
+  auto c2 = cfg;
+  const auto resumed = one_epoch_then_resumed(data, c2, "resume-ema");
+  EXPECT_EQ(resumed.model.tensors.at("dec2.weight").data, avg.model.tensors.at("dec2.weight").data);
+  auto c3 = c2;
+  c3.ema = 0;  // the checkpoint holds an average this run would drop
+  EXPECT_THROW(train::train(data, c3), InvalidInput);
+  for (double bad : {1.0, -0.1, std::nan("")}) {
+    cfg.ema = bad;
+    EXPECT_THROW(train::train(data, cfg), InvalidInput) << bad;
+  }
 }
 
 TEST(Train, TimeBudgetStartsNoEpochThatWouldEndPastIt) {

@@ -134,6 +134,8 @@ TrainResult train(const dataset::Dataset& data, const TrainConfig& cfg_in) {
     throw InvalidInput("train: batch, epochs, stride and horizons must be >= 1");
   if (!std::isfinite(cfg.horizon_weight_power) || cfg.horizon_weight_power < 0 || cfg.horizon_weight_power > 10)
     throw InvalidInput("train: horizon weight power " + std::to_string(cfg.horizon_weight_power) + " not in 0..10");
+  if (!std::isfinite(cfg.ema) || cfg.ema < 0 || cfg.ema >= 1)
+    throw InvalidInput("train: EMA decay " + std::to_string(cfg.ema) + " not in [0, 1)");
   if (cfg.horizon_weight_power > 0 && !cfg.future_loss)
     throw InvalidInput("train: a horizon weight power needs the future-frame loss (--future-loss)");
   spec.input.n_in = cfg.n_in;
@@ -235,6 +237,20 @@ TrainResult train(const dataset::Dataset& data, const TrainConfig& cfg_in) {
   else
     throw InvalidInput("train: optimizer '" + cfg.optimizer + "' is not adam or adamw");
   torch::optim::Optimizer& opt = *opt_ptr;
+  // Weight averaging (TrainConfig::ema): the average, and the swap that puts it in (or takes it out of) the net.
+  const auto params = net->parameters();
+  std::vector<torch::Tensor> avg;
+  int64_t ema_steps = 0;
+  if (cfg.ema > 0)
+    for (const auto& p : params) avg.push_back(p.detach().clone());
+  auto swap_average = [&] {  // exchanges the net's weights and the average (twice: back as before)
+    torch::NoGradGuard ng;
+    for (size_t i = 0; i < avg.size(); ++i) {
+      auto w = params[i].detach().clone();
+      params[i].copy_(avg[i]);
+      avg[i] = w;
+    }
+  };
 
   // Horizon k's weight in the training loss, k^-p scaled to mean 1 ([1, horizons, 1, 1, 1]; undefined: alike).
   torch::Tensor horizon_weights;
@@ -308,6 +324,16 @@ TrainResult train(const dataset::Dataset& data, const TrainConfig& cfg_in) {
     torch::serialize::InputArchive am, ao;
     am.load_from((ck / "model.pt").string());
     net->load(am);
+    if (cfg.ema > 0) {
+      if (!j.contains("ema_steps") || !fs::exists(ck / "ema.pt"))
+        throw InvalidInput("resume: checkpoint in '" + ck.string() + "' has no weight average (trained without --ema)");
+      torch::serialize::InputArchive ae;
+      ae.load_from((ck / "ema.pt").string());
+      for (size_t i = 0; i < avg.size(); ++i) ae.read(std::to_string(i), avg[i]);
+      ema_steps = j.at("ema_steps").get<int64_t>();
+    } else if (j.contains("ema_steps")) {
+      throw InvalidInput("resume: checkpoint in '" + ck.string() + "' was trained with --ema");
+    }
     ao.load_from((ck / "optim.pt").string());
     opt.load(ao);
     start_epoch = j.at("epoch").get<int>() + 1;
@@ -352,6 +378,12 @@ TrainResult train(const dataset::Dataset& data, const TrainConfig& cfg_in) {
       auto loss = batch_loss(x, y, cfg.future_loss, L);
       loss.backward();
       opt.step();
+      if (cfg.ema > 0) {
+        torch::NoGradGuard ng;
+        const double d = std::min(cfg.ema, (1.0 + static_cast<double>(ema_steps)) / (10.0 + static_cast<double>(ema_steps)));
+        for (size_t i = 0; i < avg.size(); ++i) avg[i].mul_(d).add_(params[i].detach(), 1.0 - d);
+        ++ema_steps;
+      }
       L.loss += loss.item<double>() * static_cast<double>(idx.size(0));
       seen += idx.size(0);
       if (bar) {
@@ -364,6 +396,7 @@ TrainResult train(const dataset::Dataset& data, const TrainConfig& cfg_in) {
         bar->tick(1, s);
       }
     }
+    if (cfg.ema > 0) swap_average();  // validate (and export) the average
     const Loss V = evaluate();
     EpochStats st{epoch, L.loss / static_cast<double>(seen), L.acc / static_cast<double>(seen), V.loss, V.acc, lr,
                   static_cast<double>(monotonic_ns() - e0) * 1e-9, cpu_now() - c0};
@@ -387,6 +420,7 @@ TrainResult train(const dataset::Dataset& data, const TrainConfig& cfg_in) {
     } else {
       ++bad;
     }
+    if (cfg.ema > 0) swap_average();  // back to the raw weights, which train on
     const bool early_stop = bad >= cfg.patience;
     const bool stop = early_stop || !another_epoch_fits(static_cast<double>(monotonic_ns() - t0) * 1e-9, st.seconds,
                                                         cfg.time_budget_s);
@@ -396,6 +430,11 @@ TrainResult train(const dataset::Dataset& data, const TrainConfig& cfg_in) {
       am.save_to((ck / "model.pt").string());
       opt.save(ao);
       ao.save_to((ck / "optim.pt").string());
+      if (cfg.ema > 0) {
+        torch::serialize::OutputArchive ae;
+        for (size_t i = 0; i < avg.size(); ++i) ae.write(std::to_string(i), avg[i]);
+        ae.save_to((ck / "ema.pt").string());
+      }
       nn::write_model_file(ck / "best.tnn", best_model);
       nlohmann::json j;
       j["arch"] = cfg.arch;
@@ -405,6 +444,7 @@ TrainResult train(const dataset::Dataset& data, const TrainConfig& cfg_in) {
       j["best"] = best;
       j["bad"] = bad;  // a resumed run stops at once if this reached the patience (early stopping is final)
       j["best_epoch"] = result.best_epoch;
+      if (cfg.ema > 0) j["ema_steps"] = ema_steps;
       j["history"] = nlohmann::json::array();
       for (const auto& e : result.history)
         j["history"].push_back({e.epoch, e.train_loss, e.train_acc, e.val_loss, e.val_acc, e.lr, e.seconds, e.cpu_seconds});
@@ -432,6 +472,7 @@ TrainResult train(const dataset::Dataset& data, const TrainConfig& cfg_in) {
   info["batch"] = std::to_string(cfg.batch);
   info["threads"] = std::to_string(cfg.threads);
   info["mirror"] = cfg.mirror ? "1" : "0";
+  if (cfg.ema > 0) info["ema"] = std::to_string(cfg.ema);
   info["phases"] = std::to_string(phases);
   if (!classifier) {
     info["future_loss"] = cfg.future_loss ? "1" : "0";

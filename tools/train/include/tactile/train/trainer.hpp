@@ -51,6 +51,11 @@ struct TrainConfig {
   /// Predictors with future_loss: horizon k's squared error is weighted k^-p, the weights scaled to mean 1
   /// (0: every horizon alike). The validation metric stays the unweighted future MSE.
   double horizon_weight_power = 0;
+  /// Weight averaging (0: off): after every optimiser step an exponential moving average of the weights is
+  /// updated, avg = d * avg + (1 - d) * w with d = min(ema, (1 + steps) / (10 + steps)) (the warm-up keeps the
+  /// random initialisation from lingering). Validation, early stopping and the exported model use the average;
+  /// training continues from the raw weights. In [0, 1).
+  double ema = 0;
   uint64_t seed = 1;
   int threads = 1;         ///< torch intra-op threads (docs/training.md has the measurements)
   std::map<std::string, int64_t> hyper;  ///< overrides of the default sizes

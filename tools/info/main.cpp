@@ -106,23 +106,21 @@ void info(const std::string& path, bool scan) {
 // tracking failure in the pipeline that made them: `tactile sim describe -c CLASS SEED` replays a generated one).
 void dataset_info(const std::string& path, double suspect_px, size_t list) {
   namespace ds = tactile::dataset;
-  const ds::Dataset d = ds::read_dataset(path);
-  std::printf("File:              %s\n", path.c_str());
-  std::printf("Size:              %s\n", human_bytes(static_cast<double>(std::filesystem::file_size(path))).c_str());
-  std::printf("Format:            tactile dataset (docs/dataset-format.md), %zu windows\n", d.samples.size());
-  std::printf("Metadata:");
-  bool first = true;
-  for (const auto& [k, v] : d.metadata) {
-    if (k == "training_objects" || k == "held_out_objects") continue;  // listed below
-    std::printf("%s%s: %s\n", first ? "          " : "                   ", k.c_str(), v.c_str());
-    first = false;
-  }
-  if (first) std::printf("          -\n");
+  // One pass over the file, a chunk at a time: what is listed below is kept per window, the frames are not.
   const ds::Split splits[] = {ds::Split::Train, ds::Split::Validation, ds::Split::HeldOut};
   std::map<std::pair<int, int>, size_t> count;
   std::map<int, std::set<std::string>> objects;
   std::set<std::string> shapes;
-  for (const auto& s : d.samples) {
+  struct Peak {  // a window's largest displacement
+    double px;
+    ds::Split split;
+    tactile::EventClass label;
+    std::string object;
+    uint64_t seed;
+  };
+  std::vector<Peak> peaks;
+  size_t non_finite = 0;
+  const ds::Metadata metadata = ds::for_each_sample(path, [&](ds::Sample& s) {
     ++count[{static_cast<int>(s.split), static_cast<int>(s.label)}];
     if (!s.object.empty()) objects[static_cast<int>(s.split)].insert(s.object);
     char shape[96];
@@ -130,7 +128,28 @@ void dataset_info(const std::string& path, double suspect_px, size_t list) {
     std::snprintf(shape, sizeof shape, "%zu frames of %dx%d at %.4g Hz", s.frames.size(), rows, cols,
                   static_cast<double>(s.rate_hz));
     shapes.insert(shape);
+    double m = 0;
+    bool finite = true;
+    for (const auto& f : s.frames)
+      for (size_t i = 0; i < f.dx.size() && i < f.dy.size(); ++i) {
+        const double v = std::hypot(static_cast<double>(f.dx[i]), static_cast<double>(f.dy[i]));
+        if (!std::isfinite(v)) finite = false;
+        else m = std::max(m, v);
+      }
+    non_finite += !finite;
+    peaks.push_back({m, s.split, s.label, std::move(s.object), s.seed});
+  });
+  std::printf("File:              %s\n", path.c_str());
+  std::printf("Size:              %s\n", human_bytes(static_cast<double>(std::filesystem::file_size(path))).c_str());
+  std::printf("Format:            tactile dataset (docs/dataset-format.md), %zu windows\n", peaks.size());
+  std::printf("Metadata:");
+  bool first = true;
+  for (const auto& [k, v] : metadata) {
+    if (k == "training_objects" || k == "held_out_objects") continue;  // listed below
+    std::printf("%s%s: %s\n", first ? "          " : "                   ", k.c_str(), v.c_str());
+    first = false;
   }
+  if (first) std::printf("          -\n");
   std::printf("Windows:           %-18s", "class");
   for (auto sp : splits) std::printf(" %10s", std::string(ds::split_name(sp)).c_str());
   std::printf("\n");
@@ -155,25 +174,6 @@ void dataset_info(const std::string& path, double suspect_px, size_t list) {
     std::printf("%s%s\n", first ? "            " : "                   ", sh.c_str());
     first = false;
   }
-  // Each window's largest displacement.
-  struct Peak {
-    double px;
-    const ds::Sample* s;
-  };
-  std::vector<Peak> peaks;
-  size_t non_finite = 0;
-  for (const auto& s : d.samples) {
-    double m = 0;
-    bool finite = true;
-    for (const auto& f : s.frames)
-      for (size_t i = 0; i < f.dx.size() && i < f.dy.size(); ++i) {
-        const double v = std::hypot(static_cast<double>(f.dx[i]), static_cast<double>(f.dy[i]));
-        if (!std::isfinite(v)) finite = false;
-        else m = std::max(m, v);
-      }
-    non_finite += !finite;
-    peaks.push_back({m, &s});
-  }
   std::sort(peaks.begin(), peaks.end(), [](const Peak& a, const Peak& b) { return a.px > b.px; });
   const auto pct = [&](double q) {
     return peaks.empty() ? 0.0 : peaks[static_cast<size_t>((1.0 - q) * static_cast<double>(peaks.size() - 1))].px;
@@ -187,10 +187,10 @@ void dataset_info(const std::string& path, double suspect_px, size_t list) {
   std::printf("%-19s%zu window%s%s\n", label, beyond, beyond == 1 ? "" : "s",
               beyond ? " (more than a gel's markers move: a tracking failure in the pipeline that made them)" : "");
   for (size_t i = 0; i < beyond && i < list; ++i) {
-    const auto& s = *peaks[i].s;
-    std::printf("                   %8.1f px  %-10s %-18s %-16s seed %" PRIu64 "\n", peaks[i].px,
-                std::string(ds::split_name(s.split)).c_str(), std::string(tactile::event_name(s.label)).c_str(),
-                s.object.c_str(), s.seed);
+    const auto& p = peaks[i];
+    std::printf("                   %8.1f px  %-10s %-18s %-16s seed %" PRIu64 "\n", p.px,
+                std::string(ds::split_name(p.split)).c_str(), std::string(tactile::event_name(p.label)).c_str(),
+                p.object.c_str(), p.seed);
   }
   if (beyond > list) std::printf("                   ... and %zu more\n", beyond - list);
   if (non_finite) std::printf("Non-finite:        %zu windows hold NaN or infinite values\n", non_finite);

@@ -255,6 +255,14 @@ class MappedFile {
   const char* data() const { return data_; }
   size_t size() const { return size_; }
   const std::string& name() const { return path_; }
+  /// Drops the pages of [offset, offset + len) from the process (they stay in the page cache): a reader done
+  /// with a chunk keeps its resident memory at about one chunk.
+  void release(uint64_t offset, uint64_t len) const {
+    if (data_ == nullptr || offset >= size_) return;
+    const uint64_t page = static_cast<uint64_t>(::sysconf(_SC_PAGESIZE));
+    const uint64_t begin = offset / page * page, end = std::min<uint64_t>(size_, offset + len);
+    if (end > begin) ::madvise(const_cast<char*>(data_) + begin, end - begin, MADV_DONTNEED);
+  }
 
  private:
   std::string path_;
@@ -530,14 +538,34 @@ void write_dataset(const std::filesystem::path& path, const Dataset& dataset, Wr
   w.close();
 }
 
-Dataset read_dataset(const std::filesystem::path& path, ReadOptions options) {
-  MappedFile f(path);
+namespace {
+// The header and chunk index of a file to read; a truncated file is an error unless allowed.
+Layout readable_layout(const MappedFile& f, const ReadOptions& options) {
   Layout L = parse_header(f);
   scan_chunks(f, L);
   if (!L.has_footer && !options.allow_truncated)
     throw InvalidInput("dataset '" + f.name() + "': truncated or unfinished (" + L.truncation + "; " +
                        std::to_string(L.chunks.size()) +
                        " complete chunks before it; ReadOptions::allow_truncated recovers them)");
+  return L;
+}
+}  // namespace
+
+Metadata for_each_sample(const std::filesystem::path& path, const std::function<void(Sample&)>& visit,
+                         ReadOptions options) {
+  MappedFile f(path);
+  Layout L = readable_layout(f, options);
+  for (const auto& chunk : L.chunks) {
+    auto samples = decode_chunk(f, chunk);
+    f.release(chunk.offset, kChunkHeaderBytes + chunk.comp);
+    for (auto& s : samples) visit(s);
+  }
+  return std::move(L.metadata);
+}
+
+Dataset read_dataset(const std::filesystem::path& path, ReadOptions options) {
+  MappedFile f(path);
+  Layout L = readable_layout(f, options);
   std::vector<std::vector<Sample>> parts(L.chunks.size());
   int threads = options.threads > 0 ? options.threads
                                     : static_cast<int>(std::clamp(std::thread::hardware_concurrency(), 1u, 2u));

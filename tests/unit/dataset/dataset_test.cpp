@@ -67,6 +67,29 @@ TEST(Dataset, RoundTripIsExact) {
   EXPECT_EQ(r.of_split(Split::HeldOut).size(), 50u);
 }
 
+// for_each_sample streams the samples of read_dataset, in the same order, and refuses what it refuses.
+TEST(Dataset, ForEachSampleStreamsWhatReadDatasetReads) {
+  const auto dir = tmp_dir("stream");
+  Dataset d;
+  d.metadata = {{"generator", "test"}};
+  for (uint64_t i = 0; i < 40; ++i) d.samples.push_back(random_sample(i + 7));
+  write_dataset(dir / "s.tds", d, {.samples_per_chunk = 6});
+  std::vector<Sample> seen;
+  const Metadata m = for_each_sample(dir / "s.tds", [&](Sample& s) { seen.push_back(std::move(s)); });
+  EXPECT_EQ(m, d.metadata);
+  EXPECT_EQ(seen, d.samples);
+  // Cut inside the last chunk: refused before any sample is visited, or the whole chunks on request.
+  const std::string bytes = slurp(dir / "s.tds");
+  spit(dir / "cut.tds", bytes.substr(0, bytes.size() - 200));
+  size_t visited = 0;
+  EXPECT_THROW(for_each_sample(dir / "cut.tds", [&](Sample&) { ++visited; }), InvalidInput);
+  EXPECT_EQ(visited, 0u);
+  for_each_sample(dir / "cut.tds", [&](Sample&) { ++visited; }, {.allow_truncated = true});
+  EXPECT_EQ(visited, read_dataset(dir / "cut.tds", {.allow_truncated = true}).samples.size());
+  EXPECT_EQ(visited, 36u);  // 6 whole chunks of 6
+  EXPECT_THROW(for_each_sample(dir / "missing.tds", [](Sample&) {}), IoError);
+}
+
 TEST(Dataset, SingleThreadAndEmptyFile) {
   const auto dir = tmp_dir("empty");
   write_dataset(dir / "e.tds", Dataset{});

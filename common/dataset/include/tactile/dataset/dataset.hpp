@@ -13,6 +13,7 @@
 // InvalidInput that names the file, the byte offset and what was wrong.
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <memory>
 #include <optional>
@@ -107,6 +108,13 @@ struct ReadOptions {
 /// Reads a whole file. Throws IoError if it cannot be read, InvalidInput if it is not a dataset, has an
 /// unknown version, is truncated or fails a checksum (the message names path, offset and cause).
 Dataset read_dataset(const std::filesystem::path& path, ReadOptions options = {});
+
+/// Reads a file one chunk at a time, in file order, handing each sample to `visit` (which may move from it);
+/// at most one chunk's samples are in memory, so a summary of a file larger than memory works. Returns the
+/// file's metadata. The same checks and errors as read_dataset (options.threads is not used); a truncated
+/// file is refused before any sample is visited unless options.allow_truncated.
+Metadata for_each_sample(const std::filesystem::path& path, const std::function<void(Sample&)>& visit,
+                         ReadOptions options = {});
 
 /// Header and counts only (reads the header and footer, not the chunks).
 struct Summary {

@@ -55,6 +55,18 @@ foreach(area common services tools)
   endforeach()
 endforeach()
 
+# find_package(tactile) for code built against the libraries (docs/install.md): the exported targets
+# tactile::<name>, the dependencies found again by the config file.
+include(CMakePackageConfigHelpers)
+set(TACTILE_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/tactile)
+install(EXPORT tactileTargets NAMESPACE tactile:: DESTINATION ${TACTILE_CMAKE_DIR} COMPONENT dev)
+configure_package_config_file(cmake/tactileConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/tactileConfig.cmake
+  INSTALL_DESTINATION ${TACTILE_CMAKE_DIR})
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/tactileConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/tactileConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/tactileConfigVersion.cmake
+  DESTINATION ${TACTILE_CMAKE_DIR} COMPONENT dev)
+
 if(TACTILE_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

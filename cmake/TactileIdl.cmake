@@ -1,7 +1,8 @@
 # Code generation from the IDL files in idl/, into the build tree. Nothing generated is committed.
 #
-# tactile_idl_generate(<target> VENDOR fastdds|cyclone ROOT <idl root> FILES <paths relative to ROOT>...)
-#   Creates the static library <target> holding the generated code, with its include directory.
+# tactile_idl_generate(<target> VENDOR fastdds|cyclone ROOT <idl root> FILES <paths relative to ROOT>... [INSTALL])
+#   Creates the static library <target> holding the generated code, with its include directory; INSTALL also
+#   installs the generated headers (under include/tactile_idl/<vendor>).
 #   fastdds: fastddsgen -typeros2 (wire type names pkg::msg::dds_::T_), C++ classes + PubSubTypes.
 #   cyclone: idlc -x final -t (C structs + dds_topic_descriptor_t; the ROS 2 type name is set at run time,
 #            see tactile/rawdds).
@@ -12,7 +13,7 @@ find_program(IDLC_EXECUTABLE idlc HINTS ${CycloneDDS_DIR}/../../../bin REQUIRED)
 set(_TACTILE_IDL_SCRIPT_DIR ${CMAKE_CURRENT_LIST_DIR})
 
 function(tactile_idl_generate target)
-  cmake_parse_arguments(A "" "VENDOR;ROOT" "FILES" ${ARGN})
+  cmake_parse_arguments(A "INSTALL" "VENDOR;ROOT" "FILES" ${ARGN})
   set(out ${CMAKE_CURRENT_BINARY_DIR}/${A_VENDOR})
   set(all_idl)
   foreach(f ${A_FILES})
@@ -44,7 +45,13 @@ function(tactile_idl_generate target)
     endif()
   endforeach()
   add_library(${target} STATIC ${sources})
-  target_include_directories(${target} PUBLIC $<BUILD_INTERFACE:${out}>)
+  # Both vendors generate <pkg>/msg/<Name>.h: installed side by side under include/tactile_idl/<vendor>.
+  target_include_directories(${target} PUBLIC $<BUILD_INTERFACE:${out}>
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/tactile_idl/${A_VENDOR}>)
+  if(A_INSTALL)
+    install(DIRECTORY ${out}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/tactile_idl/${A_VENDOR} COMPONENT dev
+            FILES_MATCHING PATTERN "*.h" PATTERN "*.hpp" PATTERN ".tmp" EXCLUDE)
+  endif()
   # Generated code is not ours to fix: no project warnings on it.
   target_compile_options(${target} PRIVATE -w)
   if(A_VENDOR STREQUAL "fastdds")
@@ -67,5 +74,6 @@ function(tactile_idl_embed target)
     DEPENDS ${all_idl} ${_TACTILE_IDL_SCRIPT_DIR}/TactileIdlEmbed.cmake
     COMMENT "embedding IDL texts" VERBATIM)
   add_library(${target} STATIC ${cpp})
-  target_include_directories(${target} PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
+  target_include_directories(${target} PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 endfunction()

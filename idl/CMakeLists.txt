@@ -19,10 +19,10 @@ set(TACTILE_IDL_FILES
 set(TACTILE_IDL_FILES ${TACTILE_IDL_FILES} PARENT_SCOPE)
 
 # tactile::msgs_fastdds - C++ types and PubSubTypes (fastddsgen -typeros2), for the services.
-tactile_idl_generate(tactile_msgs_fastdds VENDOR fastdds ROOT ${CMAKE_CURRENT_SOURCE_DIR} FILES ${TACTILE_IDL_FILES})
+tactile_idl_generate(tactile_msgs_fastdds VENDOR fastdds ROOT ${CMAKE_CURRENT_SOURCE_DIR} FILES ${TACTILE_IDL_FILES} INSTALL)
 add_library(tactile::msgs_fastdds ALIAS tactile_msgs_fastdds)
 # tactile::msgs_cyclone - C types and topic descriptors (idlc), for the tools and interop tests.
-tactile_idl_generate(tactile_msgs_cyclone VENDOR cyclone ROOT ${CMAKE_CURRENT_SOURCE_DIR} FILES ${TACTILE_IDL_FILES})
+tactile_idl_generate(tactile_msgs_cyclone VENDOR cyclone ROOT ${CMAKE_CURRENT_SOURCE_DIR} FILES ${TACTILE_IDL_FILES} INSTALL)
 add_library(tactile::msgs_cyclone ALIAS tactile_msgs_cyclone)
 # tactile::idl_text - the IDL texts themselves, for dynamic decoding (echo) and recording schemas.
 tactile_idl_embed(tactile_idl_text ROOT ${CMAKE_CURRENT_SOURCE_DIR} FILES ${TACTILE_IDL_FILES})
@@ -52,4 +52,13 @@ ${_rows}  };
 }  // namespace tactile::idl
 " @ONLY)
 target_sources(tactile_msgs_cyclone PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/cyclone_descriptors.cpp)
-target_include_directories(tactile_msgs_cyclone PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
+target_include_directories(tactile_msgs_cyclone PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+# Installed as tactile::msgs_fastdds, tactile::msgs_cyclone, tactile::idl_text (docs/install.md).
+foreach(_t msgs_fastdds msgs_cyclone idl_text)
+  set_target_properties(tactile_${_t} PROPERTIES EXPORT_NAME ${_t})
+  install(TARGETS tactile_${_t} EXPORT tactileTargets COMPONENT dev)
+endforeach()
+install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} COMPONENT dev)
+install(DIRECTORY builtin_interfaces std_msgs sensor_msgs tactile_msgs DESTINATION ${CMAKE_INSTALL_DATADIR}/tactile/idl
+        COMPONENT dev FILES_MATCHING PATTERN "*.idl")

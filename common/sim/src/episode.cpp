@@ -177,12 +177,14 @@ Script make_script(EventClass label, const ObjectProps& object_in, const Episode
     case EventClass::TranslationalSlip:
       sc.direction = dir;
       desc += fmt(", direction %.0f deg", phi * 180 / kPi) + fmt(", v %.1f mm/s", slip_speed) +
-              fmt(", load onset %.2f s", load_onset) + (stick_slip ? ", stick-slip" : "");
+              fmt(", load onset %.2f s", load_onset) + fmt(", gross slip from %.2f s", load_onset + load_len) +
+              (stick_slip ? fmt(", stick-slip (period %.3f s)", ss_period) : "");
       break;
     case EventClass::RotationalSlip:
       sc.rotation_sign = rot_sign;
       desc += fmt(", omega %+.2f rad/s", rot_sign * omega) + fmt(", load onset %.2f s", load_onset) +
-              (stick_slip ? ", stick-slip" : "");
+              fmt(", gross slip from %.2f s", load_onset + load_len) +
+              (stick_slip ? fmt(", stick-slip (period %.3f s)", ss_period) : "");
       break;
     case EventClass::Rolling:
       sc.direction = roll_dir;

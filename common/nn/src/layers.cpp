@@ -1,6 +1,10 @@
 #include "layers.hpp"
 
+#include "gemm.hpp"
+
+#include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include "tactile/core/error.hpp"
 
@@ -43,29 +47,38 @@ Maps Conv2d::operator()(const Maps& x) const {
   const int kk = k * k;
   const int pad = k / 2;
   const Eigen::Index hw = static_cast<Eigen::Index>(H) * W;
-  Mat cols = Mat::Zero(static_cast<Eigen::Index>(cin) * kk, hw);
+  // im2col into a per-thread buffer (the layers of a network alternate between sizes; no allocation per call):
+  // row (ci, ky, kx) is input channel ci shifted by (dy, dx) = (ky - pad, kx - pad), zero outside the image. In
+  // the flattened channel that shift is one contiguous copy (offset dy W + dx); the columns it wraps around the
+  // row ends, and the rows beyond the top and bottom, are then zeroed.
+  thread_local std::vector<float> buffer;
+  buffer.resize(static_cast<size_t>(cin) * kk * static_cast<size_t>(hw));
   for (int ci = 0; ci < cin; ++ci) {
     const float* src = x.m.row(ci).data();
     for (int ky = 0; ky < k; ++ky) {
       for (int kx = 0; kx < k; ++kx) {
-        float* dst = cols.row(static_cast<Eigen::Index>(ci) * kk + ky * k + kx).data();
+        float* dst = buffer.data() + (static_cast<size_t>(ci) * kk + static_cast<size_t>(ky * k + kx)) * hw;
         const int dy = ky - pad;
         const int dx = kx - pad;
-        const int x0 = std::max(0, -dx);
-        const int x1 = std::min(W, W - dx);
-        for (int y = std::max(0, -dy); y < std::min(H, H - dy); ++y) {
-          const float* s = src + static_cast<ptrdiff_t>(y + dy) * W + dx;
-          float* d = dst + static_cast<ptrdiff_t>(y) * W;
-          for (int xx = x0; xx < x1; ++xx) d[xx] = s[xx];
-        }
+        const ptrdiff_t shift = static_cast<ptrdiff_t>(dy) * W + dx;
+        const ptrdiff_t p0 = static_cast<ptrdiff_t>(std::clamp(-dy, 0, H)) * W;  // rows whose source row exists
+        const ptrdiff_t p1 = std::max<ptrdiff_t>(p0, static_cast<ptrdiff_t>(std::clamp(H - dy, 0, H)) * W);
+        const ptrdiff_t q0 = std::clamp<ptrdiff_t>(-shift, p0, p1), q1 = std::clamp<ptrdiff_t>(hw - shift, q0, p1);
+        std::fill(dst, dst + q0, 0.f);
+        std::copy(src + q0 + shift, src + q1 + shift, dst + q0);
+        std::fill(dst + q1, dst + hw, 0.f);
+        if (dx != 0)
+          for (ptrdiff_t row = p0; row < p1; row += W) {
+            const int c0 = dx < 0 ? 0 : std::max(0, W - dx), c1 = dx < 0 ? std::min(W, -dx) : W;
+            for (int c = c0; c < c1; ++c) dst[row + c] = 0.f;
+          }
       }
     }
   }
   Maps out;
   out.h = H;
   out.w = W;
-  out.m.noalias() = w * cols;
-  out.m.colwise() += b;
+  gemm_bias(w, Eigen::Map<const Mat>(buffer.data(), static_cast<Eigen::Index>(cin) * kk, hw), b, out.m);
   return out;
 }
 
@@ -135,18 +148,12 @@ void ConvLstmCell::step(const Maps& x, Maps& h, Maps& c, const Vec* gate_bias) c
   }
   Maps g = conv(concat(x, h));
   if (gate_bias != nullptr) g.m.colwise() += *gate_bias;
+  // Eigen's vectorised logistic and tanh over whole gate blocks (rows [i, f, g, o] x H); the scalar std::tanh
+  // took a fifth of a PixelMotionNet forecast.
   const Eigen::Index H = hidden;
-  for (Eigen::Index j = 0; j < H; ++j) {
-    for (Eigen::Index p = 0; p < hw; ++p) {
-      const float i = sigmoid(g.m(j, p));
-      const float f = sigmoid(g.m(H + j, p));
-      const float gg = std::tanh(g.m(2 * H + j, p));
-      const float o = sigmoid(g.m(3 * H + j, p));
-      const float cn = f * c.m(j, p) + i * gg;
-      c.m(j, p) = cn;
-      h.m(j, p) = o * std::tanh(cn);
-    }
-  }
+  const auto G = g.m.array();
+  c.m.array() = G.middleRows(H, H).logistic() * c.m.array() + G.topRows(H).logistic() * G.middleRows(2 * H, H).tanh();
+  h.m.array() = G.middleRows(3 * H, H).logistic() * c.m.array().tanh();
 }
 
 Maps relu(Maps x) {

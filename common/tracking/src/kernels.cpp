@@ -1,8 +1,6 @@
 #include "kernels.hpp"
 
 #include <algorithm>
-#include <cstdlib>
-#include <cstring>
 #include <opencv2/core/hal/intrin.hpp>
 
 #if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
@@ -121,23 +119,7 @@ __attribute__((target("avx2,fma"))) void masked_sums16_avx2(const uint8_t* centr
 }
 #endif
 
-Isa detect_isa() {
-  if (const char* v = std::getenv("TACTILE_SIMD"); v && std::strcmp(v, "portable") == 0) return Isa::Portable;
-#ifdef TACTILE_X86_DISPATCH
-  __builtin_cpu_init();
-  if (__builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma")) return Isa::Avx2;
-#endif
-  return Isa::Portable;
-}
-
 }  // namespace
-
-Isa best_isa() {
-  static const Isa isa = detect_isa();
-  return isa;
-}
-
-const char* isa_name(Isa isa) { return isa == Isa::Avx2 ? "avx2+fma" : "portable"; }
 
 void normal_products(const float* const* columns, int m, size_t np, float* out, Isa isa) {
   const auto with = [&](auto dot4) {

@@ -10,14 +10,14 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "tactile/core/simd.hpp"
+
 namespace tactile::tracking::detail {
 
-enum class Isa { Portable, Avx2 };
-
-/// The best instruction set this CPU runs (Avx2 needs AVX2 and FMA); TACTILE_SIMD=portable in the environment
-/// forces the portable one (for comparisons).
-Isa best_isa();
-const char* isa_name(Isa isa);
+// The instruction set, picked once per process (tactile/core/simd.hpp; TACTILE_SIMD=portable forces the portable).
+using tactile::best_isa;
+using tactile::Isa;
+using tactile::isa_name;
 
 /// Columns must be padded to this many floats (zeros in the padding).
 constexpr size_t kColumnPad = 8;

@@ -1,4 +1,7 @@
 tactile_add_test(nn_model_file_test SOURCES model_file_test.cpp LIBS tactile::nn LABELS unit TIMEOUT 60)
+# The convolutions' AVX2 + FMA product against Eigen's (common/nn/src/gemm.hpp).
+tactile_add_test(nn_gemm_test SOURCES gemm_test.cpp LIBS tactile::nn Eigen3::Eigen LABELS unit TIMEOUT 60)
+target_include_directories(nn_gemm_test PRIVATE ${PROJECT_SOURCE_DIR}/common/nn/src)
 tactile_add_test(nn_eval_metrics_test SOURCES eval_metrics_test.cpp LIBS tactile::eval_metrics LABELS unit TIMEOUT 30)
 if(TACTILE_WITH_TORCH)
   tactile_add_test(nn_parity_test SOURCES parity_test.cpp
@@ -6,7 +9,8 @@ if(TACTILE_WITH_TORCH)
   # The same parity tests over the Eigen layers and networks compiled with assertions on (Eigen's size checks): a
   # block of the wrong shape is silent in a Release build (one such read past a matrix crashed the interpolator).
   tactile_add_test(nn_parity_checked_test
-    SOURCES parity_test.cpp ${PROJECT_SOURCE_DIR}/common/nn/src/layers.cpp ${PROJECT_SOURCE_DIR}/common/nn/src/models.cpp
+    SOURCES parity_test.cpp ${PROJECT_SOURCE_DIR}/common/nn/src/layers.cpp ${PROJECT_SOURCE_DIR}/common/nn/src/gemm.cpp
+      ${PROJECT_SOURCE_DIR}/common/nn/src/models.cpp
     LIBS tactile::train_nets tactile::nn tactile::dataset Eigen3::Eigen LABELS unit TIMEOUT 180)
   target_compile_options(nn_parity_checked_test PRIVATE -UNDEBUG)
   tactile_add_test(nn_train_test SOURCES train_test.cpp LIBS tactile::train tactile::nn LABELS unit TIMEOUT 180)

@@ -75,6 +75,8 @@ void gemm_bias(const Mat& w, const Eigen::Ref<const Mat>& x, const Vec& b, Mat& 
     throw InvalidInput("gemm_bias: [" + std::to_string(w.rows()) + " x " + std::to_string(w.cols()) + "] times [" +
                        std::to_string(x.rows()) + " x " + std::to_string(x.cols()) + "] plus " +
                        std::to_string(b.size()) + " biases");
+  if (isa == Isa::Avx2 && best_isa() != Isa::Avx2)  // asked for by name where it would fault
+    throw InvalidInput("gemm_bias: AVX2 + FMA asked for, but this CPU or build does not run it (or TACTILE_SIMD=portable)");
 #ifdef TACTILE_NN_X86_DISPATCH
   if (isa == Isa::Avx2) {
     out.resize(w.rows(), x.cols());

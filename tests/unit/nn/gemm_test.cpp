@@ -51,6 +51,14 @@ TEST(Gemm, Avx2AgreesWithPortable) {
   }
 }
 
+// Where the kernel would fault (no AVX2 / FMA, or TACTILE_SIMD=portable: the ctest entry nn_gemm_portable_test runs
+// this program so), asking for it by name is an error, not an illegal instruction.
+TEST(Gemm, Avx2IsRefusedWhereItWouldFault) {
+  if (best_isa() == Isa::Avx2) GTEST_SKIP() << "this CPU runs AVX2 + FMA (nn_gemm_portable_test checks the refusal)";
+  Mat out;
+  EXPECT_THROW(gemm_bias(Mat::Zero(2, 3), Mat::Zero(3, 5), Vec::Zero(2), out, Isa::Avx2), tactile::InvalidInput);
+}
+
 TEST(Gemm, MismatchedShapesAreAClearError) {
   Mat out;
   EXPECT_THROW(gemm_bias(Mat::Zero(2, 3), Mat::Zero(4, 5), Vec::Zero(2), out), tactile::InvalidInput);

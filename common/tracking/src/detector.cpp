@@ -10,6 +10,7 @@
 #include "tactile/core/error.hpp"
 #include "kernels.hpp"
 #include "small_solve.hpp"
+#include "template_cache.hpp"
 
 namespace tactile::tracking {
 
@@ -181,6 +182,7 @@ namespace {
 // correlate only partly), so it does not drift into dark clutter the way a darkness centroid can.
 struct DiscTemplate {
   float radius = 0.f;
+  float sigma = 0.f;  // unused (the cache key)
   int half = 0;
   int step = 1;
   std::vector<cv::Point> offsets;
@@ -203,8 +205,9 @@ struct DiscTemplate {
 constexpr int kFixedBits = 14;
 
 const DiscTemplate& disc_template(float r) {
-  thread_local DiscTemplate t;
-  if (t.radius == r) return t;
+  DiscTemplate* slot = nullptr;
+  if (detail::lookup(detail::cache_of<DiscTemplate>(), r, 0.f, slot)) return *slot;
+  DiscTemplate& t = *slot;
   t = DiscTemplate{};
   t.radius = r;
   t.half = static_cast<int>(std::ceil(1.6f * r));
@@ -360,8 +363,9 @@ struct FitWindow {
 };
 
 const FitWindow& fit_window(float r, float s) {
-  thread_local FitWindow w;
-  if (w.radius == r && w.sigma == s) return w;
+  FitWindow* slot = nullptr;
+  if (detail::lookup(detail::cache_of<FitWindow>(), r, s, slot)) return *slot;
+  FitWindow& w = *slot;
   w = FitWindow{};
   w.radius = r;
   w.sigma = s;
@@ -691,8 +695,9 @@ struct RayTable {
 static_assert(kRays % 4 == 0, "rays are sampled four at a time");
 
 const RayTable& ray_table(float r, float s) {
-  thread_local RayTable t;
-  if (t.radius == r && t.sigma == s) return t;
+  RayTable* slot = nullptr;
+  if (detail::lookup(detail::cache_of<RayTable>(), r, s, slot)) return *slot;
+  RayTable& t = *slot;
   t = RayTable{};
   t.radius = r;
   t.sigma = s;

@@ -6,6 +6,7 @@
 #include "tactile/core/shutdown.hpp"
 #include "tactile/dds/participant.hpp"
 #include "tactile/services/displacement.hpp"
+#include "tactile/tracking/profile.hpp"
 
 int main(int argc, char** argv) {
   return tactile::cli::run_main("tactile-displacement", [&] {
@@ -21,10 +22,12 @@ int main(int argc, char** argv) {
     app.add_option("--hsv-rate", c.hsv_rate_hz, "HSV pictures per second per sensor (0: none)")->capture_default_str();
     app.add_option("--hsv-max-px", c.hsv_max_px, "displacement at full HSV value, px (0: per picture)")
         ->capture_default_str();
-    app.add_option("--reference-frames", c.pipeline.tracker.reference_frames, "frames the reference is taken over")
+    app.add_option("--reference-frames", c.pipeline.tracker.reference.frames, "frames the reference is taken over")
         ->capture_default_str()->check(CLI::Range(1, 1000));
-    app.add_option("--marker-radius", c.pipeline.detector.marker_radius, "marker radius, px (0: 6 px x width/640)")
-        ->capture_default_str();
+    std::vector<std::string> profiles;
+    app.add_option("--sensor-profile", profiles,
+                   "sensor profile (YAML path or name, see tactile calibrate), for all sensors or as SENSOR=PROFILE; "
+                   "repeat per sensor (default: the markers are measured on each sensor's first frames)");
     app.add_option("--stale-after", c.stale_after_s, "Diagnostics STALE after this long without an image, s")
         ->capture_default_str();
     app.add_option("--diagnostics-period", diag_ms, "ms between Diagnostics reports")->capture_default_str()
@@ -37,6 +40,14 @@ int main(int argc, char** argv) {
 
     tactile::log::init("displacement", so.log_level);
     if (!sensors.empty()) c.sensors = sensors;
+    for (const auto& p : profiles) {
+      const auto eq = p.find('=');
+      if (eq == std::string::npos) {
+        c.profile = tactile::tracking::load_profile(p);
+      } else {
+        c.sensor_profiles[p.substr(0, eq)] = tactile::tracking::load_profile(p.substr(eq + 1));
+      }
+    }
     c.diagnostics_period = std::chrono::milliseconds(diag_ms);
     tactile::install_shutdown_handlers();
     tactile::dds::ParticipantOptions po;

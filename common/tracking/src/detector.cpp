@@ -171,11 +171,6 @@ cv::Mat to_grey(const cv::Mat& image) {
   }
 }
 
-float MarkerDetector::radius_for(int image_width) const {
-  if (options_.marker_radius > 0) return options_.marker_radius;
-  return std::max(1.5f, 6.f * static_cast<float>(image_width) / 640.f);
-}
-
 namespace {
 // Normalised cross-correlation of a dark-disc template with the image: invariant to the background's
 // level and contrast, and anchored to the marker's round shape (dark edges and corners of the scene
@@ -1019,47 +1014,6 @@ float MarkerDetector::estimate_blur(const cv::Mat& g, const std::vector<cv::Poin
   const double eff = s[s.size() / 2];
   // Effective sigma = sqrt(optical^2 + 1/12) (the pixel's box); small blur: a floor of 0.1 px.
   return static_cast<float>(std::sqrt(std::max(0.01, eff * eff - 1.0 / 12.0)));
-}
-
-std::vector<Detection> MarkerDetector::detect(const cv::Mat& g) const {
-  if (g.empty() || g.type() != CV_8UC1) {
-    throw InvalidInput("MarkerDetector::detect: image " + size_text(g) + " of type " + std::to_string(g.type()) +
-                       " is not a non-empty 8-bit grey image");
-  }
-  const float r = radius_for(g.cols);
-  const int k = 2 * static_cast<int>(std::ceil(1.6f * r)) + 1;
-  // Candidates: local maxima of the smoothed black top-hat; refine() then decides by shape and contrast.
-  cv::Mat hat, smooth, peaks;
-  cv::morphologyEx(g, hat, cv::MORPH_BLACKHAT, cv::getStructuringElement(cv::MORPH_RECT, {k, k}));
-  const int box = 2 * std::max(1, static_cast<int>(std::lround(0.5f * r))) + 1;
-  cv::boxFilter(hat, smooth, CV_32F, {box, box});
-  const int nms = 2 * static_cast<int>(std::ceil(r)) + 1;
-  cv::dilate(smooth, peaks, cv::getStructuringElement(cv::MORPH_RECT, {nms, nms}));
-  const float min_peak = 0.5f * options_.min_contrast;
-  std::vector<Detection> out;
-  for (int y = 0; y < g.rows; ++y) {
-    const float* sr = smooth.ptr<float>(y);
-    const float* pr = peaks.ptr<float>(y);
-    for (int x = 0; x < g.cols; ++x) {
-      if (sr[x] < min_peak || sr[x] < pr[x]) continue;
-      auto d = refine(g, cv::Point2f(static_cast<float>(x), static_cast<float>(y)), std::max(1.f, 0.5f * r), r);
-      if (d) out.push_back(*d);
-    }
-  }
-  // Two candidates refined onto one spot: keep the darker.
-  std::sort(out.begin(), out.end(), [](const Detection& a, const Detection& b) { return a.contrast > b.contrast; });
-  std::vector<Detection> unique;
-  for (const auto& d : out) {
-    bool dup = false;
-    for (const auto& u : unique) {
-      if (std::hypot(u.position.x - d.position.x, u.position.y - d.position.y) < r) {
-        dup = true;
-        break;
-      }
-    }
-    if (!dup) unique.push_back(d);
-  }
-  return unique;
 }
 
 }  // namespace tactile::tracking

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <numbers>
 #include <string>
 
@@ -50,9 +52,14 @@ float median_spacing(const std::vector<cv::Point2f>& p) {
 }
 
 namespace {
-// Whether p[i] is one of three points in a row at equal steps (the middle or an end) among its nearest neighbours:
-// the steps agree within 15 % and the middle one lies within 12 % of a step of the others' midpoint.
-bool in_equal_steps(const std::vector<cv::Point2f>& p, size_t i) {
+// Rows of equal steps count between these multiples of the local spacing (a lattice step, or a diagonal one).
+constexpr float kRowLow = 0.85f, kRowHigh = 1.6f;
+
+// The shortest step (within min_step..max_step) of a row of three points at equal steps that p[i] is in (the middle or
+// an end) among its nearest neighbours, 0 if none: the steps agree within 15 % and the middle one lies within 12 % of
+// a step of the others' midpoint. The bounds keep out the half diagonals of a square lattice (a spot at the centre of
+// a cell is the midpoint of two diagonal markers).
+float equal_step(const std::vector<cv::Point2f>& p, size_t i, float min_step, float max_step) {
   constexpr size_t kNear = 8;
   std::vector<std::pair<float, size_t>> near;
   for (size_t j = 0; j < p.size(); ++j) {
@@ -60,18 +67,24 @@ bool in_equal_steps(const std::vector<cv::Point2f>& p, size_t i) {
   }
   const size_t k = std::min(kNear, near.size());
   std::partial_sort(near.begin(), near.begin() + static_cast<std::ptrdiff_t>(k), near.end());
-  const auto equal = [](cv::Point2f a, cv::Point2f mid, cv::Point2f b) {
+  float best = 0.f;
+  const auto equal = [&](cv::Point2f a, cv::Point2f mid, cv::Point2f b) {
     const float da = dist(a, mid), db = dist(b, mid);
-    return std::abs(da - db) <= 0.15f * std::max(da, db) && dist(0.5f * (a + b), mid) <= 0.12f * 0.5f * (da + db);
+    if (std::abs(da - db) <= 0.15f * std::max(da, db) && dist(0.5f * (a + b), mid) <= 0.12f * 0.5f * (da + db)) {
+      const float step = 0.5f * (da + db);
+      if (step >= min_step && step <= max_step && (best == 0.f || step < best)) best = step;
+    }
   };
   for (size_t a = 0; a < k; ++a) {
     const cv::Point2f pa = p[near[a].second];
     for (size_t b = a + 1; b < k; ++b) {
       const cv::Point2f pb = p[near[b].second];
-      if (equal(pa, p[i], pb) || equal(p[i], pa, pb) || equal(p[i], pb, pa)) return true;
+      equal(pa, p[i], pb);
+      equal(p[i], pa, pb);
+      equal(p[i], pb, pa);
     }
   }
-  return false;
+  return best;
 }
 }  // namespace
 
@@ -168,12 +181,67 @@ LatticeShape measure_lattice(const std::vector<cv::Point2f>& p, float min_order)
   return s;
 }
 
+std::vector<SiteFit> site_fits(const std::vector<cv::Point2f>& p, const std::array<cv::Point2f, 2>& b,
+                               const SpacingAt& spacing_at) {
+  std::vector<SiteFit> out(p.size());
+  const float det = b[0].x * b[1].y - b[0].y * b[1].x;
+  if (std::abs(det) < 1e-6f) return out;
+  const float i00 = b[1].y / det, i01 = -b[1].x / det, i10 = -b[0].y / det, i11 = b[0].x / det;
+  std::vector<float> xs, ys, ds;
+  for (size_t i = 0; i < p.size(); ++i) {
+    const float reach = 1.6f * spacing_at(p[i]);
+    xs.clear();
+    ys.clear();
+    for (size_t j = 0; j < p.size(); ++j) {
+      const cv::Point2f d = p[i] - p[j];
+      if (j == i || std::hypot(d.x, d.y) > reach) continue;
+      const float u = std::round(i00 * d.x + i01 * d.y), v = std::round(i10 * d.x + i11 * d.y);
+      if ((u == 0.f && v == 0.f) || std::abs(u) > 2.f || std::abs(v) > 2.f) continue;
+      const cv::Point2f q = p[j] + u * b[0] + v * b[1];
+      xs.push_back(q.x), ys.push_back(q.y);
+    }
+    SiteFit& f = out[i];
+    f.votes = static_cast<int>(xs.size());
+    if (xs.empty()) continue;
+    std::vector<float> xm = xs, ym = ys;
+    f.site = {median_of(xm), median_of(ym)};
+    f.residual = dist(p[i], f.site);
+    ds.clear();
+    for (size_t k = 0; k < xs.size(); ++k) ds.push_back(dist({xs[k], ys[k]}, f.site));
+    f.agreement = median_of(ds);
+  }
+  return out;
+}
+
 std::vector<size_t> select_on_lattice(const std::vector<Candidate>& c, const SpacingAt& spacing_at,
-                                      const LatticeOptions& o) {
+                                      const LatticeOptions& o, const std::array<cv::Point2f, 2>* basis) {
   o.validate();
   std::vector<size_t> order(c.size());
   for (size_t i = 0; i < c.size(); ++i) order[i] = i;
-  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return c[a].quality() > c[b].quality(); });
+  // Of two candidates closer than a lattice allows, the one on its lattice site wins (with a basis), then the one in
+  // a row of equal steps, then the more marker-like: a dark dot of the scene beside a marker may correlate better
+  // with a disc, but it is on no site and no row of the lattice.
+  std::vector<cv::Point2f> all;
+  for (const auto& k : c) all.push_back(k.detection.position);
+  std::vector<uint8_t> in_row(c.size(), 0), on_site(c.size(), 0), off_site(c.size(), 0);
+  for (size_t i = 0; i < c.size(); ++i) {
+    const float si = spacing_at(all[i]);
+    in_row[i] = equal_step(all, i, kRowLow * si, kRowHigh * si) > 0.f;
+  }
+  if (basis && o.site_fraction > 0.f) {
+    const auto fits = site_fits(all, *basis, spacing_at);
+    for (size_t i = 0; i < c.size(); ++i) {
+      const float si = spacing_at(all[i]);
+      const bool sure = fits[i].votes >= 3 && fits[i].agreement <= 0.5f * o.site_fraction * si;
+      on_site[i] = sure && fits[i].residual <= 0.5f * o.site_fraction * si;
+      off_site[i] = sure && fits[i].residual > o.site_fraction * si;
+    }
+  }
+  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) {
+    if (on_site[a] != on_site[b]) return on_site[a] > on_site[b];
+    if (in_row[a] != in_row[b]) return in_row[a] > in_row[b];
+    return c[a].quality() > c[b].quality();
+  });
   std::vector<size_t> kept;
   std::vector<float> local;  // spacing at each kept one
   for (size_t i : order) {
@@ -183,28 +251,46 @@ std::vector<size_t> select_on_lattice(const std::vector<Candidate>& c, const Spa
     for (size_t k = 0; k < kept.size() && !clash; ++k) {
       clash = dist(p, c[kept[k]].detection.position) < o.min_separation * std::min(si, local[k]);
     }
-    if (!clash) kept.push_back(i), local.push_back(si);
+    if (!clash && !off_site[i]) kept.push_back(i), local.push_back(si);
   }
-  // Off the lattice: a spot squeezed beside a marker that is part of the lattice (closer than squeeze x the local
-  // spacing to it) but itself in no row, column or diagonal of equal steps is a spot of the scene between markers.
+  // Off the lattice: a spot squeezed beside a marker that is part of a row of equal steps (closer than squeeze x that
+  // step) but itself in no row, column or diagonal of equal steps is a spot of the scene between markers. (The step
+  // measured there, not the model's spacing: a dome's perspective changes it.)
   if (o.squeeze > 0.f) {
     std::vector<cv::Point2f> pos;
     for (size_t i : kept) pos.push_back(c[i].detection.position);
-    std::vector<uint8_t> in_row(kept.size());
-    for (size_t k = 0; k < kept.size(); ++k) in_row[k] = in_equal_steps(pos, k);
+    std::vector<float> step(kept.size());
+    for (size_t k = 0; k < kept.size(); ++k) step[k] = equal_step(pos, k, kRowLow * local[k], kRowHigh * local[k]);
     std::vector<size_t> next;
     std::vector<float> next_local;
     for (size_t k = 0; k < kept.size(); ++k) {
       bool squeezed = false;
-      if (!in_row[k]) {
+      if (step[k] == 0.f) {
         for (size_t m = 0; m < kept.size() && !squeezed; ++m) {
-          squeezed = m != k && in_row[m] && dist(pos[k], pos[m]) < o.squeeze * std::min(local[k], local[m]);
+          squeezed = m != k && step[m] > 0.f && dist(pos[k], pos[m]) < o.squeeze * step[m];
         }
       }
       if (!squeezed) next.push_back(kept[k]), next_local.push_back(local[k]);
     }
     kept.swap(next);
     local.swap(next_local);
+  }
+  if (std::getenv("TACTILE_LATTICE_DEBUG")) {
+    std::vector<cv::Point2f> pos;
+    for (size_t i : kept) pos.push_back(c[i].detection.position);
+    for (size_t k = 0; k < kept.size(); ++k) {
+      const auto& d = c[kept[k]].detection;
+      std::fprintf(stderr, "kept %.1f %.1f q %.0f ncc %.2f con %.0f r %.2f step %.1f local %.1f\n", d.position.x,
+                   d.position.y, c[kept[k]].quality(), d.score, d.contrast, c[kept[k]].radius(), equal_step(pos, k, kRowLow * local[k], kRowHigh * local[k]),
+                   local[k]);
+    }
+    for (size_t i = 0; i < c.size(); ++i) {
+      if (std::find(kept.begin(), kept.end(), i) == kept.end()) {
+        const auto& d = c[i].detection;
+        std::fprintf(stderr, "dropped %.1f %.1f q %.0f ncc %.2f con %.0f r %.2f row %d\n", d.position.x, d.position.y,
+                     c[i].quality(), d.score, d.contrast, c[i].radius(), in_row[i]);
+      }
+    }
   }
   // Neighbour support, repeated: removing an isolated spot can isolate another.
   for (bool changed = true; changed && o.min_neighbours > 0;) {

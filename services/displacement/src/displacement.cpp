@@ -2,6 +2,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "tactile/core/error.hpp"
@@ -28,6 +29,23 @@ void DisplacementConfig::validate() const {
   }
   if (!(stale_after_s > 0)) throw InvalidInput("displacement: stale-after " + std::to_string(stale_after_s) + " s");
   if (pipeline.grid) pipeline.grid->validate();
+  for (const auto& [name, p] : sensor_profiles) {
+    if (std::find(sensors.begin(), sensors.end(), name) == sensors.end()) {
+      throw InvalidInput("displacement: sensor profile given for '" + name + "', which is not a served sensor");
+    }
+    p.validate();
+  }
+  if (profile) profile->validate();
+}
+
+tracking::PipelineOptions DisplacementConfig::pipeline_for(const std::string& sensor) const {
+  tracking::PipelineOptions o = pipeline;
+  if (const auto it = sensor_profiles.find(sensor); it != sensor_profiles.end()) {
+    o.profile = it->second;
+  } else if (profile) {
+    o.profile = profile;
+  }
+  return o;
 }
 
 struct DisplacementService::Sensor {
@@ -118,7 +136,7 @@ void DisplacementService::process_image(Sensor& sensor, const sensor_msgs::msg::
 DisplacementService::DisplacementService(td::Participant& participant, DisplacementConfig config)
     : config_((config.validate(), std::move(config))) {
   for (const auto& name : config_.sensors) {
-    auto s = std::make_unique<Sensor>(config_.pipeline);
+    auto s = std::make_unique<Sensor>(config_.pipeline_for(name));
     s->name = name;
     Sensor* sp = s.get();
     s->field_pub = std::make_unique<td::Publisher<tactile_msgs::msg::DisplacementField>>(

@@ -7,11 +7,11 @@ if(TACTILE_BUILD_BENCHMARKS AND TARGET tactile::sim)
                        DEPS tactile::tracking tactile::sim benchmark::benchmark opencv_features2d)
   endif()
 endif()
-# Where the tracking errors come from (run by hand: bin/diag_tracking [320|640] [episodes per class] [slip]).
-if(TARGET tactile::sim)
-  tactile_executable(diag_tracking SOURCES diag_tracking.cpp DEPS tactile::tracking tactile::sim)
-endif()
 # Sub-pixel localisation estimators compared on simulated frames (run by hand: bin/loc_tracking [320|640] [episodes per class]).
 if(TARGET tactile::sim)
   tactile_executable(loc_tracking SOURCES loc_tracking.cpp DEPS tactile::tracking tactile::sim Eigen3::Eigen)
+endif()
+# Per-episode tracking scores on simulated episodes (run by hand: bin/sim_tracking 640|320 PER_CLASS [auto|PROFILE] [slip]).
+if(TARGET tactile::sim)
+  tactile_executable(sim_tracking SOURCES sim_tracking.cpp DEPS tactile::tracking tactile::sim opencv_imgcodecs)
 endif()

@@ -179,7 +179,7 @@ int main(int argc, char** argv) {
   fo.radial_edges = false;
   MarkerDetector fitted(fo);  // NCC peak + disc fit
   MarkerDetector full;        // the defaults: NCC peak + disc fit + radial edges
-  const float r0 = ncc.radius_for(cfg.sensor.width);
+  const auto r0 = static_cast<float>(cfg.sensor.marker_radius_px);
   const float scale = static_cast<float>(cfg.sensor.width) / 640.f;
   const float s0 = std::sqrt(std::pow(0.9f * scale, 2.f) + 1.f / 12.f);
   std::vector<std::pair<std::string, FitOpts>> fits;

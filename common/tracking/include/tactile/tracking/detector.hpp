@@ -1,11 +1,7 @@
 #pragma once
-// Detection of the gel's dark markers with sub-pixel centres.
-//
-// Full-frame detection (used to take the reference and to re-acquire after a jump): local maxima of the
-// smoothed black top-hat (grey closing minus image) at the marker scale, each refined like a tracked
-// marker and kept only if its core is compact (area, elongation) and dark enough. Dark edges and stripes
-// of the scene behind the clear gel fail these shape tests; dark spots of the scene that pass them are
-// removed later by the reference's steadiness and lattice-spacing tests (see tracker.hpp).
+// Localisation of one dark marker of known radius with a sub-pixel centre, reading a small window only (the
+// full-frame detection that finds markers in the first place is detection.hpp; bright markers are localised on the
+// negative image, detection.hpp's marker_image).
 //
 // Local refinement (used per marker and per frame, in a small window only; the default, NCC mode):
 // hill-climb the normalised cross-correlation with a dark-disc template from the prediction (robust: the
@@ -22,9 +18,6 @@
 namespace tactile::tracking {
 
 struct DetectorOptions {
-  /// Apparent marker radius in pixels; <= 0: 6 px scaled by image width / 640 (the simulated sensor's
-  /// markers; the real 320x240 FingerVision's are about 4 px).
-  float marker_radius = 0.f;
   /// Minimal darkness of a marker against its local background, grey levels (0..255).
   float min_contrast = 12.f;
   /// Accepted blob area (full-frame detection) as a multiple of pi * radius^2.
@@ -106,12 +99,6 @@ cv::Mat to_grey(const cv::Mat& image);
 class MarkerDetector {
  public:
   explicit MarkerDetector(DetectorOptions options = {}) : options_(options) {}
-
-  /// Marker radius used for an image of this width.
-  float radius_for(int image_width) const;
-
-  /// All marker candidates in an 8-bit grey frame (throws InvalidInput for another type).
-  std::vector<Detection> detect(const cv::Mat& grey) const;
 
   /// Refines one marker near `predicted`, searching within `search_radius` px; nullopt if there is no
   /// dark spot of at least min_contrast (or it lies too close to the border). Only a window around

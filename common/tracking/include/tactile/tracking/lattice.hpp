@@ -18,9 +18,12 @@ struct LatticeOptions {
   /// A neighbour lies between these multiples of the local spacing.
   float neighbour_low = 0.55f;
   float neighbour_high = 1.6f;
-  /// A candidate in no row, column or diagonal of three at equal steps that lies closer than this x the local spacing
+  /// A candidate in no row, column or diagonal of three at equal steps that lies closer than this x that row's step
   /// to one that is, is a spot of the scene between markers (dropped). 0: off.
-  float squeeze = 0.8f;
+  float squeeze = 0.6f;
+  /// With a basis: a candidate more than this x the local spacing from its site, where its neighbours agree on the
+  /// site within half that, is off the lattice (a spot of the scene). On its site: within half of it.
+  float site_fraction = 0.25f;
   /// Neighbours a marker needs (fewer: an isolated spot of the scene). Applied repeatedly until stable.
   int min_neighbours = 2;
   /// Lattice completion: a missing neighbour's site (see missing_sites) is searched within this x the local spacing.
@@ -53,11 +56,24 @@ LatticeShape measure_lattice(const std::vector<cv::Point2f>& points, float min_o
 /// Local spacing as a function of position (MarkerModel::spacing_at, or a constant while there is no model).
 using SpacingAt = std::function<float(cv::Point2f)>;
 
+/// Where a square or hexagonal lattice with steps `basis` puts each point, from its neighbours within 1.6 local
+/// spacings: each neighbour n predicts n + B round(B^-1 (p - n)) (within two steps), the site is their median.
+struct SiteFit {
+  cv::Point2f site{0, 0};
+  float residual = 0.f;   // distance of the point from its site, px
+  float agreement = 0.f;  // median distance of the predictions from the site, px (large where the lattice bends)
+  int votes = 0;          // predictions
+};
+std::vector<SiteFit> site_fits(const std::vector<cv::Point2f>& points, const std::array<cv::Point2f, 2>& basis,
+                               const SpacingAt& spacing_at);
+
 /// The candidates that form the lattice (indices into `candidates`, best first): the best of any group closer than
 /// min_separation x the local spacing, without the spots squeezed between markers (squeeze), and then only those with
-/// at least min_neighbours neighbours among the kept.
+/// at least min_neighbours neighbours among the kept. With the basis of a square or hexagonal lattice (a model's),
+/// candidates on their lattice site win every conflict and those clearly off it (site_fraction) are dropped.
 std::vector<size_t> select_on_lattice(const std::vector<Candidate>& candidates, const SpacingAt& spacing_at,
-                                      const LatticeOptions& options = {});
+                                      const LatticeOptions& options = {},
+                                      const std::array<cv::Point2f, 2>* basis = nullptr);
 
 /// Where markers seem to be missing: for each marker with a neighbour at v (a neighbour distance away) and none near
 /// -v, the site p - v (scaled by the ratio of the local spacings there and at p); sites within min_separation spacings of a marker or of each other are given once. Only sites

@@ -1,5 +1,5 @@
 #pragma once
-// The per-frame displacement pipeline: camera frame -> markers (detect + track) -> 30x30 field.
+// The per-frame displacement pipeline: camera frame -> markers (calibrate, reference, track) -> 30x30 field.
 // Used by the displacement service, tactile-track, tactile-view and the dataset tool.
 #include <opencv2/core.hpp>
 #include <optional>
@@ -8,6 +8,7 @@
 #include "tactile/tracking/detector.hpp"
 #include "tactile/tracking/grid.hpp"
 #include "tactile/tracking/interpolate.hpp"
+#include "tactile/tracking/profile.hpp"
 #include "tactile/tracking/tracker.hpp"
 
 namespace tactile::tracking {
@@ -16,13 +17,17 @@ struct PipelineOptions {
   DetectorOptions detector;
   TrackerOptions tracker;
   InterpolationOptions interpolation;
-  /// Field grid; nullopt: GridSpec::inset(image size) of the reference image.
+  /// Field grid; nullopt: the profile's grid (scaled to the frames), else GridSpec::inset(image size).
   std::optional<GridSpec> grid;
+  /// The sensor's profile: its marker model (unless tracker.model is set) and field grid. nullopt: the model is
+  /// measured on the first frames (TrackerOptions::calibration_frames).
+  std::optional<SensorProfile> profile;
 };
 
 struct FrameResult {
   /// The field of the frame. NoReference / BadInput: a zero field (do not publish it as a measurement);
-  /// Covered: the last positions held, so the last field; otherwise measured.
+  /// Covered / Implausible: the last field held (do not publish Implausible as a measurement); otherwise measured.
+  /// Never larger than the largest displacement of the markers it is made from.
   Field field;
   TrackingStats stats;
 };
@@ -49,9 +54,9 @@ class Pipeline {
   MarkerTracker tracker_;
   FieldInterpolator interpolator_;
   uint64_t interpolator_version_ = 0;  // the tracker's marker_set_version() the interpolator was made for
-  uint64_t reference_version_ = 0;     // and its reference_version()
   std::optional<GridSpec> grid_;
   std::vector<uint8_t> known_;  // markers the field is made from (tracked and consistent with their neighbours)
+  Field held_;                  // the last measured field (held while covered or implausible)
 };
 
 }  // namespace tactile::tracking

@@ -1,8 +1,18 @@
 #pragma once
-// tactile::tracking: camera frames -> markers -> displacement fields, and their pictures.
+// tactile::tracking: camera frames -> markers -> displacement fields, and their pictures (docs/tracking.md).
+#include "tactile/tracking/calibrate.hpp"
+#include "tactile/tracking/consistency.hpp"
+#include "tactile/tracking/detection.hpp"
 #include "tactile/tracking/detector.hpp"
+#include "tactile/tracking/fill.hpp"
+#include "tactile/tracking/frame_tracking.hpp"
 #include "tactile/tracking/grid.hpp"
 #include "tactile/tracking/interpolate.hpp"
+#include "tactile/tracking/lattice.hpp"
+#include "tactile/tracking/marker_model.hpp"
+#include "tactile/tracking/marker_set.hpp"
 #include "tactile/tracking/pipeline.hpp"
+#include "tactile/tracking/profile.hpp"
+#include "tactile/tracking/reference.hpp"
 #include "tactile/tracking/tracker.hpp"
 #include "tactile/tracking/visualize.hpp"

@@ -7,6 +7,8 @@
 // the camera stops). One process serves several sensors. The algorithms are tactile::tracking's.
 #include <atomic>
 #include <chrono>
+#include <map>
+#include <optional>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -35,6 +37,11 @@ struct DisplacementConfig {
   double stale_after_s = 1.0;
   std::chrono::milliseconds diagnostics_period{1000};
   tracking::PipelineOptions pipeline;
+  /// The sensor profile of every sensor (pipeline.profile for all), and of single sensors by name (these win).
+  std::optional<tracking::SensorProfile> profile;
+  std::map<std::string, tracking::SensorProfile> sensor_profiles;
+  /// The pipeline options of one sensor: `pipeline` with its profile.
+  tracking::PipelineOptions pipeline_for(const std::string& sensor) const;
   /// Throws InvalidInput naming the bad value.
   void validate() const;
 };

@@ -1,0 +1,63 @@
+#pragma once
+// Adoption: markers missing from the reference (hidden by the scene while it was taken, over a part of the scene as
+// dark as their ink) joined to it once they are seen. The reference lattice's holes (a step from a marker with none
+// there, inside the lattice; with `outer`, also one step beyond its edge) are searched where the gel's motion around
+// them puts them (the affine fit of their tracked neighbours' displacements). A marker found there in `frames` frames
+// in a row, held by no tracked marker, whose rest estimates (position minus that displacement) agree within
+// steady_fraction x its radius and lie within site_fraction x the spacing of the hole's lattice site, is appended to
+// the marker set at the mean of those estimates: its reference is where it rests, so fields before and after agree.
+#include <vector>
+
+#include "tactile/tracking/detection.hpp"
+#include "tactile/tracking/detector.hpp"
+#include "tactile/tracking/lattice.hpp"
+#include "tactile/tracking/marker_model.hpp"
+#include "tactile/tracking/marker_set.hpp"
+
+namespace tactile::tracking {
+
+struct AdoptionOptions {
+  /// Frames in a row a hole's marker must be found (0: no adoption).
+  int frames = 4;
+  /// Its rest estimates agree within this x its radius.
+  float steady_fraction = 0.1f;
+  /// ... and lie within this x the spacing of the hole's site.
+  float site_fraction = 0.2f;
+  /// Only where the gel around the hole is still: its tracked neighbours displaced less than this x the radius, in
+  /// median (on a moving gel their fit misplaces the rest estimate). <= 0: anywhere.
+  float still_fraction = 0.3f;
+  /// Holes one step beyond the lattice's edge too (a row hidden while the reference was taken).
+  bool outer = true;
+  /// A hole not found for this many frames in a row is searched only every 4th frame (cost).
+  int idle_after = 10;
+  /// Throws InvalidInput naming the bad value.
+  void validate() const;
+};
+
+class Adoption {
+ public:
+  explicit Adoption(AdoptionOptions options = {}) : options_(options) { options_.validate(); }
+  /// The holes of a new reference (its markers, the model's local spacing and gel region).
+  void reset(const MarkerSet& set, const MarkerModel& model);
+  /// Searches the holes in this frame; appends the markers adopted to `set` (MarkerSet::append). Returns how many.
+  int update(const PaddedFrame& frame, MarkerSet& set, const MarkerDetector& localiser);
+  size_t holes() const { return holes_.size(); }
+
+ private:
+  struct Hole {
+    cv::Point2f site;             // lattice site, reference coordinates
+    float radius = 0.f, spacing = 0.f;
+    std::vector<int> near;        // nearest reference markers
+    std::vector<cv::Point2f> rest;  // rest estimates of the frames in a row it was found
+    std::vector<float> contrast;
+    cv::Point2f found{0, 0};  // where it was found in the last frame
+    int misses = 0;
+  };
+  void add_holes(const MarkerSet& set, size_t first_new);
+  AdoptionOptions options_;
+  MarkerModel model_;
+  std::vector<Hole> holes_;
+  long frame_ = 0;
+};
+
+}  // namespace tactile::tracking

@@ -1,0 +1,53 @@
+#pragma once
+// Consistency: every found marker against its neighbours. The gel is a continuum, so a marker's displacement agrees
+// with the smooth fit of its neighbours' (local_fit: quadratic where they surround it, else affine), up to how uneven
+// the field is there (the neighbours' own residuals, `spread`). A track that departs from it has been pulled by the
+// scene (a dark edge touching the marker) or has left its marker:
+//  - off the fit by more than max(floor, spread_factor x spread) (on a still patch the spread measured without the
+//    marker: a track pulled by the scene inflates its neighbours' residuals): replaced by the fit in the field,
+//    (field_position), still tracked; unless its disc correlation is at least trusted_ncc (a clean marker where the field is steeper
+//    than the fit: measured, in the field as found);
+//  - farther than lost_fraction x its spacing: lost (untracked, placed at the fit, searched there next frame), unless
+//    it is displaced like two neighbours or more with a clean disc (one side of a crease: the fit straddles it);
+//  - farther than max_displacement_fraction x its spacing from its rest position: lost (no gel moves a marker that
+//    far; a track that slid down the lattice): drop_beyond_reach, before the fill stage.
+// Markers found by the relaxed tests only stay out of their neighbours' fits.
+#include "tactile/tracking/marker_set.hpp"
+
+namespace tactile::tracking {
+
+struct ConsistencyOptions {
+  /// Residuals below this x the marker's radius are localisation noise.
+  float floor = 0.07f;
+  /// Residuals up to this x the neighbours' median residual are the field's own unevenness.
+  float spread_factor = 3.f;
+  /// Where the gel around a marker is still (its neighbours displaced less than this x its radius, in median), the
+  /// spread that excuses it is measured with it left out of its neighbours' fits (0: never).
+  float still_fraction = 0.3f;
+  /// Farther off the fit than this x the spacing: lost.
+  float lost_fraction = 0.3f;
+  /// A track off its fit (not far) with at least this disc correlation stays in the field (0: off).
+  float trusted_ncc = 0.f;
+  /// A track far off its fit displaced like two neighbours or more with at least this correlation is kept (0: off).
+  float crease_ncc = 0.9f;
+  /// Farther than this x the spacing from its rest position: lost (0: no bound).
+  float max_displacement_fraction = 1.5f;
+  bool quadratic_fits = true;
+  /// Throws InvalidInput naming the bad value.
+  void validate() const;
+};
+
+struct ConsistencyCounts {
+  int outliers = 0;  // replaced by their neighbours' fit in the field
+  int lost = 0;      // tracks dropped
+};
+
+/// Drops the tracks farther than max_displacement_fraction x their spacing from their rest positions (tracked = 0,
+/// position back to the last frame's, for the fill stage). Returns how many. Called before fill_missing.
+int drop_beyond_reach(MarkerSet& set, const ConsistencyOptions& options = {});
+
+/// Checks the tracked markers of the set: writes field_position and checks, drops lost tracks (tracked = 0, position
+/// at the fit). Untracked markers get check Filled.
+ConsistencyCounts check_consistency(MarkerSet& set, const ConsistencyOptions& options = {});
+
+}  // namespace tactile::tracking

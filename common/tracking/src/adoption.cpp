@@ -1,0 +1,136 @@
+#include "tactile/tracking/adoption.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+
+#include "local_fit.hpp"
+#include "tactile/core/error.hpp"
+
+namespace tactile::tracking {
+
+using detail::dist;
+
+void AdoptionOptions::validate() const {
+  const auto bad = [](const std::string& what) { throw InvalidInput("adoption options: " + what); };
+  if (frames < 0 || frames > 1000) bad("frames " + std::to_string(frames) + " must be 0..1000");
+  if (!(steady_fraction > 0.f && steady_fraction < 2.f)) bad("steady_fraction must be in (0, 2)");
+  if (!(site_fraction > 0.f && site_fraction < 1.f)) bad("site_fraction must be in (0, 1)");
+  if (idle_after < 1) bad("idle_after must be >= 1");
+}
+
+void Adoption::reset(const MarkerSet& set, const MarkerModel& model) {
+  model_ = model;
+  holes_.clear();
+  frame_ = 0;
+  if (options_.frames > 0) add_holes(set, 0);
+}
+
+void Adoption::add_holes(const MarkerSet& set, size_t first_new) {
+  const SpacingAt spacing_at = [&](cv::Point2f p) { return model_.spacing_at(p); };
+  LatticeOptions lo;
+  for (const auto& site : missing_sites(set.reference, spacing_at, model_.image_size, 0.f, lo)) {
+    const float s = spacing_at(site);
+    // Sites of the markers appended since the last call only (their own missing neighbours); all on a reset.
+    bool from_new = first_new == 0;
+    int around = 0;
+    for (size_t i = 0; i < set.size(); ++i) {
+      const float d = dist(set.reference[i], site);
+      around += d <= 1.3f * s;
+      from_new = from_new || (i >= first_new && d <= 1.3f * s);
+    }
+    if (!from_new || (around < 2 && !options_.outer) || !model_.gel.contains(site)) continue;
+    bool known = false;
+    for (const auto& h : holes_) known = known || dist(h.site, site) < 0.5f * s;
+    if (known) continue;
+    Hole h;
+    h.site = site;
+    h.radius = std::max(1.f, std::round(model_.radius_at(site) * 4.f) / 4.f);
+    h.spacing = s;
+    std::vector<std::pair<float, int>> d;
+    for (size_t i = 0; i < set.size(); ++i) d.emplace_back(dist(set.reference[i], site), static_cast<int>(i));
+    const size_t k = std::min<size_t>(6, d.size());
+    std::partial_sort(d.begin(), d.begin() + static_cast<std::ptrdiff_t>(k), d.end());
+    for (size_t q = 0; q < k; ++q) h.near.push_back(d[q].second);
+    holes_.push_back(std::move(h));
+  }
+}
+
+int Adoption::update(const PaddedFrame& frame, MarkerSet& set, const MarkerDetector& loc) {
+  if (options_.frames <= 0 || holes_.empty()) return 0;
+  ++frame_;
+  std::vector<cv::Point2f> pts, vals;
+  const size_t before = set.size();
+  for (size_t h = 0; h < holes_.size();) {
+    Hole& hole = holes_[h];
+    if (hole.misses >= options_.idle_after && frame_ % 4 != 0) {
+      ++h;
+      continue;
+    }
+    detail::gather(hole.near, set.tracked, set.reference, set.position, set.reference, pts, vals);
+    bool found = false;
+    // Only where the gel around the hole is still (its tracked neighbours' median displacement under
+    // still_fraction x the radius): on a moving gel the neighbours' fit misplaces the rest estimate.
+    bool still = options_.still_fraction <= 0.f;
+    if (!still && !vals.empty()) {
+      std::vector<float> m;
+      for (const auto& v : vals) m.push_back(std::hypot(v.x, v.y));
+      still = detail::median_of(m) <= options_.still_fraction * hole.radius;
+    }
+    if (still && pts.size() >= 2) {
+      cv::Point2f disp;
+      detail::affine_at(hole.site, pts, vals, disp);
+      const cv::Point2f at = hole.site + disp;
+      const float reach = options_.site_fraction * hole.spacing;
+      auto d = frame.refine(loc, at, reach, hole.radius);
+      if (std::getenv("TACTILE_ADOPT_DEBUG") && hole.site.x > 95 && hole.site.x < 125 && hole.site.y > 170 && hole.site.y < 195)
+        std::fprintf(stderr, "hole (%.1f,%.1f) at (%.1f,%.1f) -> %s %.1f %.1f rest n %zu\n", hole.site.x, hole.site.y, at.x, at.y,
+                     d ? "found" : "none", d ? d->position.x : 0.f, d ? d->position.y : 0.f, hole.rest.size());
+      if (d) {
+        bool held = false;
+        for (size_t i = 0; i < set.size() && !held; ++i) {
+          held = set.tracked[i] && dist(set.position[i], d->position) < 0.5f * set.spacing[i];
+        }
+        const cv::Point2f rest = d->position - disp;
+        if (!held && dist(rest, hole.site) <= reach) {
+          found = true;
+          hole.found = d->position;
+          hole.rest.push_back(rest);
+          hole.contrast.push_back(d->contrast);
+        }
+      }
+    }
+    if (!found) {
+      hole.rest.clear();
+      hole.contrast.clear();
+      ++hole.misses;
+      ++h;
+      continue;
+    }
+    hole.misses = 0;
+    if (static_cast<int>(hole.rest.size()) > options_.frames) {
+      hole.rest.erase(hole.rest.begin());
+      hole.contrast.erase(hole.contrast.begin());
+    }
+    cv::Point2f mean(0, 0);
+    for (const auto& r : hole.rest) mean += r;
+    mean *= 1.f / static_cast<float>(hole.rest.size());
+    bool steady = static_cast<int>(hole.rest.size()) >= options_.frames;
+    for (const auto& r : hole.rest) steady = steady && dist(r, mean) <= options_.steady_fraction * hole.radius;
+    if (!steady) {
+      ++h;
+      continue;
+    }
+    std::vector<float> c = hole.contrast;
+    const float contrast = detail::median_of(c);
+    set.append(mean, hole.found, hole.radius, contrast, set.near);
+    holes_.erase(holes_.begin() + static_cast<std::ptrdiff_t>(h));
+  }
+  const size_t added = set.size() - before;
+  if (added > 0 && options_.outer) add_holes(set, before);
+  return static_cast<int>(added);
+}
+
+}  // namespace tactile::tracking

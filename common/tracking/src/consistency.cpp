@@ -1,0 +1,141 @@
+#include "tactile/tracking/consistency.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "local_fit.hpp"
+#include "tactile/core/error.hpp"
+
+namespace tactile::tracking {
+
+using detail::dist;
+
+void ConsistencyOptions::validate() const {
+  const auto bad = [](const std::string& what) { throw InvalidInput("consistency options: " + what); };
+  if (!(floor >= 0.f && std::isfinite(floor))) bad("floor must be >= 0");
+  if (!(spread_factor >= 0.f && std::isfinite(spread_factor))) bad("spread_factor must be >= 0");
+  if (!(still_fraction >= 0.f && std::isfinite(still_fraction))) bad("still_fraction must be >= 0");
+  if (!(lost_fraction > 0.f && lost_fraction < 5.f)) bad("lost_fraction must be in (0, 5)");
+  if (!(trusted_ncc >= 0.f && trusted_ncc <= 1.f)) bad("trusted_ncc must be 0..1");
+  if (!(crease_ncc >= 0.f && crease_ncc <= 1.f)) bad("crease_ncc must be 0..1");
+  if (!(max_displacement_fraction >= 0.f && std::isfinite(max_displacement_fraction))) {
+    bad("max_displacement_fraction must be >= 0 (0: no bound)");
+  }
+}
+
+int drop_beyond_reach(MarkerSet& s, const ConsistencyOptions& o) {
+  if (o.max_displacement_fraction <= 0.f) return 0;
+  int dropped = 0;
+  for (size_t i = 0; i < s.size(); ++i) {
+    if (s.tracked[i] && dist(s.position[i], s.reference[i]) > o.max_displacement_fraction * s.spacing[i]) {
+      s.tracked[i] = 0;
+      s.position[i] = s.previous[i];  // the fill stage estimates it
+      ++dropped;
+    }
+  }
+  return dropped;
+}
+
+ConsistencyCounts check_consistency(MarkerSet& s, const ConsistencyOptions& o) {
+  const size_t n = s.size();
+  ConsistencyCounts c;
+  s.field_position = s.position;
+  s.checks.assign(n, {});
+  for (size_t i = 0; i < n; ++i) {
+    if (!s.tracked[i]) s.checks[i].check = MarkerCheck::Filled;
+  }
+  std::vector<uint8_t> strong(n);
+  for (size_t i = 0; i < n; ++i) strong[i] = s.tracked[i] && !s.weak[i];
+  std::vector<float> resid(n, 0.f);
+  std::vector<cv::Point2f> fit(n);
+  std::vector<uint8_t> has_fit(n, 0);
+  std::vector<cv::Point2f> pts, vals;
+  for (size_t i = 0; i < n; ++i) {
+    detail::gather(o.quadratic_fits ? s.wide_neighbours[i] : s.neighbours[i], strong, s.reference, s.position,
+                   s.reference, pts, vals);
+    if (pts.size() < 4) continue;
+    cv::Point2f d;
+    detail::local_fit_at(s.reference[i], pts, vals, s.spacing[i], d);
+    fit[i] = s.reference[i] + d;
+    has_fit[i] = 1;
+    resid[i] = dist(s.position[i], fit[i]);
+  }
+  // The neighbours' fit of marker j without marker i (for the leave-one-out spread below).
+  const auto fit_without = [&](size_t j, size_t i, cv::Point2f& out) {
+    strong[i] = 0;
+    detail::gather(o.quadratic_fits ? s.wide_neighbours[j] : s.neighbours[j], strong, s.reference, s.position,
+                   s.reference, pts, vals);
+    strong[i] = s.tracked[i] && !s.weak[i];
+    if (pts.size() < 4) return false;
+    cv::Point2f d;
+    detail::local_fit_at(s.reference[j], pts, vals, s.spacing[j], d);
+    out = s.reference[j] + d;
+    return true;
+  };
+  std::vector<float> local, moved;
+  for (size_t i = 0; i < n; ++i) {
+    if (!s.tracked[i] || !has_fit[i]) continue;
+    local.clear();
+    for (int j : s.neighbours[i]) {
+      const auto uj = static_cast<size_t>(j);
+      if (has_fit[uj] && s.tracked[uj]) local.push_back(resid[uj]);
+    }
+    float spread = detail::median_of(local);
+    const float floor = o.floor * s.radius[i];
+    if (resid[i] > floor && resid[i] <= o.spread_factor * spread && o.still_fraction > 0.f) {
+      // Excused by its neighbours' spread on a still patch: a track pulled by the scene inflates its own neighbours'
+      // residuals (each of their fits contains it), which then excuse it. The spread again without it in their fits.
+      moved.clear();
+      for (int j : s.neighbours[i]) {
+        const auto uj = static_cast<size_t>(j);
+        if (s.tracked[uj]) moved.push_back(dist(s.position[uj], s.reference[uj]));
+      }
+      if (moved.size() >= 3 && detail::median_of(moved) < o.still_fraction * s.radius[i]) {
+        local.clear();
+        for (int j : s.neighbours[i]) {
+          const auto uj = static_cast<size_t>(j);
+          cv::Point2f f;
+          if (has_fit[uj] && s.tracked[uj] && fit_without(uj, i, f)) local.push_back(dist(s.position[uj], f));
+        }
+        if (!local.empty()) spread = std::min(spread, detail::median_of(local));
+      }
+    }
+    s.checks[i].residual = resid[i];
+    s.checks[i].spread = spread;
+    if (resid[i] <= std::max(floor, o.spread_factor * spread)) continue;  // consistent (or excused)
+    const bool far = resid[i] > o.lost_fraction * s.spacing[i];
+    if (far && o.crease_ncc > 0.f && s.score[i] >= o.crease_ncc) {
+      // One side of a crease: displaced like at least two neighbours.
+      int like = 0;
+      const cv::Point2f d = s.position[i] - s.reference[i];
+      const float tol = 0.3f * s.spacing[i];
+      for (int j : s.neighbours[i]) {
+        const auto uj = static_cast<size_t>(j);
+        like += s.tracked[uj] && dist(s.position[uj] - s.reference[uj], d) <= tol;
+      }
+      if (like >= 2) {
+        s.checks[i].check = MarkerCheck::Kept;
+        continue;
+      }
+    }
+    if (!far && o.trusted_ncc > 0.f && s.score[i] >= o.trusted_ncc) {
+      s.checks[i].check = MarkerCheck::Trusted;
+      continue;
+    }
+    s.field_position[i] = fit[i];
+    s.checks[i].check = MarkerCheck::Replaced;
+    ++c.outliers;
+    if (far) {
+      s.checks[i].check = MarkerCheck::Lost;
+      s.tracked[i] = 0;
+      s.position[i] = fit[i];
+      s.previous[i] = fit[i];
+      ++c.lost;
+      --c.outliers;
+    }
+  }
+  return c;
+}
+
+}  // namespace tactile::tracking

@@ -1,0 +1,223 @@
+// Where the tracking errors come from on simulated episodes: per episode the reference (markers, spurious ones),
+// swaps, share of visible markers tracked and field RMSE, and the sums (run by hand).
+//   bin/sim_tracking 640|320 EPISODES_PER_CLASS [auto|PROFILE] [slip]
+// With `slip`, only the slip classes (translational, rotational slip, rolling), seeds from 50001 as the 320x240
+// acceptance run; otherwise every class, class c's seed k = 1000 c + k as the 640x480 one.
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+
+#include "../../unit/tracking/sim_eval.hpp"
+#include "tactile/sim/episode.hpp"
+#include "tactile/tracking/profile.hpp"
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+using namespace tactile;
+using namespace tactile::tracking;
+
+int main(int argc, char** argv) {
+  const int size = argc > 1 ? std::atoi(argv[1]) : 640;
+  const int per_class = argc > 2 ? std::atoi(argv[2]) : 2;
+  const std::string profile = argc > 3 ? argv[3] : "profile";
+  const bool slip = argc > 4 && std::string(argv[4]) == "slip";
+  sim::SimConfig cfg;
+  cfg.sensor = size == 320 ? sim::SensorModel::fv320() : sim::SensorModel::fv640();
+  cfg.render.encoding = sim::Encoding::Mono8;
+  sim::EpisodeGenerator gen(cfg);
+  PipelineOptions po;
+  if (profile == "profile") {
+    po.profile = load_profile(size == 320 ? "fingervision-sim-320" : "fingervision-sim-640");
+  } else if (profile != "auto") {
+    po.profile = load_profile(profile);
+  }
+  eval::Score total;
+  const char* png_dir = std::getenv("SIM_TRACKING_PNG");  // a picture of each episode's reference, if set
+  // With SIM_TRACKING_SPLIT: the field error split into what the markers' positions cause and what the choice of
+  // markers and the interpolation cause (the field through the true positions of the same markers).
+  const bool split = std::getenv("SIM_TRACKING_SPLIT") != nullptr;
+  double se_ours = 0, se_truepos = 0, se_capless = 0;
+  std::vector<float> err_by[8];  // position errors of the field's markers by check (3: weak finds)
+  long big_by[8] = {};
+  long cells = 0;
+  const auto run = [&](EventClass c, uint64_t seed) {
+    const auto ep = gen.generate(c, seed);
+    const eval::Score s = eval::run_pipeline(ep, gen.options().lead_in_frames, po);
+    if (split) {
+      Pipeline p(po);
+      FrameResult r;
+      std::vector<int> match;
+      std::vector<uint8_t> dumped(1000, 0);
+      for (size_t f = 0; f < ep.images.size(); ++f) {
+        p.process(ep.images[f], r);
+        if (static_cast<int>(f) < gen.options().lead_in_frames || !p.tracker().has_reference()) continue;
+        const auto& t = ep.truth[f];
+        const auto ref = p.tracker().reference();
+        if (match.size() != ref.size()) {
+          match.assign(ref.size(), -1);
+          for (size_t i = 0; i < ref.size(); ++i) {
+            float best = 0.3f * p.tracker().spacing();
+            for (size_t j = 0; j < t.marker_ref_px.size(); ++j) {
+              const float d = std::hypot(ref[i].x - t.marker_ref_px[j].x, ref[i].y - t.marker_ref_px[j].y);
+              if (d < best) best = d, match[i] = static_cast<int>(j);
+            }
+          }
+        }
+        const GridSpec grid = GridSpec::from_bounds(r.field.bounds, r.field.rows, r.field.cols);
+        const Field truth = interpolate_field(t.marker_ref_px, t.marker_px, {}, grid);
+        // The same known markers at their true positions and true rest positions.
+        std::vector<cv::Point2f> tref, tpos;
+        const auto trk = p.tracker().tracked();
+        const auto fpos = p.tracker().field_positions();
+        const auto pos = p.tracker().positions();
+        std::vector<cv::Point2f> oref, opos;
+        const auto checks = p.tracker().checks();
+        const auto& ms = p.tracker().markers();
+        for (size_t i = 0; i < ref.size(); ++i) {
+          if (!trk[i] || fpos[i] != pos[i] || match[i] < 0) continue;
+          const cv::Point2f tp = t.marker_px[static_cast<size_t>(match[i])];
+          const cv::Point2f tr = t.marker_ref_px[static_cast<size_t>(match[i])];
+          // The displacement's error (what the field sees), not the position's.
+          const float e = std::hypot(pos[i].x - ref[i].x - (tp.x - tr.x), pos[i].y - ref[i].y - (tp.y - tr.y));
+          const int kind = ms.weak[i] ? 3 : static_cast<int>(checks[i].check);
+          err_by[kind].push_back(e);
+          if (e > 1.f) ++big_by[kind];
+          if (e > 1.f && kind == 0 && png_dir && !dumped[i]) {
+            // A crop around it, 6x: the true marker (blue), ours (red), its reference (green).
+            dumped[i] = 1;
+            const int x0 = std::clamp(static_cast<int>(tp.x) - 20, 0, ep.images[f].cols - 40);
+            const int y0 = std::clamp(static_cast<int>(tp.y) - 20, 0, ep.images[f].rows - 40);
+            cv::Mat crop;
+            cv::cvtColor(ep.images[f](cv::Rect(x0, y0, 40, 40)), crop, cv::COLOR_GRAY2BGR);
+            cv::resize(crop, crop, {}, 6, 6, cv::INTER_NEAREST);
+            const auto at = [&](cv::Point2f q) { return cv::Point2f((q.x - x0 + 0.5f) * 6, (q.y - y0 + 0.5f) * 6); };
+            cv::circle(crop, at(tp), 4, {255, 0, 0}, -1);
+            cv::circle(crop, at(pos[i]), 4, {0, 0, 255}, -1);
+            cv::circle(crop, at(ref[i]), 4, {0, 200, 0}, 1);
+            cv::imwrite(std::string(png_dir) + "/big_" + std::to_string(seed) + "_" + std::to_string(i) + "_f" +
+                            std::to_string(f) + ".png",
+                        crop);
+          }
+          if (e > 1.f && kind == 0 && std::getenv("SIM_TRACKING_BIG"))
+            std::printf("    big: seed %llu frame %zu marker %zu err %.2f residual %.2f spread %.2f score %.2f\n",
+                        static_cast<unsigned long long>(seed), f, i, e, checks[i].residual, checks[i].spread,
+                        ms.score[i]);
+          tref.push_back(t.marker_ref_px[static_cast<size_t>(match[i])]);
+          tpos.push_back(t.marker_px[static_cast<size_t>(match[i])]);
+          oref.push_back(ref[i]);
+          opos.push_back(pos[i]);
+        }
+        const Field via_true = interpolate_field(tref, tpos, {}, grid);
+        const Field capless = interpolate_field(oref, opos, {}, grid);
+        for (size_t g = 0; g < truth.size(); ++g) {
+          const auto sq = [&](const Field& a) {
+            const double x = a.dx[g] - truth.dx[g], y = a.dy[g] - truth.dy[g];
+            return x * x + y * y;
+          };
+          se_ours += sq(r.field), se_truepos += sq(via_true), se_capless += sq(capless);
+        }
+        cells += static_cast<long>(truth.size());
+      }
+    }
+    if (png_dir) {
+      // The reference (green: a true marker within 0.3 spacings, red: none) over the true rest positions (blue).
+      Pipeline p(po);
+      size_t f = 0;
+      for (; f < ep.images.size() && !p.tracker().has_reference(); ++f) p.process(ep.images[f]);
+      cv::Mat img;
+      cv::cvtColor(ep.images[f - 1], img, cv::COLOR_GRAY2BGR);
+      const auto& t = ep.truth[f - 1];
+      for (const auto& q : t.marker_px) cv::circle(img, q, 2, {255, 0, 0}, -1);
+      for (const auto& r : p.tracker().reference()) {
+        float best = 1e9f;
+        for (const auto& q : t.marker_ref_px) best = std::min(best, std::hypot(q.x - r.x, q.y - r.y));
+        cv::circle(img, r, 7, best < 0.3f * p.tracker().spacing() ? cv::Scalar(0, 200, 0) : cv::Scalar(0, 0, 255), 1);
+      }
+      cv::imwrite(std::string(png_dir) + "/ref_" + std::to_string(seed) + ".png", img);
+      // The last frame: visible true markers no track holds (yellow), tracks (green; red: more than half a spacing
+      // from every true marker).
+      for (; f < ep.images.size(); ++f) p.process(ep.images[f]);
+      cv::cvtColor(ep.images.back(), img, cv::COLOR_GRAY2BGR);
+      const auto& tl = ep.truth.back();
+      const auto pos = p.tracker().positions();
+      const auto trk = p.tracker().tracked();
+      for (size_t j = 0; j < tl.marker_px.size(); ++j) {
+        bool held = false;
+        for (size_t i = 0; i < pos.size(); ++i)
+          held = held || (trk[i] && std::hypot(pos[i].x - tl.marker_px[j].x, pos[i].y - tl.marker_px[j].y) < 2.f);
+        if (tl.marker_visible[j] && !held) {
+          cv::circle(img, tl.marker_px[j], 9, {0, 255, 255}, 2);
+          // What the localiser makes of it at its true position (relaxed tests, as for a tracked marker).
+          DetectorOptions lo = p.tracker().detector().options();
+          lo.min_contrast = 1.f;
+          lo.min_ncc = 0.05f;
+          const auto d = MarkerDetector(lo).refine(ep.images.back(), tl.marker_px[j], 2.f, p.tracker().marker_radius());
+          // The reference marker for it (nearest reference position within 0.3 spacings of its rest position).
+          int ri = -1;
+          const auto ref = p.tracker().reference();
+          for (size_t i = 0; i < ref.size(); ++i) {
+            if (std::hypot(ref[i].x - tl.marker_ref_px[j].x, ref[i].y - tl.marker_ref_px[j].y) < 0.3f * p.tracker().spacing())
+              ri = static_cast<int>(i);
+          }
+          float nearest = 1e9f;
+          for (size_t i = 0; i < ref.size(); ++i)
+            nearest = std::min(nearest, std::hypot(ref[i].x - tl.marker_ref_px[j].x, ref[i].y - tl.marker_ref_px[j].y));
+          std::string state = "not in the reference (rest (" + std::to_string(tl.marker_ref_px[j].x) + ", " +
+                              std::to_string(tl.marker_ref_px[j].y) + "), nearest reference marker " +
+                              std::to_string(nearest) + " px)";
+          if (ri >= 0) {
+            const auto& ck = p.tracker().checks()[static_cast<size_t>(ri)];
+            char b[160];
+            std::snprintf(b, sizeof b, "reference %d: %s, at (%.1f, %.1f), residual %.2f spread %.2f", ri,
+                          std::string(check_name(ck.check)).c_str(), pos[static_cast<size_t>(ri)].x,
+                          pos[static_cast<size_t>(ri)].y, ck.residual, ck.spread);
+            state = b;
+          }
+          std::printf("  untracked visible marker %zu at (%.1f, %.1f): %s ncc %.2f contrast %.1f; %s\n", j,
+                      tl.marker_px[j].x, tl.marker_px[j].y, d ? "found" : "not found", d ? d->score : 0.f,
+                      d ? d->contrast : 0.f, state.c_str());
+        }
+      }
+      for (size_t i = 0; i < pos.size(); ++i) {
+        if (!trk[i]) continue;
+        float best = 1e9f;
+        for (const auto& q : tl.marker_px) best = std::min(best, std::hypot(q.x - pos[i].x, q.y - pos[i].y));
+        cv::circle(img, pos[i], 6, best < 0.5f * p.tracker().spacing() ? cv::Scalar(0, 200, 0) : cv::Scalar(0, 0, 255), 1);
+      }
+      cv::imwrite(std::string(png_dir) + "/last_" + std::to_string(seed) + ".png", img);
+    }
+    std::printf("%-18s seed %6llu  frames %3ld  spurious %2ld  swaps %3ld  tracked %6.2f %%  field %.3f px  %s\n",
+                std::string(event_name(c)).c_str(), static_cast<unsigned long long>(seed), s.frames,
+                s.spurious_reference, s.swaps, 100.0 * s.tracked_fraction(), s.field_marker_rmse(),
+                ep.script.description.c_str());
+    total.add(s);
+  };
+  if (slip) {
+    uint64_t seed = 50'000;
+    for (int k = 0; k < per_class; ++k)
+      for (EventClass c : {EventClass::TranslationalSlip, EventClass::RotationalSlip, EventClass::Rolling}) run(c, ++seed);
+  } else {
+    for (int c = 0; c < kNumEventClasses; ++c)
+      for (int k = 1; k <= per_class; ++k) run(static_cast<EventClass>(c), 1000 * static_cast<uint64_t>(c) + k);
+  }
+  if (split && cells) {
+    std::printf("field RMSE: ours %.3f px; the same markers' true positions %.3f px; ours without the cap %.3f px\n",
+                std::sqrt(se_ours / cells), std::sqrt(se_truepos / cells), std::sqrt(se_capless / cells));
+  }
+  if (split) {
+    const char* names[8] = {"tracked", "filled", "replaced", "weak", "trusted", "kept", "?", "?"};
+    for (int k = 0; k < 8; ++k) {
+      if (err_by[k].empty()) continue;
+      double sq = 0;
+      for (float e : err_by[k]) sq += e * e;
+      std::printf("  field markers %-8s %7zu  RMS error %.3f px, over 1 px %ld\n", names[k], err_by[k].size(),
+                  std::sqrt(sq / err_by[k].size()), big_by[k]);
+    }
+  }
+  std::printf("total: frames %ld, median %.3f px (p90 %.3f), field RMSE %.3f px, tracked %.3f %%, swaps %ld, spurious "
+              "reference markers %ld, non-ok frames %ld\n",
+              total.frames, total.median_error(), total.percentile_error(0.9), total.field_marker_rmse(),
+              100.0 * total.tracked_fraction(), total.swaps, total.spurious_reference, total.bad_status);
+  return 0;
+}

@@ -79,7 +79,7 @@ int Adoption::update(const PaddedFrame& frame, MarkerSet& set, const MarkerDetec
       for (const auto& v : vals) m.push_back(std::hypot(v.x, v.y));
       still = detail::median_of(m) <= options_.still_fraction * hole.radius;
     }
-    if (still && pts.size() >= 2) {
+    if (pts.size() >= 2) {
       cv::Point2f disp;
       detail::affine_at(hole.site, pts, vals, disp);
       const cv::Point2f at = hole.site + disp;
@@ -94,7 +94,8 @@ int Adoption::update(const PaddedFrame& frame, MarkerSet& set, const MarkerDetec
           held = set.tracked[i] && dist(set.position[i], d->position) < 0.5f * set.spacing[i];
         }
         const cv::Point2f rest = d->position - disp;
-        if (!held && dist(rest, hole.site) <= reach) {
+        // On a moving gel only a clean disc (moving_ncc): a spot of the scene passing the hole would do otherwise.
+        if (!held && dist(rest, hole.site) <= reach && (still || d->score >= options_.moving_ncc)) {
           found = true;
           hole.found = d->position;
           hole.rest.push_back(rest);

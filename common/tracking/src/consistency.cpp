@@ -45,61 +45,50 @@ ConsistencyCounts check_consistency(MarkerSet& s, const ConsistencyOptions& o) {
   for (size_t i = 0; i < n; ++i) {
     if (!s.tracked[i]) s.checks[i].check = MarkerCheck::Filled;
   }
-  std::vector<uint8_t> strong(n);
-  for (size_t i = 0; i < n; ++i) strong[i] = s.tracked[i] && !s.weak[i];
+  // Every marker's residual from the fit of its tracked neighbours.
+  std::vector<uint8_t> use(n);
+  for (size_t i = 0; i < n; ++i) use[i] = s.tracked[i] && !s.weak[i];
   std::vector<float> resid(n, 0.f);
   std::vector<cv::Point2f> fit(n);
   std::vector<uint8_t> has_fit(n, 0);
   std::vector<cv::Point2f> pts, vals;
-  for (size_t i = 0; i < n; ++i) {
-    detail::gather(o.quadratic_fits ? s.wide_neighbours[i] : s.neighbours[i], strong, s.reference, s.position,
-                   s.reference, pts, vals);
-    if (pts.size() < 4) continue;
-    cv::Point2f d;
-    detail::local_fit_at(s.reference[i], pts, vals, s.spacing[i], d);
-    fit[i] = s.reference[i] + d;
-    has_fit[i] = 1;
-    resid[i] = dist(s.position[i], fit[i]);
-  }
-  // The neighbours' fit of marker j without marker i (for the leave-one-out spread below).
-  const auto fit_without = [&](size_t j, size_t i, cv::Point2f& out) {
-    strong[i] = 0;
-    detail::gather(o.quadratic_fits ? s.wide_neighbours[j] : s.neighbours[j], strong, s.reference, s.position,
-                   s.reference, pts, vals);
-    strong[i] = s.tracked[i] && !s.weak[i];
-    if (pts.size() < 4) return false;
-    cv::Point2f d;
-    detail::local_fit_at(s.reference[j], pts, vals, s.spacing[j], d);
-    out = s.reference[j] + d;
-    return true;
+  std::vector<float> local;
+  const auto fit_all = [&] {
+    for (size_t i = 0; i < n; ++i) {
+      has_fit[i] = 0;
+      detail::gather(o.quadratic_fits ? s.wide_neighbours[i] : s.neighbours[i], use, s.reference, s.position,
+                     s.reference, pts, vals);
+      if (pts.size() < 4) continue;
+      cv::Point2f d;
+      detail::local_fit_at(s.reference[i], pts, vals, s.spacing[i], d);
+      fit[i] = s.reference[i] + d;
+      has_fit[i] = 1;
+      resid[i] = dist(s.position[i], fit[i]);
+    }
   };
-  std::vector<float> local, moved;
-  for (size_t i = 0; i < n; ++i) {
-    if (!s.tracked[i] || !has_fit[i]) continue;
+  const auto spread_of = [&](size_t i) {
     local.clear();
     for (int j : s.neighbours[i]) {
       const auto uj = static_cast<size_t>(j);
-      if (has_fit[uj] && s.tracked[uj]) local.push_back(resid[uj]);
+      if (has_fit[uj] && use[uj]) local.push_back(resid[uj]);
     }
-    float spread = detail::median_of(local);
+    return detail::median_of(local);
+  };
+  fit_all();
+  std::vector<float> moved;
+  for (size_t i = 0; i < n; ++i) {
+    if (!s.tracked[i] || !has_fit[i]) continue;
+    float spread = spread_of(i);
     const float floor = o.floor * s.radius[i];
-    if (resid[i] > floor && resid[i] <= o.spread_factor * spread && o.still_fraction > 0.f) {
-      // Excused by its neighbours' spread on a still patch: a track pulled by the scene inflates its own neighbours'
-      // residuals (each of their fits contains it), which then excuse it. The spread again without it in their fits.
+    if (o.still_fraction > 0.f && spread > 0.f) {
+      // On a still patch (its neighbours displaced less than still_fraction x its radius, in median) the field is
+      // flat: no unevenness excuses a track off its fit.
       moved.clear();
       for (int j : s.neighbours[i]) {
         const auto uj = static_cast<size_t>(j);
         if (s.tracked[uj]) moved.push_back(dist(s.position[uj], s.reference[uj]));
       }
-      if (moved.size() >= 3 && detail::median_of(moved) < o.still_fraction * s.radius[i]) {
-        local.clear();
-        for (int j : s.neighbours[i]) {
-          const auto uj = static_cast<size_t>(j);
-          cv::Point2f f;
-          if (has_fit[uj] && s.tracked[uj] && fit_without(uj, i, f)) local.push_back(dist(s.position[uj], f));
-        }
-        if (!local.empty()) spread = std::min(spread, detail::median_of(local));
-      }
+      if (moved.size() >= 3 && detail::median_of(moved) < o.still_fraction * s.radius[i]) spread = 0.f;
     }
     s.checks[i].residual = resid[i];
     s.checks[i].spread = spread;
@@ -109,7 +98,7 @@ ConsistencyCounts check_consistency(MarkerSet& s, const ConsistencyOptions& o) {
       // One side of a crease: displaced like at least two neighbours.
       int like = 0;
       const cv::Point2f d = s.position[i] - s.reference[i];
-      const float tol = 0.3f * s.spacing[i];
+      const float tol = o.crease_tolerance * s.spacing[i];
       for (int j : s.neighbours[i]) {
         const auto uj = static_cast<size_t>(j);
         like += s.tracked[uj] && dist(s.position[uj] - s.reference[uj], d) <= tol;

@@ -19,15 +19,15 @@ std::string_view check_name(MarkerCheck c) {
   return "tracked";
 }
 
-void MarkerSet::reset(std::vector<cv::Point2f> ref, std::vector<float> r, std::vector<float> c, float default_radius,
-                      int near) {
+void MarkerSet::reset(std::vector<cv::Point2f> ref, std::vector<cv::Point2f> now, std::vector<float> r,
+                      std::vector<float> c, float default_radius, int near) {
   const size_t n = ref.size();
   reference = std::move(ref);
   radius = r.size() == n ? std::move(r) : std::vector<float>(n, default_radius);
   contrast = c.size() == n ? std::move(c) : std::vector<float>(n, 0.f);
-  position = reference;
-  previous = reference;
-  field_position = reference;
+  position = now.size() == n ? std::move(now) : reference;
+  previous = position;
+  field_position = position;
   tracked.assign(n, 1);
   was_tracked.assign(n, 1);
   weak.assign(n, 0);

@@ -68,6 +68,7 @@ ReferenceBuilder::ReferenceBuilder(MarkerModel model, ReferenceOptions options, 
 void ReferenceBuilder::restart() {
   collected_ = 0;
   tracks_.clear();
+  found_.clear();
   radius_.clear();
   contrast_.clear();
   misses_.clear();
@@ -119,10 +120,19 @@ bool ReferenceBuilder::add(const PaddedFrame& frame) {
       return false;  // again on the next frame
     }
     for (size_t i : kept) {
-      tracks_.push_back({all[i].detection.position});
-      // The marker's own radius (quantised: the localiser keeps tables per radius), within the model's range.
-      const float r = std::clamp(all[i].radius(), model_.radius_min, model_.radius_max);
-      radius_.push_back(std::max(1.f, std::round(r * 4.f) / 4.f));
+      // The marker's own radius (quantised: the localiser keeps tables per radius), within the model's range, and
+      // its position located again with it (the blob was located at its blob scale).
+      const float r = std::max(1.f, std::round(std::clamp(all[i].radius(), model_.radius_min, model_.radius_max) * 4.f) / 4.f);
+      cv::Point2f p = all[i].detection.position;
+      bool strict = true;
+      if (auto d = frame.refine(localiser_, p, 1.f, r)) {
+        p = d->position;
+      } else {
+        strict = false;  // followed from here, not averaged
+      }
+      tracks_.push_back({p});
+      found_.push_back({static_cast<uint8_t>(strict)});
+      radius_.push_back(r);
       contrast_.push_back(all[i].detection.contrast);
       misses_.push_back(0);
     }
@@ -136,11 +146,15 @@ bool ReferenceBuilder::add(const PaddedFrame& frame) {
     for (size_t i = 0; i < tracks_.size(); ++i) {
       const cv::Point2f last = tracks_[i].back();
       const float search = std::max(1.f, 0.25f * spacing_at(last));
-      auto d = frame.refine(loc, last, search, radius_[i], true);
+      auto d = frame.refine(loc, last, search, radius_[i]);
+      bool strict = d.has_value();
+      if (!d) d = frame.refine(loc, last, search, radius_[i], true);  // the relaxed tests keep it followed
       if (d && dist(d->position, last) <= search) {
         tracks_[i].push_back(d->position);
+        found_[i].push_back(strict);
       } else {
         tracks_[i].push_back(last);
+        found_[i].push_back(0);
         ++misses_[i];
       }
     }
@@ -193,10 +207,30 @@ bool ReferenceBuilder::finish() {
       if (worst > limit) keep[i] = 0;
     }
   }
+  // The kept candidates' median motion since the first frame, per frame: averaging a moving gel's frames would blur
+  // the reference, so each is taken back by it (and forward to the last frame, which the tracking continues from).
+  std::vector<cv::Point2f> motion(frames, cv::Point2f(0, 0));
+  for (size_t f = 1; f < frames; ++f) {
+    std::vector<float> xs, ys;
+    for (size_t i = 0; i < n; ++i) {
+      if (keep[i] && found_[i][f]) xs.push_back(tracks_[i][f].x - tracks_[i][0].x), ys.push_back(tracks_[i][f].y - tracks_[i][0].y);
+    }
+    if (!xs.empty()) motion[f] = {detail::median_of(xs), detail::median_of(ys)};
+  }
   Reference r;
   for (size_t i = 0; i < n; ++i) {
     if (!keep[i]) continue;
-    r.positions.push_back(tracks_[i].back());
+    // The rest position: the mean of the strict finds, each moved back by its neighbours' motion since the first
+    // frame (mean_motion: none on a still gel); the current position: the last frame's.
+    cv::Point2f sum(0, 0);
+    int k = 0;
+    for (size_t f = 0; f < frames; ++f) {
+      if (!found_[i][f]) continue;
+      sum += tracks_[i][f] - motion[f] + motion.back();
+      ++k;
+    }
+    r.positions.push_back(k > 0 ? sum * (1.f / static_cast<float>(k)) : tracks_[i].back());
+    r.current.push_back(tracks_[i].back());
     r.radius.push_back(radius_[i]);
     r.contrast.push_back(contrast_[i]);
   }

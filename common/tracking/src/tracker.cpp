@@ -38,12 +38,14 @@ void TrackerOptions::validate() const {
   consistency.validate();
   fill.validate();
   adoption.validate();
+  wide_search.validate();
 }
 
 MarkerTracker::MarkerTracker(TrackerOptions options, DetectorOptions localiser)
     : options_(std::move(options)), localiser_options_(localiser), localiser_(localiser) {
   options_.validate();
   adoption_ = Adoption(options_.adoption);
+  wide_search_ = WideSearch(options_.wide_search);
   if (options_.model) {
     given_model_ = true;
     use_model(*options_.model);
@@ -202,12 +204,13 @@ TrackingStats MarkerTracker::update(const cv::Mat& image) {
 }
 
 void MarkerTracker::install(const Reference& r, const cv::Mat& marker_grey) {
-  set_.reset(r.positions, r.radius, r.contrast, model_->radius, options_.neighbours);
+  set_.reset(r.positions, r.current, r.radius, r.contrast, model_->radius, options_.neighbours);
   quality_ = r.quality;
   collecting_ = false;
   ++reference_version_;
   ++marker_set_version_;
   adoption_.reset(set_, *model_);
+  wide_search_.reset();
   // The markers' edge blur for the sub-pixel fit, measured on them unless the model or the options give it.
   if (localiser_options_.blur_sigma <= 0.f && model_->blur_sigma <= 0.f && !marker_grey.empty()) {
     const float blur = localiser_.estimate_blur(marker_grey, set_.reference, marker_radius());
@@ -300,7 +303,8 @@ void MarkerTracker::track(const PaddedFrame& frame) {
   fill_missing(set_, options_.fill);
   if (status == TrackingStatus::Jump) set_.previous = set_.position;  // a jump is no velocity to extrapolate
   const ConsistencyCounts cc = check_consistency(set_, options_.consistency);
-  const int tracked = found - cc.lost;
+  const int wide = status == TrackingStatus::Ok ? wide_search_.update(frame, set_, localiser_) : 0;
+  const int tracked = found - cc.lost + wide;
   if (status == TrackingStatus::Ok &&
       static_cast<float>(counts.gated + cc.lost + beyond) > options_.implausible_fraction * static_cast<float>(found)) {
     // Most finds disagree with their neighbours: not the motion of a gel (a frame torn by the camera, a flash).

@@ -4,13 +4,16 @@
 // With `slip`, only the slip classes (translational, rotational slip, rolling), seeds from 50001 as the 320x240
 // acceptance run; otherwise every class, class c's seed k = 1000 c + k as the 640x480 one.
 #include <cmath>
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <string>
+#include <type_traits>
 
 #include "../../unit/tracking/sim_eval.hpp"
 #include "tactile/sim/episode.hpp"
 #include "tactile/tracking/profile.hpp"
+#include "tactile/tracking/visualize.hpp"
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -32,14 +35,39 @@ int main(int argc, char** argv) {
   } else if (profile != "auto") {
     po.profile = load_profile(profile);
   }
+  // Option overrides for experiments: SIM_<NAME>=value.
+  const auto env = [](const char* name, auto& v) {
+    if (const char* e = std::getenv(name)) v = static_cast<std::decay_t<decltype(v)>>(std::atof(e));
+  };
+  env("SIM_REF_FRAMES", po.tracker.reference.frames);
+  env("SIM_REF_MOTION", po.tracker.reference.max_relative_motion);
+  env("SIM_REF_MOTION_PX", po.tracker.reference.min_relative_motion_px);
+  env("SIM_STILL", po.tracker.consistency.still_fraction);
+  env("SIM_SPREAD", po.tracker.consistency.spread_factor);
+  env("SIM_FLOOR", po.tracker.consistency.floor);
+  env("SIM_TRUSTED", po.tracker.consistency.trusted_ncc);
+  env("SIM_CREASE", po.tracker.consistency.crease_ncc);
+  env("SIM_CREASE_TOL", po.tracker.consistency.crease_tolerance);
+  env("SIM_LOST", po.tracker.consistency.lost_fraction);
+  env("SIM_ADOPT_FRAMES", po.tracker.adoption.frames);
+  env("SIM_ADOPT_STEADY", po.tracker.adoption.steady_fraction);
+  env("SIM_ADOPT_SITE", po.tracker.adoption.site_fraction);
+  env("SIM_ADOPT_STILL", po.tracker.adoption.still_fraction);
+  env("SIM_ADOPT_NCC", po.tracker.adoption.moving_ncc);
+  env("SIM_CONTRAST", po.tracker.tracking.min_contrast_fraction);
+  env("SIM_SEARCH", po.tracker.tracking.search_fraction);
+  env("SIM_GATE", po.tracker.tracking.gate_fraction);
+  env("SIM_NEIGHBOUR_NCC", po.tracker.tracking.neighbour_ncc);
   eval::Score total;
   const char* png_dir = std::getenv("SIM_TRACKING_PNG");  // a picture of each episode's reference, if set
   // With SIM_TRACKING_SPLIT: the field error split into what the markers' positions cause and what the choice of
   // markers and the interpolation cause (the field through the true positions of the same markers).
   const bool split = std::getenv("SIM_TRACKING_SPLIT") != nullptr;
   double se_ours = 0, se_truepos = 0, se_capless = 0;
-  std::vector<float> err_by[8];  // position errors of the field's markers by check (3: weak finds)
+  std::vector<float> err_by[8];  // displacement errors of the field's markers by check (3: weak finds)
+  std::vector<float> pos_err, ref_err;
   long big_by[8] = {};
+  long check_count[8] = {};
   long cells = 0;
   const auto run = [&](EventClass c, uint64_t seed) {
     const auto ep = gen.generate(c, seed);
@@ -49,6 +77,7 @@ int main(int argc, char** argv) {
       FrameResult r;
       std::vector<int> match;
       std::vector<uint8_t> dumped(1000, 0);
+      bool first_scored = true;
       for (size_t f = 0; f < ep.images.size(); ++f) {
         p.process(ep.images[f], r);
         if (static_cast<int>(f) < gen.options().lead_in_frames || !p.tracker().has_reference()) continue;
@@ -64,6 +93,31 @@ int main(int argc, char** argv) {
             }
           }
         }
+        if (first_scored) {
+          first_scored = false;
+          double q = 0;
+          int m = 0, big = 0;
+          for (size_t i = 0; i < ref.size(); ++i) {
+            if (match[i] < 0) continue;
+            const auto& tr = t.marker_ref_px[static_cast<size_t>(match[i])];
+            const double e = std::hypot(ref[i].x - tr.x, ref[i].y - tr.y);
+            q += e * e, ++m, big += e > 0.5;
+            if (e > 0.5 && png_dir) {
+              const cv::Mat& im = ep.images[2];
+              const int x0 = std::clamp(static_cast<int>(tr.x) - 20, 0, im.cols - 40);
+              const int y0 = std::clamp(static_cast<int>(tr.y) - 20, 0, im.rows - 40);
+              cv::Mat crop;
+              cv::cvtColor(im(cv::Rect(x0, y0, 40, 40)), crop, cv::COLOR_GRAY2BGR);
+              cv::resize(crop, crop, {}, 6, 6, cv::INTER_NEAREST);
+              const auto at = [&](cv::Point2f q2) { return cv::Point2f((q2.x - x0 + 0.5f) * 6, (q2.y - y0 + 0.5f) * 6); };
+              cv::circle(crop, at(tr), 4, {255, 0, 0}, -1);
+              cv::circle(crop, at(ref[i]), 4, {0, 0, 255}, -1);
+              cv::imwrite(std::string(png_dir) + "/refbad_" + std::to_string(seed) + "_" + std::to_string(i) + ".png", crop);
+            }
+          }
+          std::printf("  reference at frame %zu: %zu markers, error RMS %.3f px, %d over 0.5 px\n", f, ref.size(),
+                      m ? std::sqrt(q / m) : 0.0, big);
+        }
         const GridSpec grid = GridSpec::from_bounds(r.field.bounds, r.field.rows, r.field.cols);
         const Field truth = interpolate_field(t.marker_ref_px, t.marker_px, {}, grid);
         // The same known markers at their true positions and true rest positions.
@@ -75,6 +129,7 @@ int main(int argc, char** argv) {
         const auto checks = p.tracker().checks();
         const auto& ms = p.tracker().markers();
         for (size_t i = 0; i < ref.size(); ++i) {
+          if (!checks.empty()) ++check_count[std::min<size_t>(7, static_cast<size_t>(checks[i].check))];
           if (!trk[i] || fpos[i] != pos[i] || match[i] < 0) continue;
           const cv::Point2f tp = t.marker_px[static_cast<size_t>(match[i])];
           const cv::Point2f tr = t.marker_ref_px[static_cast<size_t>(match[i])];
@@ -82,6 +137,8 @@ int main(int argc, char** argv) {
           const float e = std::hypot(pos[i].x - ref[i].x - (tp.x - tr.x), pos[i].y - ref[i].y - (tp.y - tr.y));
           const int kind = ms.weak[i] ? 3 : static_cast<int>(checks[i].check);
           err_by[kind].push_back(e);
+          pos_err.push_back(std::hypot(pos[i].x - tp.x, pos[i].y - tp.y));
+          ref_err.push_back(std::hypot(ref[i].x - tr.x, ref[i].y - tr.y));
           if (e > 1.f) ++big_by[kind];
           if (e > 1.f && kind == 0 && png_dir && !dumped[i]) {
             // A crop around it, 6x: the true marker (blue), ours (red), its reference (green).
@@ -110,6 +167,50 @@ int main(int argc, char** argv) {
         }
         const Field via_true = interpolate_field(tref, tpos, {}, grid);
         const Field capless = interpolate_field(oref, opos, {}, grid);
+        if (png_dir && f == 35) {
+          // The field's error at frame 35 as arrows x10 over the frame (green), the markers in the field (blue), the
+          // others (red).
+          cv::Mat img;
+          cv::cvtColor(ep.images[f], img, cv::COLOR_GRAY2BGR);
+          Field diff = r.field;
+          double q = 0;
+          for (size_t g = 0; g < diff.size(); ++g) {
+            diff.dx[g] -= truth.dx[g], diff.dy[g] -= truth.dy[g];
+            q += diff.dx[g] * diff.dx[g] + diff.dy[g] * diff.dy[g];
+          }
+          ArrowOptions ao;
+          ao.scale = 10.f;
+          ao.step = 1;
+          draw_field_arrows(img, diff, ao);
+          for (size_t i = 0; i < ref.size(); ++i) {
+            const bool in = trk[i] && fpos[i] == pos[i];
+            cv::circle(img, pos[i], 3, in ? cv::Scalar(255, 0, 0) : cv::Scalar(0, 0, 255), -1);
+          }
+          int cnt[8] = {};
+          std::vector<float> res;
+          for (const auto& c : p.tracker().checks()) {
+            ++cnt[std::min<int>(7, static_cast<int>(c.check))];
+            if (c.check == MarkerCheck::Replaced) res.push_back(c.residual);
+          }
+          std::sort(res.begin(), res.end());
+          if (seed == 4001) {
+            const auto ch = p.tracker().checks();
+            int shown = 0;
+            for (size_t i = 0; i < ref.size() && shown < 12; ++i) {
+              if (ch[i].check != MarkerCheck::Replaced || match[i] < 0) continue;
+              const auto& tp = t.marker_px[static_cast<size_t>(match[i])];
+              const auto& tr = t.marker_ref_px[static_cast<size_t>(match[i])];
+              std::printf("    replaced %zu: pos err (%.2f, %.2f) ref err (%.2f, %.2f) residual %.2f spread %.2f fpos-pos (%.2f, %.2f)\n", i,
+                          pos[i].x - tp.x, pos[i].y - tp.y, ref[i].x - tr.x, ref[i].y - tr.y, ch[i].residual,
+                          ch[i].spread, fpos[i].x - pos[i].x, fpos[i].y - pos[i].y);
+              ++shown;
+            }
+          }
+          std::printf("  frame 35 field error RMS %.3f px; checks %d %d %d %d %d %d; replaced residual median %.2f\n",
+                      std::sqrt(q / diff.size()), cnt[0], cnt[1], cnt[2], cnt[3], cnt[4], cnt[5],
+                      res.empty() ? 0.f : res[res.size() / 2]);
+          cv::imwrite(std::string(png_dir) + "/ferr_" + std::to_string(seed) + ".png", img);
+        }
         for (size_t g = 0; g < truth.size(); ++g) {
           const auto sq = [&](const Field& a) {
             const double x = a.dx[g] - truth.dx[g], y = a.dy[g] - truth.dy[g];
@@ -163,9 +264,11 @@ int main(int argc, char** argv) {
           float nearest = 1e9f;
           for (size_t i = 0; i < ref.size(); ++i)
             nearest = std::min(nearest, std::hypot(ref[i].x - tl.marker_ref_px[j].x, ref[i].y - tl.marker_ref_px[j].y));
-          std::string state = "not in the reference (rest (" + std::to_string(tl.marker_ref_px[j].x) + ", " +
-                              std::to_string(tl.marker_ref_px[j].y) + "), nearest reference marker " +
-                              std::to_string(nearest) + " px)";
+          float hole = 1e9f;
+          for (const auto& h : p.tracker().adoption().hole_sites())
+            hole = std::min(hole, std::hypot(h.x - tl.marker_ref_px[j].x, h.y - tl.marker_ref_px[j].y));
+          std::string state = "not in the reference (nearest reference marker " + std::to_string(nearest) +
+                              " px, hole " + std::to_string(hole) + " px)";
           if (ri >= 0) {
             const auto& ck = p.tracker().checks()[static_cast<size_t>(ri)];
             char b[160];
@@ -198,14 +301,27 @@ int main(int argc, char** argv) {
     for (int k = 0; k < per_class; ++k)
       for (EventClass c : {EventClass::TranslationalSlip, EventClass::RotationalSlip, EventClass::Rolling}) run(c, ++seed);
   } else {
+    const char* only = std::getenv("SIM_ONLY");  // one seed
     for (int c = 0; c < kNumEventClasses; ++c)
-      for (int k = 1; k <= per_class; ++k) run(static_cast<EventClass>(c), 1000 * static_cast<uint64_t>(c) + k);
+      for (int k = 1; k <= per_class; ++k) {
+        const uint64_t seed = 1000 * static_cast<uint64_t>(c) + static_cast<uint64_t>(k);
+        if (!only || std::strtoull(only, nullptr, 10) == seed) run(static_cast<EventClass>(c), seed);
+      }
   }
   if (split && cells) {
     std::printf("field RMSE: ours %.3f px; the same markers' true positions %.3f px; ours without the cap %.3f px\n",
                 std::sqrt(se_ours / cells), std::sqrt(se_truepos / cells), std::sqrt(se_capless / cells));
   }
   if (split) {
+    const auto rms = [](const std::vector<float>& v) {
+      double q = 0;
+      for (float e : v) q += e * e;
+      return v.empty() ? 0.0 : std::sqrt(q / v.size());
+    };
+    std::printf("  field markers: position error RMS %.3f px, reference error RMS %.3f px\n", rms(pos_err), rms(ref_err));
+    std::printf("  checks:");
+    for (int k = 0; k < 8; ++k) std::printf(" %ld", check_count[k]);
+    std::printf("\n");
     const char* names[8] = {"tracked", "filled", "replaced", "weak", "trusted", "kept", "?", "?"};
     for (int k = 0; k < 8; ++k) {
       if (err_by[k].empty()) continue;

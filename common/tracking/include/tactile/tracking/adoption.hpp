@@ -18,14 +18,15 @@ namespace tactile::tracking {
 
 struct AdoptionOptions {
   /// Frames in a row a hole's marker must be found (0: no adoption).
-  int frames = 4;
+  int frames = 3;
   /// Its rest estimates agree within this x its radius.
   float steady_fraction = 0.1f;
   /// ... and lie within this x the spacing of the hole's site.
   float site_fraction = 0.2f;
-  /// Only where the gel around the hole is still: its tracked neighbours displaced less than this x the radius, in
-  /// median (on a moving gel their fit misplaces the rest estimate). <= 0: anywhere.
+  /// The gel around a hole is still while its tracked neighbours are displaced less than this x the radius, in median;
+  /// on a moving gel a find needs a disc correlation of at least moving_ncc.
   float still_fraction = 0.3f;
+  float moving_ncc = 0.8f;
   /// Holes one step beyond the lattice's edge too (a row hidden while the reference was taken).
   bool outer = true;
   /// A hole not found for this many frames in a row is searched only every 4th frame (cost).
@@ -42,6 +43,12 @@ class Adoption {
   /// Searches the holes in this frame; appends the markers adopted to `set` (MarkerSet::append). Returns how many.
   int update(const PaddedFrame& frame, MarkerSet& set, const MarkerDetector& localiser);
   size_t holes() const { return holes_.size(); }
+  /// The holes' lattice sites (reference coordinates), for diagnostics.
+  std::vector<cv::Point2f> hole_sites() const {
+    std::vector<cv::Point2f> v;
+    for (const auto& h : holes_) v.push_back(h.site);
+    return v;
+  }
 
  private:
   struct Hole {

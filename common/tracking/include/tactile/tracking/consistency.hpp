@@ -3,9 +3,9 @@
 // with the smooth fit of its neighbours' (local_fit: quadratic where they surround it, else affine), up to how uneven
 // the field is there (the neighbours' own residuals, `spread`). A track that departs from it has been pulled by the
 // scene (a dark edge touching the marker) or has left its marker:
-//  - off the fit by more than max(floor, spread_factor x spread) (on a still patch the spread measured without the
-//    marker: a track pulled by the scene inflates its neighbours' residuals): replaced by the fit in the field,
-//    (field_position), still tracked; unless its disc correlation is at least trusted_ncc (a clean marker where the field is steeper
+//  - off the fit by more than max(floor, spread_factor x spread) (the floor alone on a still patch, where the field is
+//    flat): replaced by the fit in the field (field_position),
+//    still tracked; unless its disc correlation is at least trusted_ncc (a clean marker where the field is steeper
 //    than the fit: measured, in the field as found);
 //  - farther than lost_fraction x its spacing: lost (untracked, placed at the fit, searched there next frame), unless
 //    it is displaced like two neighbours or more with a clean disc (one side of a crease: the fit straddles it);
@@ -21,15 +21,17 @@ struct ConsistencyOptions {
   float floor = 0.07f;
   /// Residuals up to this x the neighbours' median residual are the field's own unevenness.
   float spread_factor = 3.f;
-  /// Where the gel around a marker is still (its neighbours displaced less than this x its radius, in median), the
-  /// spread that excuses it is measured with it left out of its neighbours' fits (0: never).
+  /// On a still patch (the neighbours displaced less than this x the radius, in median) nothing but the floor excuses
+  /// a residual (0: the spread everywhere).
   float still_fraction = 0.3f;
   /// Farther off the fit than this x the spacing: lost.
   float lost_fraction = 0.3f;
   /// A track off its fit (not far) with at least this disc correlation stays in the field (0: off).
-  float trusted_ncc = 0.f;
+  float trusted_ncc = 0.97f;
   /// A track far off its fit displaced like two neighbours or more with at least this correlation is kept (0: off).
   float crease_ncc = 0.9f;
+  /// ... displaced within this x the spacing of theirs.
+  float crease_tolerance = 0.3f;
   /// Farther than this x the spacing from its rest position: lost (0: no bound).
   float max_displacement_fraction = 1.5f;
   bool quadratic_fits = true;

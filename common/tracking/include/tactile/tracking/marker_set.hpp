@@ -55,10 +55,10 @@ struct MarkerSet {
   void build_neighbours();
   bool empty() const { return reference.empty(); }
   cv::Point2f displacement(size_t i) const { return position[i] - reference[i]; }
-  /// Installs markers at rest: positions at the reference, everything tracked, neighbour lists of `near` (and
-  /// 2 x near) markers. radius / contrast: one per marker, or empty (then `default_radius` and 0).
-  void reset(std::vector<cv::Point2f> reference, std::vector<float> radius, std::vector<float> contrast,
-             float default_radius, int near = 6);
+  /// Installs markers: their rest positions, where they are now (empty: at rest), everything tracked, neighbour
+  /// lists of `near` (and 2 x near) markers. radius / contrast: one per marker, or empty (then `default_radius`, 0).
+  void reset(std::vector<cv::Point2f> reference, std::vector<cv::Point2f> now, std::vector<float> radius,
+             std::vector<float> contrast, float default_radius, int near = 6);
   /// Appends a marker (adopted into the reference): its rest position, where it is now (tracked in this frame), its
   /// radius and contrast. The neighbour lists are rebuilt.
   void append(cv::Point2f reference, cv::Point2f now, float radius, float contrast, int near = 6);

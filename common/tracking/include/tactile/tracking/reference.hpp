@@ -7,7 +7,8 @@
 // scene). The candidates are then followed through the next frames - 1 frames, and one that moves relative to its
 // neighbours (by more than max_relative_motion spacings from their fit) is a spot of the scene and is dropped:
 // steadiness is judged against the neighbours, not absolutely, so a reference can be taken while the gel is already
-// pressed or moving. The reference is the candidates' positions in the last frame.
+// pressed or moving. A marker's reference is the mean of its finds (each taken back by the markers' common motion
+// since the first frame); the tracking goes on from its position in the last frame.
 //
 // Its quality is the number of markers against the model's count and the share of the gel their hull covers. A poor
 // reference (below min_share or min_coverage) is taken again on the next frames, up to `attempts` times; then the
@@ -27,15 +28,15 @@ struct ReferenceOptions {
   /// Frames a reference is taken over (>= 1; 1: the first frame alone).
   int frames = 3;
   /// A candidate that moves relative to its neighbours by more than this x its spacing over the frames is dropped.
-  float max_relative_motion = 0.05f;
+  float max_relative_motion = 0.02f;
   /// ... and by at least this many px (localisation noise).
-  float min_relative_motion_px = 0.6f;
+  float min_relative_motion_px = 0.3f;
   /// A reference is poor below this share of the model's markers, or of the gel's area covered by the markers' hull
   /// (widened by half a spacing).
   float min_share = 0.8f;
   float min_coverage = 0.7f;
   /// Attempts at a reference that is not poor before a poor one is used (flagged).
-  int attempts = 15;
+  int attempts = 3;
   /// Fewer markers than this is no reference at all (the attempt is repeated).
   int min_markers = 4;
   /// Search the lattice's holes with looser tests.
@@ -61,7 +62,8 @@ struct ReferenceQuality {
 };
 
 struct Reference {
-  std::vector<cv::Point2f> positions;
+  std::vector<cv::Point2f> positions;  // rest positions (the field's zero)
+  std::vector<cv::Point2f> current;    // where they are in the last reference frame (the tracking goes on from here)
   std::vector<float> radius, contrast;
   ReferenceQuality quality;
 };
@@ -89,6 +91,7 @@ class ReferenceBuilder {
   int collected_ = 0;
   int attempt_ = 0;
   std::vector<std::vector<cv::Point2f>> tracks_;  // per candidate, its position in each frame so far
+  std::vector<std::vector<uint8_t>> found_;       // and whether the strict tests found it there
   std::vector<float> radius_, contrast_;
   std::vector<int> misses_;
   Reference result_;

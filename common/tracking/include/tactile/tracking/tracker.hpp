@@ -6,6 +6,7 @@
 //   frame tracking (frame_tracking)  each marker found again near its prediction
 //   reach + fill (consistency, fill) tracks beyond the gel's reach dropped; markers not found estimated
 //   consistency (consistency.hpp)    each marker against its neighbours: outliers replaced in the field, lost tracks
+//   wide search (wide_search.hpp)    markers under a sharp tip, far from their neighbours' fit, found again
 //   adoption (adoption.hpp)          markers missing from the reference joined to it once seen steadily
 //   status                           covered / jump / implausible frames reported, never a normal field
 //
@@ -29,6 +30,7 @@
 #include "tactile/tracking/marker_model.hpp"
 #include "tactile/tracking/marker_set.hpp"
 #include "tactile/tracking/reference.hpp"
+#include "tactile/tracking/wide_search.hpp"
 
 namespace tactile::tracking {
 
@@ -55,6 +57,7 @@ struct TrackerOptions {
   ConsistencyOptions consistency;
   FillOptions fill;
   AdoptionOptions adoption;
+  WideSearchOptions wide_search;
   /// Below this share of markers found, the sensor counts as covered.
   float covered_fraction = 0.2f;
   /// Below this share found, a whole-frame search for a global shift is tried.
@@ -125,6 +128,7 @@ class MarkerTracker {
   const TrackingStats& last_stats() const { return stats_; }
   const TrackerOptions& options() const { return options_; }
   const MarkerDetector& detector() const { return localiser_; }
+  const Adoption& adoption() const { return adoption_; }
 
  private:
   bool ensure_model(const cv::Mat& grey);
@@ -148,6 +152,7 @@ class MarkerTracker {
   uint64_t reference_version_ = 0;
   uint64_t marker_set_version_ = 0;
   Adoption adoption_;
+  WideSearch wide_search_;
 };
 
 }  // namespace tactile::tracking

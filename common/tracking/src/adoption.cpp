@@ -16,6 +16,7 @@ using detail::dist;
 void AdoptionOptions::validate() const {
   const auto bad = [](const std::string& what) { throw InvalidInput("adoption options: " + what); };
   if (frames < 0 || frames > 1000) bad("frames " + std::to_string(frames) + " must be 0..1000");
+  if (still_frames < 1 || still_frames > 1000) bad("still_frames must be 1..1000");
   if (!(steady_fraction > 0.f && steady_fraction < 2.f)) bad("steady_fraction must be in (0, 2)");
   if (!(site_fraction > 0.f && site_fraction < 1.f)) bad("site_fraction must be in (0, 1)");
   if (idle_after < 1) bad("idle_after must be >= 1");
@@ -85,9 +86,10 @@ int Adoption::update(const PaddedFrame& frame, MarkerSet& set, const MarkerDetec
       const cv::Point2f at = hole.site + disp;
       const float reach = options_.site_fraction * hole.spacing;
       auto d = frame.refine(loc, at, reach, hole.radius);
-      if (std::getenv("TACTILE_ADOPT_DEBUG") && hole.site.x > 95 && hole.site.x < 125 && hole.site.y > 170 && hole.site.y < 195)
-        std::fprintf(stderr, "hole (%.1f,%.1f) at (%.1f,%.1f) -> %s %.1f %.1f rest n %zu\n", hole.site.x, hole.site.y, at.x, at.y,
-                     d ? "found" : "none", d ? d->position.x : 0.f, d ? d->position.y : 0.f, hole.rest.size());
+      if (std::getenv("TACTILE_ADOPT_DEBUG"))
+        std::fprintf(stderr, "frame %ld hole (%.1f,%.1f) at (%.1f,%.1f) still %d -> %s (%.1f,%.1f) ncc %.2f rest n %zu\n", frame_,
+                     hole.site.x, hole.site.y, at.x, at.y, still, d ? "found" : "none", d ? d->position.x : 0.f,
+                     d ? d->position.y : 0.f, d ? d->score : 0.f, hole.rest.size());
       if (d) {
         bool held = false;
         for (size_t i = 0; i < set.size() && !held; ++i) {
@@ -97,13 +99,16 @@ int Adoption::update(const PaddedFrame& frame, MarkerSet& set, const MarkerDetec
         // On a moving gel only a clean disc (moving_ncc): a spot of the scene passing the hole would do otherwise.
         if (!held && dist(rest, hole.site) <= reach && (still || d->score >= options_.moving_ncc)) {
           found = true;
+          hole.still_run = still ? hole.still_run + 1 : 0;
           hole.found = d->position;
+          hole.edge = d->edge_rays >= 20 && d->edge_rms <= 0.03f * hole.radius ? d->edge_radius : 0.f;
           hole.rest.push_back(rest);
           hole.contrast.push_back(d->contrast);
         }
       }
     }
     if (!found) {
+      hole.still_run = 0;
       hole.rest.clear();
       hole.contrast.clear();
       ++hole.misses;
@@ -115,18 +120,24 @@ int Adoption::update(const PaddedFrame& frame, MarkerSet& set, const MarkerDetec
       hole.rest.erase(hole.rest.begin());
       hole.contrast.erase(hole.contrast.begin());
     }
+    // Steady for `frames` frames; on a still gel for still_frames (there the find is its rest position, and the gel
+    // may start to move before `frames` frames pass: a hidden row seen while an object lifts off).
+    const int need = hole.still_run >= options_.still_frames ? options_.still_frames : options_.frames;
+    const size_t first = hole.rest.size() - std::min(hole.rest.size(), static_cast<size_t>(need));
     cv::Point2f mean(0, 0);
-    for (const auto& r : hole.rest) mean += r;
-    mean *= 1.f / static_cast<float>(hole.rest.size());
-    bool steady = static_cast<int>(hole.rest.size()) >= options_.frames;
-    for (const auto& r : hole.rest) steady = steady && dist(r, mean) <= options_.steady_fraction * hole.radius;
+    for (size_t k = first; k < hole.rest.size(); ++k) mean += hole.rest[k];
+    mean *= 1.f / static_cast<float>(std::max<size_t>(1, hole.rest.size() - first));
+    bool steady = static_cast<int>(hole.rest.size()) >= need;
+    for (size_t k = first; k < hole.rest.size(); ++k) {
+      steady = steady && dist(hole.rest[k], mean) <= options_.steady_fraction * hole.radius;
+    }
     if (!steady) {
       ++h;
       continue;
     }
     std::vector<float> c = hole.contrast;
     const float contrast = detail::median_of(c);
-    set.append(mean, hole.found, hole.radius, contrast, set.near);
+    set.append(mean, hole.found, hole.radius, contrast, set.near, hole.edge);
     holes_.erase(holes_.begin() + static_cast<std::ptrdiff_t>(h));
   }
   const size_t added = set.size() - before;

@@ -91,8 +91,21 @@ ConsistencyCounts check_consistency(MarkerSet& s, const ConsistencyOptions& o) {
       if (moved.size() >= 3 && detail::median_of(moved) < o.still_fraction * s.radius[i]) spread = 0.f;
     }
     s.checks[i].residual = resid[i];
+    s.checks[i].fit = fit[i];
+    s.checks[i].has_fit = true;
     s.checks[i].spread = spread;
-    if (resid[i] <= std::max(floor, o.spread_factor * spread)) continue;  // consistent (or excused)
+    if (resid[i] <= std::max(floor, o.spread_factor * spread)) {
+      // Excused by the neighbours' spread (a steep field), yet clearly off its fit with an edge of another size than
+      // its marker's: a round spot of the scene the track has taken.
+      const bool other_edge = o.excused_edge > 0.f && resid[i] > o.excused_edge_floor * s.radius[i] &&
+                              s.edge_radius[i] > 0.f && s.edge_now[i] > 0.f &&
+                              std::abs(s.edge_now[i] - s.edge_radius[i]) > o.excused_edge * s.edge_radius[i];
+      if (!other_edge) continue;  // consistent (or excused)
+      s.field_position[i] = fit[i];
+      s.checks[i].check = MarkerCheck::Replaced;
+      ++c.outliers;
+      continue;
+    }
     const bool far = resid[i] > o.lost_fraction * s.spacing[i];
     if (far && o.crease_ncc > 0.f && s.score[i] >= o.crease_ncc) {
       // One side of a crease: displaced like at least two neighbours.
@@ -108,7 +121,12 @@ ConsistencyCounts check_consistency(MarkerSet& s, const ConsistencyOptions& o) {
         continue;
       }
     }
-    if (!far && o.trusted_ncc > 0.f && s.score[i] >= o.trusted_ncc) {
+    // A clean marker where the field is steeper than the fit: its edge is a clean circle of the radius it had when
+    // it joined the reference (clutter that biases a track changes the edge it shows), or its disc correlation is
+    // high (trusted_ncc).
+    const bool own_edge = o.trusted_edge > 0.f && s.clean[i] && s.edge_radius[i] > 0.f &&
+                          std::abs(s.edge_now[i] - s.edge_radius[i]) <= o.trusted_edge * s.edge_radius[i];
+    if (!far && (own_edge || (o.trusted_ncc > 0.f && s.score[i] >= o.trusted_ncc))) {
       s.checks[i].check = MarkerCheck::Trusted;
       continue;
     }

@@ -175,8 +175,11 @@ std::vector<Candidate> detect_markers(const cv::Mat& grey, const MarkerModel& mo
     if (auto d = frame.refine(loc, p, std::max(1.f, 0.5f * b.r), b.r)) {
       if (std::hypot(d->position.x - p.x, d->position.y - p.y) > b.r) continue;
       Candidate c{*d, b.r};
+      // Its measured size within what the model expects there and within the sizes markers have (a marker merged
+      // with a dark spot of the scene is a larger blob, located off the marker's centre).
       const float r = c.radius();
       if (r < options.radius_low * expected || r > options.radius_high * expected) continue;
+      if (options.model_range && (r < model.radius_min || r > model.radius_max)) continue;
       scored.push_back(c);
     }
   }

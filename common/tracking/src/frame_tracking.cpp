@@ -40,7 +40,14 @@ struct Work {
   std::vector<cv::Point2f> found;
   std::vector<uint8_t> ok, weak;
   std::vector<float> score;
+  std::vector<uint8_t> clean;
+  std::vector<float> edge;
 };
+
+// A clean edge circle: 20 of the 24 rays or more agreeing within 0.03 radii RMS (FrameTrackingOptions::clean_*).
+bool clean_edge(const Detection& d, float r, const FrameTrackingOptions& o) {
+  return d.edge_rays >= o.clean_edge_rays && d.edge_rms <= o.clean_edge_rms * r;
+}
 
 float search_of(const MarkerSet& s, size_t i, const FrameTrackingOptions& o) {
   return std::max(1.f, o.search_fraction * s.spacing[i]);
@@ -68,6 +75,8 @@ void search(const PaddedFrame& frame, const MarkerSet& s, std::span<const cv::Po
       w.score[i] = d->score;
       w.ok[i] = 1;
       w.weak[i] = relaxed;
+      w.clean[i] = clean_edge(*d, r, o);
+      w.edge[i] = d->edge_radius;
     }
   }
 }
@@ -141,6 +150,8 @@ int grow(const PaddedFrame& frame, const MarkerSet& s, std::vector<cv::Point2f>&
       }
       w.found[i] = d->position;
       w.score[i] = d->score;
+      w.clean[i] = clean_edge(*d, s.radius[i], o);
+      w.edge[i] = d->edge_radius;
       w.ok[i] = 2;  // found this round: a neighbour from the next round on
       ++added;
     }
@@ -181,6 +192,8 @@ int from_neighbours(const PaddedFrame& frame, const MarkerSet& s, const MarkerDe
     if (!best) continue;
     w.found[i] = best->position;
     w.score[i] = best->score;
+    w.clean[i] = clean_edge(*best, s.radius[i], o);
+    w.edge[i] = best->edge_radius;
     w.ok[i] = 1;
     ++added;
   }
@@ -217,7 +230,7 @@ FrameTrackingCounts track_markers(const PaddedFrame& frame, MarkerSet& s, std::s
   s.was_tracked = s.tracked;
   std::vector<cv::Point2f> predicted(predicted_in.begin(), predicted_in.end());
   Work w{std::vector<cv::Point2f>(n), std::vector<uint8_t>(n, 0), std::vector<uint8_t>(n, 0),
-         std::vector<float>(n, 0.f)};
+         std::vector<float>(n, 0.f), std::vector<uint8_t>(n, 0), std::vector<float>(n, 0.f)};
   FrameTrackingCounts c;
   search(frame, s, predicted, loc, o, w);
   const std::vector<cv::Point2f> first = w.found;  // a weak find stays weak only where no later pass moved it
@@ -229,6 +242,8 @@ FrameTrackingCounts track_markers(const PaddedFrame& frame, MarkerSet& s, std::s
     s.tracked[i] = w.ok[i];
     s.weak[i] = w.ok[i] && w.weak[i] && w.found[i] == first[i];
     s.score[i] = w.ok[i] ? w.score[i] : 0.f;
+    s.clean[i] = w.ok[i] && w.clean[i];
+    s.edge_now[i] = w.ok[i] ? w.edge[i] : 0.f;
     if (w.ok[i]) s.position[i] = w.found[i], ++c.found;
   }
   return c;

@@ -20,11 +20,13 @@ std::string_view check_name(MarkerCheck c) {
 }
 
 void MarkerSet::reset(std::vector<cv::Point2f> ref, std::vector<cv::Point2f> now, std::vector<float> r,
-                      std::vector<float> c, float default_radius, int near) {
+                      std::vector<float> c, float default_radius, int near, std::vector<float> edge) {
   const size_t n = ref.size();
   reference = std::move(ref);
   radius = r.size() == n ? std::move(r) : std::vector<float>(n, default_radius);
   contrast = c.size() == n ? std::move(c) : std::vector<float>(n, 0.f);
+  edge_radius = edge.size() == n ? std::move(edge) : std::vector<float>(n, 0.f);
+  edge_now.assign(n, 0.f);
   position = now.size() == n ? std::move(now) : reference;
   previous = position;
   field_position = position;
@@ -32,13 +34,16 @@ void MarkerSet::reset(std::vector<cv::Point2f> ref, std::vector<cv::Point2f> now
   was_tracked.assign(n, 1);
   weak.assign(n, 0);
   score.assign(n, 1.f);
+  clean.assign(n, 0);
   checks.assign(n, {});
   this->near = near;
   build_neighbours();
 }
 
-void MarkerSet::append(cv::Point2f ref, cv::Point2f now, float r, float c, int near_count) {
+void MarkerSet::append(cv::Point2f ref, cv::Point2f now, float r, float c, int near_count, float edge) {
   reference.push_back(ref);
+  edge_radius.push_back(edge);
+  edge_now.push_back(0.f);
   radius.push_back(r);
   contrast.push_back(c);
   position.push_back(now);
@@ -48,6 +53,7 @@ void MarkerSet::append(cv::Point2f ref, cv::Point2f now, float r, float c, int n
   was_tracked.push_back(0);
   weak.push_back(0);
   score.push_back(1.f);
+  clean.push_back(0);
   checks.push_back({});
   near = near_count;
   build_neighbours();

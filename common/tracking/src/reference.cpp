@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <opencv2/imgproc.hpp>
 
 #include "local_fit.hpp"
@@ -70,6 +71,7 @@ void ReferenceBuilder::restart() {
   tracks_.clear();
   found_.clear();
   radius_.clear();
+  edge_.clear();
   contrast_.clear();
   misses_.clear();
   status_ = "taking reference";
@@ -122,17 +124,27 @@ bool ReferenceBuilder::add(const PaddedFrame& frame) {
     for (size_t i : kept) {
       // The marker's own radius (quantised: the localiser keeps tables per radius), within the model's range, and
       // its position located again with it (the blob was located at its blob scale).
-      const float r = std::max(1.f, std::round(std::clamp(all[i].radius(), model_.radius_min, model_.radius_max) * 4.f) / 4.f);
+      float r = std::max(1.f, std::round(std::clamp(all[i].radius(), model_.radius_min, model_.radius_max) * 4.f) / 4.f);
+      if (const char* e = std::getenv("TACTILE_FIXED_RADIUS")) r = static_cast<float>(std::atof(e));
       cv::Point2f p = all[i].detection.position;
       bool strict = true;
+      float edge = 0.f;
       if (auto d = frame.refine(localiser_, p, 1.f, r)) {
         p = d->position;
+        if (d->edge_rays >= 20 && d->edge_rms <= 0.03f * r) edge = d->edge_radius;
+        // A marker touched by the scene (its edge not a clean circle) would be located off its centre: left to the
+        // adoption, which takes it once it is seen clean.
+        if (options_.clean_edge_rays > 0 &&
+            !(d->edge_rays >= options_.clean_edge_rays && d->edge_rms <= options_.clean_edge_rms * r)) {
+          continue;
+        }
       } else {
         strict = false;  // followed from here, not averaged
       }
       tracks_.push_back({p});
       found_.push_back({static_cast<uint8_t>(strict)});
       radius_.push_back(r);
+      edge_.push_back(edge);
       contrast_.push_back(all[i].detection.contrast);
       misses_.push_back(0);
     }
@@ -233,6 +245,7 @@ bool ReferenceBuilder::finish() {
     r.current.push_back(tracks_[i].back());
     r.radius.push_back(radius_[i]);
     r.contrast.push_back(contrast_[i]);
+    r.edge_radius.push_back(edge_[i]);
   }
   ++attempt_;
   r.quality.markers = static_cast<int>(r.positions.size());
@@ -242,13 +255,18 @@ bool ReferenceBuilder::finish() {
   const bool few = r.quality.expected > 0 &&
                    static_cast<float>(r.quality.markers) < options_.min_share * static_cast<float>(r.quality.expected);
   r.quality.poor = few || r.quality.coverage < options_.min_coverage;
+  // Taken again only when it is far below the marks (half of them): a reference a little short is completed by the
+  // adoption, and every retry delays the first field and risks a reference taken under contact.
+  const bool retry = (r.quality.expected > 0 && static_cast<float>(r.quality.markers) <
+                                                    0.5f * options_.min_share * static_cast<float>(r.quality.expected)) ||
+                     r.quality.coverage < 0.5f * options_.min_coverage;
   restart();
   if (r.quality.markers < options_.min_markers) {
     status_ = "reference: " + std::to_string(r.quality.markers) + " steady markers, need " +
               std::to_string(options_.min_markers);
     return false;
   }
-  if (r.quality.poor && attempt_ < options_.attempts) {
+  if (retry && attempt_ < options_.attempts) {
     status_ = "reference poor (" + r.quality.summary() + "): retrying, attempt " + std::to_string(attempt_ + 1) +
               " of " + std::to_string(options_.attempts);
     return false;

@@ -204,7 +204,7 @@ TrackingStats MarkerTracker::update(const cv::Mat& image) {
 }
 
 void MarkerTracker::install(const Reference& r, const cv::Mat& marker_grey) {
-  set_.reset(r.positions, r.current, r.radius, r.contrast, model_->radius, options_.neighbours);
+  set_.reset(r.positions, r.current, r.radius, r.contrast, model_->radius, options_.neighbours, r.edge_radius);
   quality_ = r.quality;
   collecting_ = false;
   ++reference_version_;

@@ -40,12 +40,16 @@ int main(int argc, char** argv) {
     if (const char* e = std::getenv(name)) v = static_cast<std::decay_t<decltype(v)>>(std::atof(e));
   };
   env("SIM_REF_FRAMES", po.tracker.reference.frames);
+  env("SIM_CLEAN_RAYS", po.tracker.reference.clean_edge_rays);
+  env("SIM_CLEAN_RMS", po.tracker.reference.clean_edge_rms);
   env("SIM_REF_MOTION", po.tracker.reference.max_relative_motion);
   env("SIM_REF_MOTION_PX", po.tracker.reference.min_relative_motion_px);
   env("SIM_STILL", po.tracker.consistency.still_fraction);
   env("SIM_SPREAD", po.tracker.consistency.spread_factor);
   env("SIM_FLOOR", po.tracker.consistency.floor);
   env("SIM_TRUSTED", po.tracker.consistency.trusted_ncc);
+  env("SIM_TRUSTED_EDGE", po.tracker.consistency.trusted_edge);
+  env("SIM_EXCUSED_EDGE", po.tracker.consistency.excused_edge);
   env("SIM_CREASE", po.tracker.consistency.crease_ncc);
   env("SIM_CREASE_TOL", po.tracker.consistency.crease_tolerance);
   env("SIM_LOST", po.tracker.consistency.lost_fraction);
@@ -65,7 +69,7 @@ int main(int argc, char** argv) {
   const bool split = std::getenv("SIM_TRACKING_SPLIT") != nullptr;
   double se_ours = 0, se_truepos = 0, se_capless = 0;
   std::vector<float> err_by[8];  // displacement errors of the field's markers by check (3: weak finds)
-  std::vector<float> pos_err, ref_err;
+  std::vector<float> pos_err, ref_err, ref_err_initial, ref_err_adopted;
   long big_by[8] = {};
   long check_count[8] = {};
   long cells = 0;
@@ -78,6 +82,7 @@ int main(int argc, char** argv) {
       std::vector<int> match;
       std::vector<uint8_t> dumped(1000, 0);
       bool first_scored = true;
+      size_t initial_size = 0;
       for (size_t f = 0; f < ep.images.size(); ++f) {
         p.process(ep.images[f], r);
         if (static_cast<int>(f) < gen.options().lead_in_frames || !p.tracker().has_reference()) continue;
@@ -95,6 +100,7 @@ int main(int argc, char** argv) {
         }
         if (first_scored) {
           first_scored = false;
+          initial_size = ref.size();
           double q = 0;
           int m = 0, big = 0;
           for (size_t i = 0; i < ref.size(); ++i) {
@@ -114,6 +120,15 @@ int main(int argc, char** argv) {
               cv::circle(crop, at(ref[i]), 4, {0, 0, 255}, -1);
               cv::imwrite(std::string(png_dir) + "/refbad_" + std::to_string(seed) + "_" + std::to_string(i) + ".png", crop);
             }
+          }
+          if (const char* dump = std::getenv("SIM_DUMP_REF")) {
+            FILE* df = std::fopen((std::string(dump) + "_" + std::to_string(seed) + ".txt").c_str(), "w");
+            for (size_t i = 0; i < ref.size(); ++i) {
+              if (match[i] < 0) continue;
+              const auto& tr = t.marker_ref_px[static_cast<size_t>(match[i])];
+              std::fprintf(df, "%d %.3f %.3f\n", match[i], ref[i].x - tr.x, ref[i].y - tr.y);
+            }
+            std::fclose(df);
           }
           std::printf("  reference at frame %zu: %zu markers, error RMS %.3f px, %d over 0.5 px\n", f, ref.size(),
                       m ? std::sqrt(q / m) : 0.0, big);
@@ -139,6 +154,7 @@ int main(int argc, char** argv) {
           err_by[kind].push_back(e);
           pos_err.push_back(std::hypot(pos[i].x - tp.x, pos[i].y - tp.y));
           ref_err.push_back(std::hypot(ref[i].x - tr.x, ref[i].y - tr.y));
+          (i < initial_size ? ref_err_initial : ref_err_adopted).push_back(ref_err.back());
           if (e > 1.f) ++big_by[kind];
           if (e > 1.f && kind == 0 && png_dir && !dumped[i]) {
             // A crop around it, 6x: the true marker (blue), ours (red), its reference (green).
@@ -318,7 +334,9 @@ int main(int argc, char** argv) {
       for (float e : v) q += e * e;
       return v.empty() ? 0.0 : std::sqrt(q / v.size());
     };
-    std::printf("  field markers: position error RMS %.3f px, reference error RMS %.3f px\n", rms(pos_err), rms(ref_err));
+    std::printf("  field markers: position error RMS %.3f px, reference error RMS %.3f px (initial %zu: %.3f, adopted "
+                "%zu: %.3f)\n", rms(pos_err), rms(ref_err), ref_err_initial.size(), rms(ref_err_initial),
+                ref_err_adopted.size(), rms(ref_err_adopted));
     std::printf("  checks:");
     for (int k = 0; k < 8; ++k) std::printf(" %ld", check_count[k]);
     std::printf("\n");

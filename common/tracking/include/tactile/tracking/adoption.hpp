@@ -17,8 +17,9 @@
 namespace tactile::tracking {
 
 struct AdoptionOptions {
-  /// Frames in a row a hole's marker must be found (0: no adoption).
+  /// Frames in a row a hole's marker must be found (0: no adoption); on a still gel, still_frames.
   int frames = 3;
+  int still_frames = 2;
   /// Its rest estimates agree within this x its radius.
   float steady_fraction = 0.1f;
   /// ... and lie within this x the spacing of the hole's site.
@@ -58,6 +59,8 @@ class Adoption {
     std::vector<cv::Point2f> rest;  // rest estimates of the frames in a row it was found
     std::vector<float> contrast;
     cv::Point2f found{0, 0};  // where it was found in the last frame
+    float edge = 0.f;         // and its clean edge circle's radius there (0: not clean)
+    int still_run = 0;        // frames in a row it was found on a still gel
     int misses = 0;
   };
   void add_holes(const MarkerSet& set, size_t first_new);

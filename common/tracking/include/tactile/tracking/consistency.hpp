@@ -26,8 +26,14 @@ struct ConsistencyOptions {
   float still_fraction = 0.3f;
   /// Farther off the fit than this x the spacing: lost.
   float lost_fraction = 0.3f;
-  /// A track off its fit (not far) with at least this disc correlation stays in the field (0: off).
-  float trusted_ncc = 0.97f;
+  /// A track off its fit (not far) stays in the field when it shows a clean edge circle within this fraction of the
+  /// radius its edge had when it joined the reference (0: off), or correlates with its disc at trusted_ncc (0: off).
+  float trusted_edge = 0.03f;
+  float trusted_ncc = 0.f;
+  /// A track excused by the spread but off its fit by more than excused_edge_floor x the radius whose edge radius
+  /// differs from its marker's by more than this fraction is replaced (0: off).
+  float excused_edge = 0.1f;
+  float excused_edge_floor = 0.17f;
   /// A track far off its fit displaced like two neighbours or more with at least this correlation is kept (0: off).
   float crease_ncc = 0.9f;
   /// ... displaced within this x the spacing of theirs.

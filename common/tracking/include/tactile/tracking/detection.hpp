@@ -29,9 +29,11 @@ struct DetectionOptions {
   float min_response = 2.f;
   /// Two candidates closer than this x the larger radius are one blob.
   float separation = 1.2f;
-  /// With a model: blob radii searched around the expected radius, as factors.
+  /// With a model: blob radii searched around the expected radius, as factors; and (model_range) a candidate's
+  /// measured radius must lie within the model's radius range.
   float radius_low = 0.6f;
   float radius_high = 1.6f;
+  bool model_range = true;
   /// Throws InvalidInput naming the bad value.
   void validate() const;
 };

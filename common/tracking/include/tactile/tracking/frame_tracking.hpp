@@ -44,6 +44,10 @@ struct FrameTrackingOptions {
   float neighbour_ncc = 0.9f;
   /// A find needs this x the model's min_contrast (MarkerTracker sets the localiser's threshold from it).
   float min_contrast_fraction = 0.4f;
+  /// A find's edge is clean (MarkerSet::clean) with at least clean_edge_rays of 24 rays agreeing within
+  /// clean_edge_rms x the radius (RMS).
+  int clean_edge_rays = 20;
+  float clean_edge_rms = 0.03f;
   /// Quadratic local fits where the neighbours surround a marker (else affine).
   bool quadratic_fits = true;
   /// Throws InvalidInput naming the bad value.

@@ -27,6 +27,9 @@ struct MarkerCheckInfo {
   float residual = 0.f;
   /// The neighbours' own residuals (median), px: how uneven the field is there.
   float spread = 0.f;
+  /// Where the neighbours' fit puts the marker, px (valid when has_fit).
+  cv::Point2f fit{0, 0};
+  bool has_fit = false;
 };
 
 struct MarkerSet {
@@ -35,6 +38,8 @@ struct MarkerSet {
   std::vector<float> radius;           // the marker's own radius, px
   std::vector<float> contrast;         // its darkness in the reference frame, grey levels
   std::vector<float> spacing;          // distance to its nearest reference neighbour, px
+  std::vector<float> edge_radius;      // its edge circle's radius when it joined the reference (0: its edge was not
+                                       // clean then), px
   std::vector<std::vector<int>> neighbours;       // the nearest reference markers (`near` of them)
   std::vector<std::vector<int>> wide_neighbours;  // twice as many (quadratic fits)
   float median_spacing = 0.f;
@@ -47,6 +52,8 @@ struct MarkerSet {
   std::vector<uint8_t> was_tracked;         // tracked in the last frame (position - previous is a measured step)
   std::vector<uint8_t> weak;                // found by the relaxed tests only
   std::vector<float> score;                 // disc correlation of this frame's find (0: not found)
+  std::vector<uint8_t> clean;               // this frame's find shows a clean edge circle (the scene touches it not)
+  std::vector<float> edge_now;              // the radius of its edge circle, px (0: no circle found)
   std::vector<cv::Point2f> field_position;  // the position the field uses (a consistent neighbours' fit for outliers)
   std::vector<MarkerCheckInfo> checks;
 
@@ -58,10 +65,11 @@ struct MarkerSet {
   /// Installs markers: their rest positions, where they are now (empty: at rest), everything tracked, neighbour
   /// lists of `near` (and 2 x near) markers. radius / contrast: one per marker, or empty (then `default_radius`, 0).
   void reset(std::vector<cv::Point2f> reference, std::vector<cv::Point2f> now, std::vector<float> radius,
-             std::vector<float> contrast, float default_radius, int near = 6);
+             std::vector<float> contrast, float default_radius, int near = 6, std::vector<float> edge_radius = {});
   /// Appends a marker (adopted into the reference): its rest position, where it is now (tracked in this frame), its
   /// radius and contrast. The neighbour lists are rebuilt.
-  void append(cv::Point2f reference, cv::Point2f now, float radius, float contrast, int near = 6);
+  void append(cv::Point2f reference, cv::Point2f now, float radius, float contrast, int near = 6,
+              float edge_radius = 0.f);
   /// Markers whose measured position the field may use: tracked, and not replaced by their neighbours' fit.
   bool measured(size_t i) const { return tracked[i] && field_position[i] == position[i]; }
 };

@@ -11,8 +11,9 @@
 // since the first frame); the tracking goes on from its position in the last frame.
 //
 // Its quality is the number of markers against the model's count and the share of the gel their hull covers. A poor
-// reference (below min_share or min_coverage) is taken again on the next frames, up to `attempts` times; then the
-// last one is used and flagged poor (MarkerTracker reports it), never silently.
+// reference (below min_share or min_coverage) is flagged (MarkerTracker reports it), never silently used; one below
+// half of those marks (a covered sensor, a frame torn by the camera) is taken again on the next frames, up to
+// `attempts` times, before the last is used. Markers missing from a reference are adopted later (adoption.hpp).
 #include <optional>
 #include <string>
 #include <vector>
@@ -41,6 +42,10 @@ struct ReferenceOptions {
   int min_markers = 4;
   /// Search the lattice's holes with looser tests.
   bool complete = true;
+  /// A candidate whose edge is not a clean circle (at least clean_edge_rays of 24 rays agreeing, RMS at most
+  /// clean_edge_rms x its radius: the scene touches it and biases its centre) is left to the adoption (0 rays: off).
+  int clean_edge_rays = 0;
+  float clean_edge_rms = 0.03f;
   /// Candidates need this x the model's min_contrast (a marker over a darker part of the scene keeps less contrast
   /// than the calibration saw; the lattice and steadiness tests tell the scene's spots). Unless detection.min_contrast
   /// is set.
@@ -65,6 +70,7 @@ struct Reference {
   std::vector<cv::Point2f> positions;  // rest positions (the field's zero)
   std::vector<cv::Point2f> current;    // where they are in the last reference frame (the tracking goes on from here)
   std::vector<float> radius, contrast;
+  std::vector<float> edge_radius;  // the edge circle's radius where it was clean in the first frame, else 0
   ReferenceQuality quality;
 };
 
@@ -92,7 +98,7 @@ class ReferenceBuilder {
   int attempt_ = 0;
   std::vector<std::vector<cv::Point2f>> tracks_;  // per candidate, its position in each frame so far
   std::vector<std::vector<uint8_t>> found_;       // and whether the strict tests found it there
-  std::vector<float> radius_, contrast_;
+  std::vector<float> radius_, contrast_, edge_;
   std::vector<int> misses_;
   Reference result_;
   std::string status_;

@@ -97,7 +97,11 @@ int Adoption::update(const PaddedFrame& frame, MarkerSet& set, const MarkerDetec
         }
         const cv::Point2f rest = d->position - disp;
         // On a moving gel only a clean disc (moving_ncc): a spot of the scene passing the hole would do otherwise.
-        if (!held && dist(rest, hole.site) <= reach && (still || d->score >= options_.moving_ncc)) {
+        // Only a marker seen clearly: a clean edge circle (a marker merged with a dark spot of the scene, or a spot
+        // alone, is no circle of a marker's size), and on a moving gel a high disc correlation (moving_ncc).
+        const bool clean = options_.clean_edge_rays <= 0 ||
+                           (d->edge_rays >= options_.clean_edge_rays && d->edge_rms <= options_.clean_edge_rms * hole.radius);
+        if (!held && clean && dist(rest, hole.site) <= reach && (still || d->score >= options_.moving_ncc)) {
           found = true;
           hole.still_run = still ? hole.still_run + 1 : 0;
           hole.found = d->position;
@@ -137,6 +141,10 @@ int Adoption::update(const PaddedFrame& frame, MarkerSet& set, const MarkerDetec
     }
     std::vector<float> c = hole.contrast;
     const float contrast = detail::median_of(c);
+    if (std::getenv("TACTILE_ADOPT_DEBUG"))
+      std::fprintf(stderr, "adopted %zu at frame %ld: site (%.1f,%.1f) rest (%.1f,%.1f) found (%.1f,%.1f) still_run %d n %zu\n",
+                   set.size(), frame_, hole.site.x, hole.site.y, mean.x, mean.y, hole.found.x, hole.found.y, hole.still_run,
+                   hole.rest.size());
     set.append(mean, hole.found, hole.radius, contrast, set.near, hole.edge);
     holes_.erase(holes_.begin() + static_cast<std::ptrdiff_t>(h));
   }

@@ -145,4 +145,30 @@ ConsistencyCounts check_consistency(MarkerSet& s, const ConsistencyOptions& o) {
   return c;
 }
 
+int verify_far_tracks(const PaddedFrame& frame, MarkerSet& s, const MarkerDetector& loc, const ConsistencyOptions& o) {
+  int refound = 0;
+  for (size_t i = 0; i < s.size(); ++i) {
+    const MarkerCheckInfo& c = s.checks[i];
+    if (!s.tracked[i] || !c.has_fit || c.residual <= o.lost_fraction * s.spacing[i]) continue;
+    if (c.check == MarkerCheck::Kept) continue;  // one side of a crease
+    const float search = 0.3f * s.spacing[i];
+    const auto d = frame.refine(loc, c.fit, search, s.radius[i]);
+    if (!d || dist(d->position, c.fit) > search || dist(d->position, s.position[i]) < 0.25f * s.spacing[i]) continue;
+    if (!(d->edge_rays >= 20 && d->edge_rms <= 0.03f * s.radius[i])) continue;
+    bool held = false;
+    for (int jj : s.wide_neighbours[i]) {
+      const auto j = static_cast<size_t>(jj);
+      held = held || (s.tracked[j] && dist(s.position[j], d->position) < 0.5f * s.spacing[i]);
+    }
+    if (held) continue;
+    s.position[i] = s.previous[i] = s.field_position[i] = d->position;
+    s.score[i] = d->score;
+    s.clean[i] = 1;
+    s.edge_now[i] = d->edge_radius;
+    s.checks[i].check = MarkerCheck::Tracked;
+    ++refound;
+  }
+  return refound;
+}
+
 }  // namespace tactile::tracking

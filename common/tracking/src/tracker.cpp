@@ -303,6 +303,7 @@ void MarkerTracker::track(const PaddedFrame& frame) {
   fill_missing(set_, options_.fill);
   if (status == TrackingStatus::Jump) set_.previous = set_.position;  // a jump is no velocity to extrapolate
   const ConsistencyCounts cc = check_consistency(set_, options_.consistency);
+  verify_far_tracks(frame, set_, localiser_, options_.consistency);
   const int wide = status == TrackingStatus::Ok ? wide_search_.update(frame, set_, localiser_) : 0;
   const int tracked = found - cc.lost + wide;
   if (status == TrackingStatus::Ok &&

@@ -41,6 +41,7 @@ int main(int argc, char** argv) {
   };
   env("SIM_REF_FRAMES", po.tracker.reference.frames);
   env("SIM_CLEAN_RAYS", po.tracker.reference.clean_edge_rays);
+  env("SIM_SITE", po.tracker.reference.lattice.site_fraction);
   env("SIM_CLEAN_RMS", po.tracker.reference.clean_edge_rms);
   env("SIM_REF_MOTION", po.tracker.reference.max_relative_motion);
   env("SIM_REF_MOTION_PX", po.tracker.reference.min_relative_motion_px);
@@ -58,6 +59,7 @@ int main(int argc, char** argv) {
   env("SIM_ADOPT_SITE", po.tracker.adoption.site_fraction);
   env("SIM_ADOPT_STILL", po.tracker.adoption.still_fraction);
   env("SIM_ADOPT_NCC", po.tracker.adoption.moving_ncc);
+  env("SIM_ADOPT_CLEAN", po.tracker.adoption.clean_edge_rays);
   env("SIM_CONTRAST", po.tracker.tracking.min_contrast_fraction);
   env("SIM_SEARCH", po.tracker.tracking.search_fraction);
   env("SIM_GATE", po.tracker.tracking.gate_fraction);
@@ -132,6 +134,36 @@ int main(int argc, char** argv) {
           }
           std::printf("  reference at frame %zu: %zu markers, error RMS %.3f px, %d over 0.5 px\n", f, ref.size(),
                       m ? std::sqrt(q / m) : 0.0, big);
+        }
+        if (const char* fr = std::getenv("SIM_SNAP_FRAME"); fr && png_dir && std::atoi(fr) == static_cast<int>(f)) {
+          // The frame, 3x: tracks (green: within half a spacing of their marker, red: not), true markers (blue).
+          cv::Mat img;
+          cv::cvtColor(ep.images[f], img, cv::COLOR_GRAY2BGR);
+          cv::resize(img, img, {}, 3, 3, cv::INTER_CUBIC);
+          for (const auto& q : t.marker_px) cv::circle(img, q * 3, 3, {255, 0, 0}, -1);
+          const auto trk2 = p.tracker().tracked();
+          const auto pos2 = p.tracker().positions();
+          for (size_t i = 0; i < ref.size(); ++i) {
+            if (!trk2[i]) continue;
+            bool ok = match[i] >= 0 && std::hypot(pos2[i].x - t.marker_px[static_cast<size_t>(match[i])].x,
+                                                  pos2[i].y - t.marker_px[static_cast<size_t>(match[i])].y) <
+                                           0.5f * p.tracker().spacing();
+            cv::circle(img, pos2[i] * 3, 8, ok ? cv::Scalar(0, 200, 0) : cv::Scalar(0, 0, 255), 1);
+            cv::putText(img, std::to_string(i), pos2[i] * 3 + cv::Point2f(6, -6), 0, 0.3, {0, 255, 255}, 1);
+          }
+          cv::imwrite(std::string(png_dir) + "/snap_" + std::to_string(seed) + "_" + fr + ".png", img);
+        }
+        if (std::getenv("SIM_SWAPS")) {
+          const auto trk2 = p.tracker().tracked();
+          const auto pos2 = p.tracker().positions();
+          for (size_t i = 0; i < ref.size(); ++i) {
+            if (match[i] < 0 || !trk2[i]) continue;
+            const auto& tp = t.marker_px[static_cast<size_t>(match[i])];
+            const float e = std::hypot(pos2[i].x - tp.x, pos2[i].y - tp.y);
+            if (e > 0.5f * p.tracker().spacing())
+              std::printf("    swap: frame %zu marker %zu at (%.1f, %.1f), its marker at (%.1f, %.1f), check %s\n", f, i,
+                          pos2[i].x, pos2[i].y, tp.x, tp.y, std::string(check_name(p.tracker().checks()[i].check)).c_str());
+          }
         }
         const GridSpec grid = GridSpec::from_bounds(r.field.bounds, r.field.rows, r.field.cols);
         const Field truth = interpolate_field(t.marker_ref_px, t.marker_px, {}, grid);
@@ -314,8 +346,12 @@ int main(int argc, char** argv) {
   };
   if (slip) {
     uint64_t seed = 50'000;
+    const char* only = std::getenv("SIM_ONLY");
     for (int k = 0; k < per_class; ++k)
-      for (EventClass c : {EventClass::TranslationalSlip, EventClass::RotationalSlip, EventClass::Rolling}) run(c, ++seed);
+      for (EventClass c : {EventClass::TranslationalSlip, EventClass::RotationalSlip, EventClass::Rolling}) {
+        ++seed;
+        if (!only || std::strtoull(only, nullptr, 10) == seed) run(c, seed);
+      }
   } else {
     const char* only = std::getenv("SIM_ONLY");  // one seed
     for (int c = 0; c < kNumEventClasses; ++c)

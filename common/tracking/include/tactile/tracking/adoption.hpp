@@ -28,6 +28,10 @@ struct AdoptionOptions {
   /// on a moving gel a find needs a disc correlation of at least moving_ncc.
   float still_fraction = 0.3f;
   float moving_ncc = 0.8f;
+  /// A find needs a clean edge circle: at least clean_edge_rays of 24 rays agreeing within clean_edge_rms x the radius
+  /// (0 rays: not needed).
+  int clean_edge_rays = 20;
+  float clean_edge_rms = 0.03f;
   /// Holes one step beyond the lattice's edge too (a row hidden while the reference was taken).
   bool outer = true;
   /// A hole not found for this many frames in a row is searched only every 4th frame (cost).

@@ -12,6 +12,8 @@
 //  - farther than max_displacement_fraction x its spacing from its rest position: lost (no gel moves a marker that
 //    far; a track that slid down the lattice): drop_beyond_reach, before the fill stage.
 // Markers found by the relaxed tests only stay out of their neighbours' fits.
+#include "tactile/tracking/detection.hpp"
+#include "tactile/tracking/detector.hpp"
 #include "tactile/tracking/marker_set.hpp"
 
 namespace tactile::tracking {
@@ -57,5 +59,15 @@ int drop_beyond_reach(MarkerSet& set, const ConsistencyOptions& options = {});
 /// Checks the tracked markers of the set: writes field_position and checks, drops lost tracks (tracked = 0, position
 /// at the fit). Untracked markers get check Filled.
 ConsistencyCounts check_consistency(MarkerSet& set, const ConsistencyOptions& options = {});
+
+}  // namespace tactile::tracking
+
+namespace tactile::tracking {
+
+/// Tracks far off their neighbours' fit (more than lost_fraction spacings) that the spread excused (a steep field: the
+/// edge of an object pressed into the gel): a clean marker found where the fit puts it, held by no tracked neighbour,
+/// takes the track over (the track had stayed on a spot of the scene while its marker moved on). Returns how many.
+int verify_far_tracks(const PaddedFrame& frame, MarkerSet& set, const MarkerDetector& localiser,
+                      const ConsistencyOptions& options = {});
 
 }  // namespace tactile::tracking

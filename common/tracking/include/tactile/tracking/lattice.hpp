@@ -23,7 +23,7 @@ struct LatticeOptions {
   float squeeze = 0.6f;
   /// With a basis: a candidate more than this x the local spacing from its site, where its neighbours agree on the
   /// site within half that, is off the lattice (a spot of the scene). On its site: within half of it.
-  float site_fraction = 0.25f;
+  float site_fraction = 0.15f;
   /// Neighbours a marker needs (fewer: an isolated spot of the scene). Applied repeatedly until stable.
   int min_neighbours = 2;
   /// Lattice completion: a missing neighbour's site (see missing_sites) is searched within this x the local spacing.

@@ -23,7 +23,7 @@ float quantile(std::vector<float> v, double q) {
 
 // A blob seen at one place over the analysed frames.
 struct Track {
-  cv::Point2f sum{0, 0};
+  cv::Point2f sum{0, 0}, first{0, 0}, last{0, 0};
   int hits = 0;
   int last_frame = -1;
   std::vector<float> radius, contrast, score, quality;
@@ -31,16 +31,22 @@ struct Track {
   cv::Point2f mean() const { return sum * (1.f / static_cast<float>(std::max(1, hits))); }
 };
 
-void add_to_tracks(std::vector<Track>& tracks, const Candidate& c, int frame) {
+// A blob joins the track whose last position lies within `reach` px: a marker moves little from one analysed frame to
+// the next (a gripper closing on it: a px or two), a spot of a scene moving behind a clear gel moves on.
+void add_to_tracks(std::vector<Track>& tracks, const Candidate& c, int frame, float reach) {
   const cv::Point2f p = c.detection.position;
   Track* best = nullptr;
-  float bd = std::max(2.f, 0.6f * c.scale);
+  float bd = std::clamp(0.6f * c.scale, 1.5f, reach);
   for (auto& t : tracks) {
     if (t.last_frame == frame) continue;
-    const float d = dist(t.mean(), p);
+    const float d = dist(t.last, p);
     if (d < bd) bd = d, best = &t;
   }
-  if (!best) best = &tracks.emplace_back();
+  if (!best) {
+    best = &tracks.emplace_back();
+    best->first = p;
+  }
+  best->last = p;
   best->sum += p;
   ++best->hits;
   best->last_frame = frame;
@@ -115,16 +121,38 @@ Selection select_markers(const std::vector<cv::Mat>& images, Polarity pol, const
   const float rmin = o.min_radius > 0.f ? o.min_radius : 1.5f * std::max(1.f, static_cast<float>(size.width) / 640.f);
   const float rmax = o.max_radius > 0.f ? o.max_radius : static_cast<float>(std::min(size.width, size.height)) / 12.f;
   const MarkerDetector loc(o.localiser);
+  const float reach = 3.f * std::max(1.f, static_cast<float>(size.width) / 320.f);
   std::vector<Track> tracks;
   for (size_t f = 0; f < images.size(); ++f) {
     const auto blobs = find_blobs(images[f], rmin, std::max(rmin, rmax), loc, o.detection);
     out.info.blobs += static_cast<int>(blobs.size());
-    for (const auto& b : blobs) add_to_tracks(tracks, b, static_cast<int>(f));
+    for (const auto& b : blobs) add_to_tracks(tracks, b, static_cast<int>(f), reach);
   }
   const int need = std::max(1, static_cast<int>(std::ceil(o.min_support * static_cast<float>(images.size()) - 1e-3f)));
-  std::vector<Candidate> cand;
+  // Supported tracks whose motion over the frames agrees with their neighbours' (the median of the 6 nearest): a
+  // spot of a scene sliding behind the gel moves on its own, markers move with the gel around them.
+  std::vector<const Track*> kept_tracks;
   for (const auto& t : tracks) {
-    if (t.hits >= need) cand.push_back(as_candidate(t));
+    if (t.hits >= need) kept_tracks.push_back(&t);
+  }
+  std::vector<Candidate> cand;
+  const float own = 2.f * std::max(1.f, static_cast<float>(size.width) / 320.f);
+  for (const Track* t : kept_tracks) {
+    const cv::Point2f moved = t->last - t->first;
+    std::vector<std::pair<float, const Track*>> near;
+    for (const Track* u : kept_tracks) {
+      if (u != t) near.emplace_back(dist(u->first, t->first), u);
+    }
+    const size_t k = std::min<size_t>(6, near.size());
+    std::partial_sort(near.begin(), near.begin() + static_cast<std::ptrdiff_t>(k), near.end(),
+                      [](const auto& a, const auto& b) { return a.first < b.first; });
+    std::vector<float> xs, ys;
+    for (size_t q = 0; q < k; ++q) {
+      const cv::Point2f m = near[q].second->last - near[q].second->first;
+      xs.push_back(m.x), ys.push_back(m.y);
+    }
+    const cv::Point2f typical = k ? cv::Point2f(quantile(xs, 0.5), quantile(ys, 0.5)) : cv::Point2f(0, 0);
+    if (dist(moved, typical) <= own) cand.push_back(as_candidate(*t));
   }
   out.info.candidates = static_cast<int>(cand.size());
   if (cand.size() < static_cast<size_t>(std::max(2, o.min_markers))) return out;
@@ -190,7 +218,7 @@ Selection select_markers(const std::vector<cv::Mat>& images, Polarity pol, const
     std::vector<PaddedFrame> frames;
     for (const auto& img : images) frames.emplace_back(img, r_hi);
     for (const auto& site : missing_sites(markers, spacing_at, size, 0.f, o.lattice)) {
-      const float r = r_at(site), reach = o.lattice.completion_reach * spacing_at(site);
+      const float r = r_at(site), reach_px = o.lattice.completion_reach * spacing_at(site);
       // Only holes inside the lattice (two markers or more within 1.3 spacings; a site beyond its edge has one): the
       // looser tests would take spots of the scene beyond it.
       int around = 0;
@@ -198,11 +226,11 @@ Selection select_markers(const std::vector<cv::Mat>& images, Polarity pol, const
       if (around < 2) continue;
       std::vector<Track> found;
       for (size_t f = 0; f < images.size(); ++f) {
-        if (auto d = frames[f].refine(relaxed, site, reach, r)) {
-          if (dist(d->position, site) > reach) continue;
+        if (auto d = frames[f].refine(relaxed, site, reach_px, r)) {
+          if (dist(d->position, site) > reach_px) continue;
           Candidate c{*d, r};
           if (c.radius() < 0.6f * r || c.radius() > 1.6f * r) continue;
-          add_to_tracks(found, c, static_cast<int>(f));
+          add_to_tracks(found, c, static_cast<int>(f), reach_px);
         }
       }
       for (const auto& t : found) {
@@ -239,7 +267,8 @@ Selection select_markers(const std::vector<cv::Mat>& images, Polarity pol, const
   return out;
 }
 
-// The markers' convex hull, each vertex moved half a local spacing away from the hull's centre, inside the image.
+// The markers' convex hull, each vertex moved half a local spacing away from the hull's centre (onto the image's border
+// where the markers reach within a spacing of it), inside the image.
 GelRegion gel_of(const std::vector<cv::Point2f>& sites, const MarkerModel& m) {
   GelRegion g;
   if (sites.size() < 3) return g;
@@ -252,9 +281,19 @@ GelRegion gel_of(const std::vector<cv::Point2f>& sites, const MarkerModel& m) {
   for (const auto& p : hull) {
     const cv::Point2f d = p - c;
     const float n = std::max(1e-3f, std::hypot(d.x, d.y));
-    const cv::Point2f q = p + d * (0.5f * m.spacing_at(p) / n);
+    const float s = m.spacing_at(p);
+    cv::Point2f q = p + d * (0.5f * s / n);
+    // Markers within a spacing of the image's border: the gel runs on past it (a GelSight's grid fills the view, the
+    // markers cut by the border are the gel's too).
+    if (p.x < s) q.x = 0.f;
+    if (p.y < s) q.y = 0.f;
+    if (p.x > w - s) q.x = w;
+    if (p.y > h - s) q.y = h;
     g.polygon.emplace_back(std::clamp(q.x, 0.f, w), std::clamp(q.y, 0.f, h));
   }
+  std::vector<cv::Point2f> convex;
+  cv::convexHull(g.polygon, convex);
+  g.polygon = convex;
   return g;
 }
 

@@ -38,6 +38,7 @@ int drop_beyond_reach(MarkerSet& s, const ConsistencyOptions& o) {
 }
 
 ConsistencyCounts check_consistency(MarkerSet& s, const ConsistencyOptions& o) {
+  o.validate();
   const size_t n = s.size();
   ConsistencyCounts c;
   s.field_position = s.position;

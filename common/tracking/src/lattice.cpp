@@ -187,18 +187,21 @@ std::vector<SiteFit> site_fits(const std::vector<cv::Point2f>& p, const std::arr
   const float det = b[0].x * b[1].y - b[0].y * b[1].x;
   if (std::abs(det) < 1e-6f) return out;
   const float i00 = b[1].y / det, i01 = -b[1].x / det, i10 = -b[0].y / det, i11 = b[0].x / det;
-  std::vector<float> xs, ys, ds;
+  std::vector<float> xs, ys, ds, fr;
   for (size_t i = 0; i < p.size(); ++i) {
     const float reach = 1.6f * spacing_at(p[i]);
     xs.clear();
     ys.clear();
+    fr.clear();
     for (size_t j = 0; j < p.size(); ++j) {
       const cv::Point2f d = p[i] - p[j];
       if (j == i || std::hypot(d.x, d.y) > reach) continue;
-      const float u = std::round(i00 * d.x + i01 * d.y), v = std::round(i10 * d.x + i11 * d.y);
+      const float fu = i00 * d.x + i01 * d.y, fv = i10 * d.x + i11 * d.y;
+      const float u = std::round(fu), v = std::round(fv);
       if ((u == 0.f && v == 0.f) || std::abs(u) > 2.f || std::abs(v) > 2.f) continue;
       const cv::Point2f q = p[j] + u * b[0] + v * b[1];
       xs.push_back(q.x), ys.push_back(q.y);
+      fr.push_back(std::max(std::abs(fu - u), std::abs(fv - v)));
     }
     SiteFit& f = out[i];
     f.votes = static_cast<int>(xs.size());
@@ -209,6 +212,7 @@ std::vector<SiteFit> site_fits(const std::vector<cv::Point2f>& p, const std::arr
     ds.clear();
     for (size_t k = 0; k < xs.size(); ++k) ds.push_back(dist({xs[k], ys[k]}, f.site));
     f.agreement = median_of(ds);
+    f.between = median_of(fr);
   }
   return out;
 }
@@ -234,7 +238,8 @@ std::vector<size_t> select_on_lattice(const std::vector<Candidate>& c, const Spa
       const float si = spacing_at(all[i]);
       const bool sure = fits[i].votes >= 3 && fits[i].agreement <= 0.5f * o.site_fraction * si;
       on_site[i] = sure && fits[i].residual <= 0.5f * o.site_fraction * si;
-      off_site[i] = sure && fits[i].residual > o.site_fraction * si;
+      off_site[i] = (sure && fits[i].residual > o.site_fraction * si) ||
+                    (o.max_between > 0.f && !in_row[i] && fits[i].votes >= 3 && fits[i].between > o.max_between);
     }
   }
   std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) {

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <opencv2/imgproc.hpp>
 
@@ -16,6 +17,7 @@ void ReferenceOptions::validate() const {
   const auto bad = [](const std::string& w) { throw InvalidInput("reference options: " + w); };
   if (frames < 1 || frames > 1000) bad("frames " + std::to_string(frames) + " must be 1..1000");
   if (!(max_relative_motion > 0.f && max_relative_motion < 1.f)) bad("max_relative_motion must be in (0, 1)");
+  if (!(moving_relative_motion > 0.f && moving_relative_motion < 1.f)) bad("moving_relative_motion must be in (0, 1)");
   if (!(min_relative_motion_px >= 0.f && std::isfinite(min_relative_motion_px))) {
     bad("min_relative_motion_px must be >= 0");
   }
@@ -155,6 +157,7 @@ bool ReferenceBuilder::add(const PaddedFrame& frame) {
       return o;
     }();
     const MarkerDetector loc(lo);
+    int missed = 0;
     for (size_t i = 0; i < tracks_.size(); ++i) {
       const cv::Point2f last = tracks_[i].back();
       const float search = std::max(1.f, 0.25f * spacing_at(last));
@@ -168,7 +171,15 @@ bool ReferenceBuilder::add(const PaddedFrame& frame) {
         tracks_[i].push_back(last);
         found_[i].push_back(0);
         ++misses_[i];
+        ++missed;
       }
+    }
+    // A third of the candidates lost in one frame: the view changed at once (an object pressed in, the sensor
+    // knocked). The reference starts again from this frame rather than from the state before it.
+    if (3 * missed > static_cast<int>(tracks_.size())) {
+      restart();
+      status_ = "taking reference (the markers moved at once: starting again)";
+      return add(frame);
     }
   }
   ++collected_;
@@ -186,6 +197,9 @@ bool ReferenceBuilder::finish() {
   std::vector<uint8_t> keep(n, 1);
   for (size_t i = 0; i < n; ++i) {
     if (misses_[i] * 3 > static_cast<int>(frames)) keep[i] = 0;  // missed in more than a third
+    if (std::getenv("TACTILE_REF_DEBUG") && !keep[i])
+      std::fprintf(stderr, "reference: dropped (%.1f, %.1f): missed in %d of %zu frames\n", tracks_[i][0].x,
+                   tracks_[i][0].y, misses_[i], frames);
   }
   if (frames > 1) {
     std::vector<std::vector<int>> near(n);
@@ -201,9 +215,7 @@ bool ReferenceBuilder::finish() {
     std::vector<cv::Point2f> pts, vals;
     for (size_t i = 0; i < n; ++i) {
       if (!keep[i]) continue;
-      const float limit = std::max(options_.min_relative_motion_px,
-                                   options_.max_relative_motion * model_.spacing_at(tracks_[i][0]));
-      float worst = 0.f;
+      float worst = 0.f, moved = 0.f;
       for (size_t f = 1; f < frames; ++f) {
         pts.clear();
         vals.clear();
@@ -215,8 +227,18 @@ bool ReferenceBuilder::finish() {
         cv::Point2f fit(0, 0);
         if (!pts.empty()) detail::affine_at(tracks_[i][0], pts, vals, fit);
         worst = std::max(worst, dist(tracks_[i][f] - tracks_[i][0], fit));
+        moved = std::max(moved, std::hypot(fit.x, fit.y));
       }
+      // Where the gel around it stands, a marker keeps to its neighbours within localisation noise; where a press is
+      // going on the field is not affine over a few spacings, and markers depart from their neighbours' fit by more.
+      const float s = model_.spacing_at(tracks_[i][0]);
+      const float limit = std::max(options_.min_relative_motion_px,
+                                   (moved > options_.min_relative_motion_px ? options_.moving_relative_motion
+                                                                            : options_.max_relative_motion) * s);
       if (worst > limit) keep[i] = 0;
+      if (std::getenv("TACTILE_REF_DEBUG") && !keep[i])
+        std::fprintf(stderr, "reference: dropped (%.1f, %.1f): moved %.2f px from its neighbours' fit (limit %.2f)\n",
+                     tracks_[i][0].x, tracks_[i][0].y, worst, limit);
     }
   }
   // The kept candidates' median motion since the first frame, per frame: averaging a moving gel's frames would blur
@@ -241,7 +263,11 @@ bool ReferenceBuilder::finish() {
       sum += tracks_[i][f] - motion[f] + motion.back();
       ++k;
     }
-    r.positions.push_back(k > 0 ? sum * (1.f / static_cast<float>(k)) : tracks_[i].back());
+    cv::Point2f rest = k > 0 ? sum * (1.f / static_cast<float>(k)) : tracks_[i].back();
+    // A marker that moved otherwise than the common motion (a press going on under it): its last position (an
+    // average over a moving patch would be neither where it was nor where it is).
+    if (dist(rest, tracks_[i].back()) > 0.3f) rest = tracks_[i].back();
+    r.positions.push_back(rest);
     r.current.push_back(tracks_[i].back());
     r.radius.push_back(radius_[i]);
     r.contrast.push_back(contrast_[i]);

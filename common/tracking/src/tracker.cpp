@@ -306,12 +306,12 @@ void MarkerTracker::track(const PaddedFrame& frame) {
   verify_far_tracks(frame, set_, localiser_, options_.consistency);
   const int wide = status == TrackingStatus::Ok ? wide_search_.update(frame, set_, localiser_) : 0;
   const int tracked = found - cc.lost + wide;
+  const int unlike = counts.gated + cc.lost + beyond;
   if (status == TrackingStatus::Ok &&
-      static_cast<float>(counts.gated + cc.lost + beyond) > options_.implausible_fraction * static_cast<float>(found)) {
+      static_cast<float>(unlike) > options_.implausible_fraction * static_cast<float>(counts.found)) {
     // Most finds disagree with their neighbours: not the motion of a gel (a frame torn by the camera, a flash).
     status = TrackingStatus::Implausible;
-    message = std::to_string(counts.gated + cc.lost + beyond) + " of " + std::to_string(found) +
-              " markers moved unlike their neighbours";
+    message = std::to_string(unlike) + " of " + std::to_string(counts.found) + " markers moved unlike their neighbours";
   }
   if (status == TrackingStatus::Ok && adoption_.update(frame, set_, localiser_) > 0) {
     ++marker_set_version_;

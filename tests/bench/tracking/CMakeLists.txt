@@ -15,3 +15,10 @@ endif()
 if(TARGET tactile::sim)
   tactile_executable(sim_tracking SOURCES sim_tracking.cpp DEPS tactile::tracking tactile::sim opencv_imgcodecs)
 endif()
+# The tracker on real footage (run by hand: bin/real_tracking fingervision|gelsight ..., see the file).
+find_package(OpenCV QUIET COMPONENTS features2d video)
+if(TARGET opencv_features2d AND TARGET opencv_video)
+  tactile_executable(real_tracking SOURCES real_tracking.cpp
+                     DEPS tactile::tracking opencv_features2d opencv_video opencv_videoio opencv_imgcodecs yaml-cpp)
+  target_compile_definitions(real_tracking PRIVATE TACTILE_SOURCE_DIR_DEFAULT="${PROJECT_SOURCE_DIR}")
+endif()

@@ -60,6 +60,7 @@ int main(int argc, char** argv) {
   env("SIM_ADOPT_STILL", po.tracker.adoption.still_fraction);
   env("SIM_ADOPT_NCC", po.tracker.adoption.moving_ncc);
   env("SIM_ADOPT_CLEAN", po.tracker.adoption.clean_edge_rays);
+  env("SIM_ADOPT_RMS", po.tracker.adoption.clean_edge_rms);
   env("SIM_CONTRAST", po.tracker.tracking.min_contrast_fraction);
   env("SIM_SEARCH", po.tracker.tracking.search_fraction);
   env("SIM_GATE", po.tracker.tracking.gate_fraction);

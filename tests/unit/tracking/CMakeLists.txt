@@ -7,7 +7,9 @@ tactile_add_test(tracking_interpolate_checked_test
                  LIBS tactile::tracking Eigen3::Eigen LABELS unit TIMEOUT 120)
 target_compile_options(tracking_interpolate_checked_test PRIVATE -UNDEBUG)
 tactile_add_test(tracking_visualize_test SOURCES test_visualize.cpp LIBS tactile::tracking LABELS unit TIMEOUT 60)
-# tracking_tracker_test: rewritten for the stages (see below)
+tactile_add_test(tracking_localise_test SOURCES test_localise.cpp LIBS tactile::tracking LABELS unit TIMEOUT 60)
+tactile_add_test(tracking_stages_test SOURCES test_stages.cpp LIBS tactile::tracking LABELS unit TIMEOUT 120)
+tactile_add_test(tracking_tracker_test SOURCES test_tracker.cpp LIBS tactile::tracking LABELS unit TIMEOUT 120)
 tactile_add_test(tracking_kernels_test SOURCES test_kernels.cpp LIBS tactile::tracking Eigen3::Eigen LABELS unit TIMEOUT 60)
 if(TARGET tactile::sim)
   tactile_add_test(tracking_sim_acceptance_test SOURCES test_sim_acceptance.cpp LIBS tactile::tracking tactile::sim

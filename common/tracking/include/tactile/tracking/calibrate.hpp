@@ -2,8 +2,9 @@
 // Calibration: a sensor's marker model measured from its frames (marker_model.hpp).
 //
 // For each polarity (dark, then bright markers): blobs of any size from 1.5 px to a twelfth of the image are found on
-// each analysed frame (find_blobs); blobs found at one place in at least min_support of the frames are candidates (a
-// scene moving behind a clear gel does not stay); the marker radius is the mode of the candidates' radii (weighted by
+// each analysed frame (find_blobs) and followed from frame to frame (within 3 px at 320x240); those found in at least
+// min_support of the frames whose motion agrees with their neighbours' are candidates (a spot of a scene moving
+// behind a clear gel moves on its own; markers move with the gel); the marker radius is the mode of the candidates' radii (weighted by
 // how marker-like each is); the candidates of about that radius that form a lattice (select_on_lattice) are the
 // markers, with the radius fitted over the image (perspective) and the selection repeated at the local radius and
 // spacing; sites where the lattice misses a neighbour are searched with looser tests (markers over a dark part of the

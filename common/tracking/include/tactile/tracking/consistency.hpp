@@ -11,7 +11,8 @@
 //    it is displaced like two neighbours or more with a clean disc (one side of a crease: the fit straddles it);
 //  - farther than max_displacement_fraction x its spacing from its rest position: lost (no gel moves a marker that
 //    far; a track that slid down the lattice): drop_beyond_reach, before the fill stage.
-// Markers found by the relaxed tests only stay out of their neighbours' fits.
+// The fits leave out the markers found by the relaxed tests only. (A track far off bends its neighbours' fits too, so
+// they may be replaced beside it; robust fits were tried and made the fields of steep contacts worse.)
 #include "tactile/tracking/detection.hpp"
 #include "tactile/tracking/detector.hpp"
 #include "tactile/tracking/marker_set.hpp"

@@ -24,6 +24,9 @@ struct LatticeOptions {
   /// With a basis: a candidate more than this x the local spacing from its site, where its neighbours agree on the
   /// site within half that, is off the lattice (a spot of the scene). On its site: within half of it.
   float site_fraction = 0.15f;
+  /// With a basis: a candidate in no row of equal steps that lies between lattice steps from its neighbours by more
+  /// than this (SiteFit::between) is a spot of the scene (a cell's centre; a dome's rim bends the lattice by less).
+  float max_between = 0.42f;
   /// Neighbours a marker needs (fewer: an isolated spot of the scene). Applied repeatedly until stable.
   int min_neighbours = 2;
   /// Lattice completion: a missing neighbour's site (see missing_sites) is searched within this x the local spacing.
@@ -63,6 +66,9 @@ struct SiteFit {
   float residual = 0.f;   // distance of the point from its site, px
   float agreement = 0.f;  // median distance of the predictions from the site, px (large where the lattice bends)
   int votes = 0;          // predictions
+  /// The median over the neighbours of how far the point lies between lattice steps from them (the larger fractional
+  /// part of its offset in the basis: 0 on a site, 0.5 at a square cell's centre).
+  float between = 0.f;
 };
 std::vector<SiteFit> site_fits(const std::vector<cv::Point2f>& points, const std::array<cv::Point2f, 2>& basis,
                                const SpacingAt& spacing_at);

@@ -30,6 +30,8 @@ struct ReferenceOptions {
   int frames = 3;
   /// A candidate that moves relative to its neighbours by more than this x its spacing over the frames is dropped.
   float max_relative_motion = 0.02f;
+  /// ... on a moving gel (its neighbours' fit moved more than min_relative_motion_px), by more than this x its spacing.
+  float moving_relative_motion = 0.1f;
   /// ... and by at least this many px (localisation noise).
   float min_relative_motion_px = 0.3f;
   /// A reference is poor below this share of the model's markers, or of the gel's area covered by the markers' hull

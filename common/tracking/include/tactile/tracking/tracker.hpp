@@ -65,7 +65,7 @@ struct TrackerOptions {
   /// A median step above this x the median spacing is a Jump.
   float jump_fraction = 0.4f;
   /// More than this share of the found markers stepping beyond gate_fraction spacings from their neighbours' steps,
-  /// or lost by the consistency check: Implausible.
+  /// lost by the consistency check, or beyond the gel's reach: Implausible.
   float implausible_fraction = 0.5f;
   /// Neighbours per marker in the local fits.
   int neighbours = 6;

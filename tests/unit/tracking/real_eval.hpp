@@ -1,0 +1,255 @@
+#pragma once
+// Tracking scored on real footage (../shared/data/real, see its README): the FingerVision clip against the hand-marked
+// marker positions of tests/fixtures/real/, and GelSight Mini videos against independent references: OpenCV's blob
+// detector (how many markers a frame holds) and OpenCV's pyramidal Lucas-Kanade optical flow (how the markers move).
+// Shared by the tests (test_real_footage.cpp) and the benchmark (bin/real_tracking).
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <numeric>
+#include <opencv2/features2d.hpp>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/video/tracking.hpp>
+#include <opencv2/videoio.hpp>
+#include <string>
+#include <vector>
+
+#include "tactile/core/error.hpp"
+#include "tactile/tracking/pipeline.hpp"
+
+namespace tactile::tracking::real {
+
+/// Where the real footage is: $TACTILE_REAL_DATA, else ../shared/data/real beside the source tree; empty if neither.
+inline std::string data_dir() {
+  if (const char* e = std::getenv("TACTILE_REAL_DATA")) return e;
+  for (const char* base : {static_cast<const char*>(std::getenv("TACTILE_SOURCE_DIR")), TACTILE_SOURCE_DIR_DEFAULT}) {
+    if (!base) continue;
+    const auto p = std::filesystem::path(base) / ".." / "shared" / "data" / "real";
+    if (std::filesystem::is_directory(p)) return std::filesystem::weakly_canonical(p).string();
+  }
+  return {};
+}
+
+/// How a clip is altered before tracking: as recorded, upscaled to twice its size, mirrored left-right.
+enum class Transform { None, Upscale, Mirror };
+inline const char* transform_name(Transform t) {
+  return t == Transform::Upscale ? "upscaled x2" : t == Transform::Mirror ? "mirrored" : "as recorded";
+}
+inline cv::Mat apply(const cv::Mat& f, Transform t) {
+  cv::Mat out;
+  if (t == Transform::Upscale) {
+    cv::resize(f, out, {}, 2.0, 2.0, cv::INTER_LINEAR);
+  } else if (t == Transform::Mirror) {
+    cv::flip(f, out, 1);
+  } else {
+    out = f;
+  }
+  return out;
+}
+inline cv::Point2f apply(cv::Point2f p, Transform t, cv::Size original) {
+  if (t == Transform::Upscale) return {2.f * p.x + 0.5f, 2.f * p.y + 0.5f};  // pixel centres: (x + 0.5) 2 - 0.5
+  if (t == Transform::Mirror) return {static_cast<float>(original.width - 1) - p.x, p.y};
+  return p;
+}
+
+/// Every frame of a video (BGR as decoded), at most `limit` (0: all). Throws IoError if it cannot be read.
+inline std::vector<cv::Mat> read_video(const std::string& path, size_t limit = 0) {
+  cv::VideoCapture cap(path);
+  if (!cap.isOpened()) throw IoError("cannot open video " + path);
+  std::vector<cv::Mat> frames;
+  cv::Mat f;
+  while ((limit == 0 || frames.size() < limit) && cap.read(f) && !f.empty()) frames.push_back(f.clone());
+  if (frames.empty()) throw IoError("video " + path + " holds no frames");
+  return frames;
+}
+
+/// The hand-marked frames of a fixture file.
+struct MarkedFrame {
+  int index = 0;
+  std::vector<cv::Point2f> markers;
+};
+inline std::vector<MarkedFrame> read_fixture(const std::string& path) {
+  const YAML::Node root = YAML::LoadFile(path);
+  std::vector<MarkedFrame> out;
+  for (const auto& f : root["frames"]) {
+    MarkedFrame m;
+    m.index = f["index"].as<int>();
+    for (const auto& p : f["markers"]) m.markers.emplace_back(p[0].as<float>(), p[1].as<float>());
+    out.push_back(std::move(m));
+  }
+  return out;
+}
+
+/// One pass of a pipeline over a clip: per frame the status, the field's largest value and the inner grid's mean
+/// field; per reference marker whether it was tracked in each frame; the positions at chosen frames.
+struct Run {
+  std::vector<TrackingStatus> status;
+  std::vector<float> largest;
+  std::vector<cv::Point2f> inner_mean;  // mean (dx, dy) of the cells of the inner half of the grid
+  cv::Rect2f inner;                     // those cells' extent in the image, px
+  std::vector<std::vector<uint8_t>> tracked;  // [frame][marker] (empty rows before the reference)
+  std::vector<cv::Point2f> reference;         // the reference markers (as of the last frame; adopted ones appended)
+  std::vector<cv::Point2f> first_positions;   // the markers' positions in the first frame with a reference
+  int reference_frame = -1;                    // the first frame with a reference
+  ReferenceQuality quality;
+  std::vector<std::vector<cv::Point2f>> positions_at;  // positions at each frame of `keep`
+  std::vector<std::vector<uint8_t>> tracked_at;
+};
+
+inline Run run(const std::vector<cv::Mat>& frames, const PipelineOptions& options, const std::vector<int>& keep = {}) {
+  Pipeline p(options);
+  Run out;
+  FrameResult r;
+  out.positions_at.resize(keep.size());
+  out.tracked_at.resize(keep.size());
+  for (size_t f = 0; f < frames.size(); ++f) {
+    p.process(frames[f], r);
+    const auto& t = p.tracker();
+    out.status.push_back(r.stats.status);
+    const bool measured = t.has_reference() && r.stats.status != TrackingStatus::NoReference &&
+                          r.stats.status != TrackingStatus::BadInput;
+    if (measured && out.reference_frame < 0) {
+      out.reference_frame = static_cast<int>(f);
+      out.quality = r.stats.reference;
+      out.first_positions.assign(t.positions().begin(), t.positions().end());
+    }
+    float big = 0.f;
+    cv::Point2f mean(0, 0);
+    int cells = 0;
+    for (int rr = 0; rr < r.field.rows; ++rr) {
+      for (int c = 0; c < r.field.cols; ++c) {
+        big = std::max(big, std::hypot(r.field.x(rr, c), r.field.y(rr, c)));
+        if (rr >= r.field.rows / 4 && rr < 3 * r.field.rows / 4 && c >= r.field.cols / 4 && c < 3 * r.field.cols / 4) {
+          mean += cv::Point2f(r.field.x(rr, c), r.field.y(rr, c));
+          ++cells;
+        }
+      }
+    }
+    if (measured && out.inner.area() == 0) {
+      const GridSpec g = GridSpec::from_bounds(r.field.bounds, r.field.rows, r.field.cols);
+      const cv::Point2f a = g.point(r.field.rows / 4, r.field.cols / 4);
+      const cv::Point2f b = g.point(3 * r.field.rows / 4 - 1, 3 * r.field.cols / 4 - 1);
+      out.inner = cv::Rect2f(a, b);
+    }
+    out.largest.push_back(measured ? big : 0.f);
+    out.inner_mean.push_back(measured && cells ? mean * (1.f / static_cast<float>(cells)) : cv::Point2f(0, 0));
+    out.tracked.emplace_back(measured ? std::vector<uint8_t>(t.tracked().begin(), t.tracked().end())
+                                      : std::vector<uint8_t>{});
+    for (size_t k = 0; k < keep.size(); ++k) {
+      if (keep[k] == static_cast<int>(f)) {
+        out.positions_at[k].assign(t.positions().begin(), t.positions().end());
+        out.tracked_at[k].assign(t.tracked().begin(), t.tracked().end());
+      }
+    }
+  }
+  out.reference.assign(p.tracker().reference().begin(), p.tracker().reference().end());
+  return out;
+}
+
+/// For each mark, the reference marker whose tracked position in that frame lies within tol px (-1: none).
+inline std::vector<int> match_marks(const std::vector<cv::Point2f>& marks, const std::vector<cv::Point2f>& positions,
+                                    const std::vector<uint8_t>& tracked, float tol) {
+  std::vector<int> m(marks.size(), -1);
+  for (size_t k = 0; k < marks.size(); ++k) {
+    float best = tol;
+    for (size_t i = 0; i < positions.size(); ++i) {
+      if (i < tracked.size() && !tracked[i]) continue;
+      const float d = std::hypot(positions[i].x - marks[k].x, positions[i].y - marks[k].y);
+      if (d < best) best = d, m[k] = static_cast<int>(i);
+    }
+  }
+  return m;
+}
+
+/// OpenCV's blob detector, set for dark round blobs of 1.6..15 px radius at 320x240 (scaled with the width): the
+/// independent count of markers in a frame.
+inline std::vector<cv::KeyPoint> opencv_blobs(const cv::Mat& frame) {
+  cv::Mat grey;
+  if (frame.channels() == 3) {
+    cv::cvtColor(frame, grey, cv::COLOR_BGR2GRAY);
+  } else {
+    grey = frame;
+  }
+  const double k = grey.cols / 320.0;
+  cv::SimpleBlobDetector::Params p;
+  p.filterByColor = true;
+  p.blobColor = 0;
+  p.minThreshold = 10;
+  p.maxThreshold = 220;
+  p.thresholdStep = 10;
+  p.filterByArea = true;
+  p.minArea = static_cast<float>(8.0 * k * k);
+  p.maxArea = static_cast<float>(700.0 * k * k);
+  p.filterByCircularity = true;
+  p.minCircularity = 0.7f;
+  p.filterByConvexity = true;
+  p.minConvexity = 0.85f;
+  p.filterByInertia = true;
+  p.minInertiaRatio = 0.5f;
+  p.minDistBetweenBlobs = static_cast<float>(4.0 * k);
+  std::vector<cv::KeyPoint> kp;
+  cv::SimpleBlobDetector::create(p)->detect(grey, kp);
+  return kp;
+}
+
+/// Pearson's correlation of two series (0 when either is constant).
+inline double pearson(const std::vector<double>& a, const std::vector<double>& b) {
+  const size_t n = std::min(a.size(), b.size());
+  if (n < 3) return 0.0;
+  const double ma = std::accumulate(a.begin(), a.begin() + static_cast<long>(n), 0.0) / static_cast<double>(n);
+  const double mb = std::accumulate(b.begin(), b.begin() + static_cast<long>(n), 0.0) / static_cast<double>(n);
+  double sab = 0, saa = 0, sbb = 0;
+  for (size_t i = 0; i < n; ++i) {
+    sab += (a[i] - ma) * (b[i] - mb), saa += (a[i] - ma) * (a[i] - ma), sbb += (b[i] - mb) * (b[i] - mb);
+  }
+  return saa > 0 && sbb > 0 ? sab / std::sqrt(saa * sbb) : 0.0;
+}
+
+/// A region's mean marker motion by pyramidal Lucas-Kanade from frame `from` on: the blobs OpenCV's detector finds in
+/// that frame inside `region`, followed frame to frame; per frame the mean displacement of those still followed (0
+/// before `from`).
+inline std::vector<cv::Point2f> lucas_kanade_mean(const std::vector<cv::Mat>& frames, int from, cv::Rect2f region) {
+  std::vector<cv::Point2f> out(frames.size(), cv::Point2f(0, 0));
+  if (from < 0 || static_cast<size_t>(from) >= frames.size()) return out;
+  const auto grey = [](const cv::Mat& f) {
+    cv::Mat g;
+    if (f.channels() == 3) {
+      cv::cvtColor(f, g, cv::COLOR_BGR2GRAY);
+    } else {
+      g = f;
+    }
+    return g;
+  };
+  cv::Mat prev = grey(frames[static_cast<size_t>(from)]);
+  std::vector<cv::Point2f> start, pts;
+  for (const auto& k : opencv_blobs(frames[static_cast<size_t>(from)])) {
+    if (region.contains(k.pt)) start.push_back(k.pt);
+  }
+  pts = start;
+  std::vector<uint8_t> alive(start.size(), 1);
+  const int win = 2 * static_cast<int>(std::lround(10.0 * prev.cols / 320.0)) + 1;
+  for (size_t f = static_cast<size_t>(from) + 1; f < frames.size() && !pts.empty(); ++f) {
+    const cv::Mat cur = grey(frames[f]);
+    std::vector<cv::Point2f> next;
+    std::vector<uint8_t> st;
+    std::vector<float> err;
+    cv::calcOpticalFlowPyrLK(prev, cur, pts, next, st, err, cv::Size(win, win), 3);
+    cv::Point2f sum(0, 0);
+    int n = 0;
+    for (size_t i = 0; i < pts.size(); ++i) {
+      alive[i] = alive[i] && st[i];
+      if (!alive[i]) continue;
+      sum += next[i] - start[i];
+      ++n;
+    }
+    out[f] = n ? sum * (1.f / static_cast<float>(n)) : out[f - 1];
+    pts = next;
+    prev = cur;
+  }
+  return out;
+}
+
+}  // namespace tactile::tracking::real

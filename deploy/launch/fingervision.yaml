@@ -12,13 +12,16 @@ args:
   sensor: left
   source: "v4l2:/dev/video0,width=640,height=480,fps=30"
   models: models
+  # The markers of this sensor: a profile written by `tactile calibrate` (path or name), or auto (measured
+  # on the first frames).
+  profile: auto
 processes:
   - name: camera
     command: tactile-camera
     args: [--sensor, "${sensor}=${source}"]
   - name: displacement
     command: tactile-displacement
-    args: [--sensor, "${sensor}"]
+    args: [--sensor, "${sensor}", --sensor-profile, "${profile}"]
   - name: classifier
     command: tactile-classifier
     args: [--sensor, "${sensor}", --model, "${models}/lstm.tnn"]

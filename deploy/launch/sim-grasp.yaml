@@ -19,7 +19,7 @@ processes:
     args: [--sensor, "left=sim-live", --sensor, "right=sim-live", --size, "${size}"]
   - name: displacement
     command: tactile-displacement
-    args: [--sensor, "left,right"]
+    args: [--sensor, "left,right", --sensor-profile, fingervision-sim-640]
   - name: classifier
     command: tactile-classifier
     args: [--sensor, "left,right", --model, "${models}/lstm.tnn"]

@@ -27,7 +27,7 @@ int main(int argc, char** argv) {
     std::vector<std::string> profiles;
     app.add_option("--sensor-profile", profiles,
                    "sensor profile (YAML path or name, see tactile calibrate), for all sensors or as SENSOR=PROFILE; "
-                   "repeat per sensor (default: the markers are measured on each sensor's first frames)");
+                   "repeat per sensor; 'auto' (the default) measures the markers on the sensor's first frames");
     app.add_option("--stale-after", c.stale_after_s, "Diagnostics STALE after this long without an image, s")
         ->capture_default_str();
     app.add_option("--diagnostics-period", diag_ms, "ms between Diagnostics reports")->capture_default_str()
@@ -42,10 +42,12 @@ int main(int argc, char** argv) {
     if (!sensors.empty()) c.sensors = sensors;
     for (const auto& p : profiles) {
       const auto eq = p.find('=');
+      const std::string name = eq == std::string::npos ? p : p.substr(eq + 1);
+      if (name == "auto") continue;
       if (eq == std::string::npos) {
-        c.profile = tactile::tracking::load_profile(p);
+        c.profile = tactile::tracking::load_profile(name);
       } else {
-        c.sensor_profiles[p.substr(0, eq)] = tactile::tracking::load_profile(p.substr(eq + 1));
+        c.sensor_profiles[p.substr(0, eq)] = tactile::tracking::load_profile(name);
       }
     }
     c.diagnostics_period = std::chrono::milliseconds(diag_ms);

@@ -18,6 +18,7 @@ void ReferenceOptions::validate() const {
   if (frames < 1 || frames > 1000) bad("frames " + std::to_string(frames) + " must be 1..1000");
   if (!(max_relative_motion > 0.f && max_relative_motion < 1.f)) bad("max_relative_motion must be in (0, 1)");
   if (!(moving_relative_motion > 0.f && moving_relative_motion < 1.f)) bad("moving_relative_motion must be in (0, 1)");
+  if (!(moving_motion_fraction >= 0.f && moving_motion_fraction <= 10.f)) bad("moving_motion_fraction must be in [0, 10]");
   if (!(min_relative_motion_px >= 0.f && std::isfinite(min_relative_motion_px))) {
     bad("min_relative_motion_px must be >= 0");
   }
@@ -232,9 +233,9 @@ bool ReferenceBuilder::finish() {
       // Where the gel around it stands, a marker keeps to its neighbours within localisation noise; where a press is
       // going on the field is not affine over a few spacings, and markers depart from their neighbours' fit by more.
       const float s = model_.spacing_at(tracks_[i][0]);
-      const float limit = std::max(options_.min_relative_motion_px,
-                                   (moved > options_.min_relative_motion_px ? options_.moving_relative_motion
-                                                                            : options_.max_relative_motion) * s);
+      float limit = std::max(options_.min_relative_motion_px, options_.max_relative_motion * s);
+      if (moved > options_.min_relative_motion_px)
+        limit = std::max(limit, std::min(options_.moving_motion_fraction * moved, options_.moving_relative_motion * s));
       if (worst > limit) keep[i] = 0;
       if (std::getenv("TACTILE_REF_DEBUG") && !keep[i])
         std::fprintf(stderr, "reference: dropped (%.1f, %.1f): moved %.2f px from its neighbours' fit (limit %.2f)\n",

@@ -27,6 +27,8 @@ PipelineOptions options_for(const std::string& profile) {
   if (profile != "auto") o.profile = load_profile(profile);
   if (const char* e = std::getenv("REAL_CAL_FRAMES")) o.tracker.calibration_frames = std::atoi(e);
   if (const char* e = std::getenv("REAL_ADOPT_RAYS")) o.tracker.adoption.clean_edge_rays = std::atoi(e);
+  if (const char* e = std::getenv("REAL_REF_MOVING_FRAC")) o.tracker.reference.moving_motion_fraction = static_cast<float>(std::atof(e));
+  if (const char* e = std::getenv("REAL_REF_MOVING")) o.tracker.reference.moving_relative_motion = static_cast<float>(std::atof(e));
   if (const char* e = std::getenv("REAL_ADOPT_RMS")) o.tracker.adoption.clean_edge_rms = static_cast<float>(std::atof(e));
   return o;
 }

@@ -45,6 +45,8 @@ int main(int argc, char** argv) {
   env("SIM_CLEAN_RMS", po.tracker.reference.clean_edge_rms);
   env("SIM_REF_MOTION", po.tracker.reference.max_relative_motion);
   env("SIM_REF_MOTION_PX", po.tracker.reference.min_relative_motion_px);
+  env("SIM_REF_MOVING", po.tracker.reference.moving_relative_motion);
+  env("SIM_REF_MOVING_FRAC", po.tracker.reference.moving_motion_fraction);
   env("SIM_STILL", po.tracker.consistency.still_fraction);
   env("SIM_SPREAD", po.tracker.consistency.spread_factor);
   env("SIM_FLOOR", po.tracker.consistency.floor);

@@ -14,6 +14,7 @@
 #include "tactile/dds/qos.hpp"
 #include "tactile/services/displacement.hpp"
 #include "tactile/sim/episode.hpp"
+#include "tactile/tracking/profile.hpp"
 
 using namespace tactile;
 using namespace std::chrono_literals;
@@ -46,6 +47,7 @@ TEST(DisplacementService, ImagesInFieldsOutCommandsAndDiagnostics) {
   c.hsv_rate_hz = 1000;  // every frame, to see it
   c.stale_after_s = 0.5;
   c.diagnostics_period = 100ms;
+  c.profile = tracking::load_profile("fingervision-sim-320");  // as deployed: no calibration on the first frames
   services::DisplacementService service(p, c);
 
   std::mutex m;
@@ -82,7 +84,7 @@ TEST(DisplacementService, ImagesInFieldsOutCommandsAndDiagnostics) {
   ASSERT_TRUE(wait_until([&] { return service.counters("a").frames >= 30; })) << service.counters("a").frames;
   {
     const auto k = service.counters("a");
-    EXPECT_GE(k.fields, 15u);  // 10 reference frames give no field
+    EXPECT_GE(k.fields, 20u);  // the reference frames give no field
     EXPECT_GT(k.expected, 100u);
     EXPECT_GE(k.tracked, k.expected - 10);
   }
@@ -113,8 +115,8 @@ TEST(DisplacementService, ImagesInFieldsOutCommandsAndDiagnostics) {
   ASSERT_TRUE(wait_until([&] { return service.counters("a").fields >= fields_before + 5; }));
   EXPECT_EQ(service.counters("a").status, tracking::TrackingStatus::Ok);
 
-  // Re-reference by command: the next 10 frames take the reference (no fields but for the last), then
-  // fields resume.
+  // Re-reference by command: the next frames take the reference (no fields but for the last), then fields
+  // resume.
   tactile_msgs::msg::Command cmd;
   cmd.target("displacement");
   cmd.sensor("a");
@@ -126,7 +128,11 @@ TEST(DisplacementService, ImagesInFieldsOutCommandsAndDiagnostics) {
   const uint64_t f0 = service.counters("a").fields;
   for (size_t i = 35; i < 45; ++i) send(ep.images[i]);
   ASSERT_TRUE(wait_until([&] { return service.counters("a").frames >= 46; }));
-  EXPECT_LE(service.counters("a").fields, f0 + 1);  // the frame completing the reference gives a field
+  const auto ref_frames = static_cast<uint64_t>(c.pipeline.tracker.reference.frames);
+  ASSERT_LT(ref_frames, 10u);
+  // The frame completing the reference gives a field, and so do the frames after it.
+  EXPECT_LE(service.counters("a").fields, f0 + 10 - ref_frames + 1);
+  EXPECT_GE(service.counters("a").fields, f0 + 10 - ref_frames - 1);
   for (size_t i = 45; i < 50; ++i) send(ep.images[i]);
   ASSERT_TRUE(wait_until([&] { return service.counters("a").fields >= f0 + 3; }));
 

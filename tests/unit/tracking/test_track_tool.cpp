@@ -41,13 +41,13 @@ TEST(TrackTool, TracksAWorstCaseVideoIntoTheAuthorsCsv) {
   EXPECT_EQ(rows, 1800);  // 900 dX then 900 dY
   // 3 episodes of 60 frames: one column per frame.
   EXPECT_EQ(std::count(header.begin(), header.end(), ','), 180);
-  // The marker set is never lost: every frame after the reference reports ok / jump, never covered.
+  // The marker set is never lost: the summary counts no covered frame.
   std::ifstream l(log);
   std::stringstream ss;
   ss << l.rdbuf();
   const std::string text = ss.str();
-  EXPECT_EQ(text.find(" covered "), std::string::npos);
-  EXPECT_NE(text.find("180 frames"), std::string::npos) << text.substr(text.size() > 300 ? text.size() - 300 : 0);
+  EXPECT_NE(text.find("180 frames:"), std::string::npos) << text.substr(text.size() > 300 ? text.size() - 300 : 0);
+  EXPECT_NE(text.find(" covered 0,"), std::string::npos) << text.substr(text.size() > 300 ? text.size() - 300 : 0);
 }
 
 TEST(TrackTool, ErrorsHaveExitCodes) {

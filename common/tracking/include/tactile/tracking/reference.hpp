@@ -30,7 +30,10 @@ struct ReferenceOptions {
   int frames = 3;
   /// A candidate that moves relative to its neighbours by more than this x its spacing over the frames is dropped.
   float max_relative_motion = 0.02f;
-  /// ... on a moving gel (its neighbours' fit moved more than min_relative_motion_px), by more than this x its spacing.
+  /// On a moving gel (its neighbours' fit moved more than min_relative_motion_px) a field is not affine over a few
+  /// spacings: the limit grows to moving_motion_fraction x the neighbours' motion, up to moving_relative_motion x
+  /// its spacing.
+  float moving_motion_fraction = 1.f;
   float moving_relative_motion = 0.1f;
   /// ... and by at least this many px (localisation noise).
   float min_relative_motion_px = 0.3f;

@@ -19,6 +19,8 @@ void AdoptionOptions::validate() const {
   if (still_frames < 1 || still_frames > 1000) bad("still_frames must be 1..1000");
   if (!(steady_fraction > 0.f && steady_fraction < 2.f)) bad("steady_fraction must be in (0, 2)");
   if (!(site_fraction > 0.f && site_fraction < 1.f)) bad("site_fraction must be in (0, 1)");
+  if (!(moving_site_fraction > 0.f && moving_site_fraction <= site_fraction))
+    bad("moving_site_fraction must be in (0, site_fraction]");
   if (idle_after < 1) bad("idle_after must be >= 1");
 }
 
@@ -101,7 +103,8 @@ int Adoption::update(const PaddedFrame& frame, MarkerSet& set, const MarkerDetec
         // alone, is no circle of a marker's size), and on a moving gel a high disc correlation (moving_ncc).
         const bool clean = options_.clean_edge_rays <= 0 ||
                            (d->edge_rays >= options_.clean_edge_rays && d->edge_rms <= options_.clean_edge_rms * hole.radius);
-        if (!held && clean && dist(rest, hole.site) <= reach && (still || d->score >= options_.moving_ncc)) {
+        const float allowed = still ? reach : options_.moving_site_fraction * hole.spacing;
+        if (!held && clean && dist(rest, hole.site) <= allowed && (still || d->score >= options_.moving_ncc)) {
           found = true;
           hole.still_run = still ? hole.still_run + 1 : 0;
           hole.found = d->position;

@@ -77,7 +77,8 @@ td::Level level_of(tracking::TrackingStatus s) {
     case tracking::TrackingStatus::Ok: return td::Level::Ok;
     case tracking::TrackingStatus::NoReference:
     case tracking::TrackingStatus::Covered:
-    case tracking::TrackingStatus::Jump: return td::Level::Warn;
+    case tracking::TrackingStatus::Jump:
+    case tracking::TrackingStatus::Implausible: return td::Level::Warn;
     case tracking::TrackingStatus::BadInput: return td::Level::Error;
   }
   return td::Level::Error;
@@ -104,12 +105,20 @@ void DisplacementService::process_image(Sensor& sensor, const sensor_msgs::msg::
   if (st.status == tracking::TrackingStatus::BadInput) ++c.bad_input;
   if (st.status == tracking::TrackingStatus::Covered) ++c.covered;
   if (st.status == tracking::TrackingStatus::Jump) ++c.jumps;
+  if (st.status == tracking::TrackingStatus::Implausible) ++c.implausible;
+  c.reference_markers = static_cast<uint32_t>(st.reference.markers);
+  c.reference_coverage_permille = static_cast<uint32_t>(std::lround(1000.0 * st.reference.coverage));
+  c.reference_poor = st.reference.poor;
   status = std::string(tracking::status_name(st.status));
   if (!st.message.empty()) status += ": " + st.message;
   level = level_of(st.status);
   if (st.status == tracking::TrackingStatus::BadInput || st.status == tracking::TrackingStatus::NoReference) {
     return;  // nothing measured
   }
+  status += "; reference " + st.reference.summary();
+  if (st.reference.poor && level == td::Level::Ok) level = td::Level::Warn;  // flagged, never silently used
+  // A jump of the whole marker set between frames or a physically absurd field is reported, not published as a field.
+  if (st.status == tracking::TrackingStatus::Jump || st.status == tracking::TrackingStatus::Implausible) return;
   td::FieldMeta meta;
   meta.sensor = sensor.name;
   meta.frame_id = m.header().frame_id();
@@ -181,8 +190,12 @@ DisplacementService::DisplacementService(td::Participant& participant, Displacem
       const auto& c = sp->counters;
       return std::vector<std::pair<std::string, uint64_t>>{
           {"frames", c.frames},         {"fields", c.fields},   {"bad_input", c.bad_input},
-          {"covered", c.covered},       {"jumps", c.jumps},     {"rereferences", c.rereferences},
-          {"markers_tracked", c.tracked}, {"markers_filled", c.filled}, {"markers_expected", c.expected}};
+          {"covered", c.covered},       {"jumps", c.jumps},     {"implausible", c.implausible},
+          {"rereferences", c.rereferences},
+          {"markers_tracked", c.tracked}, {"markers_filled", c.filled}, {"markers_expected", c.expected},
+          {"reference_markers", c.reference_markers},
+          {"reference_coverage_permille", c.reference_coverage_permille},
+          {"reference_poor", c.reference_poor ? 1u : 0u}};
     });
     sensors_.push_back(std::move(s));
   }

@@ -45,63 +45,30 @@ void save_reference_picture(const std::string& name, const cv::Mat& frame, const
   cv::imwrite(std::string(dir) + "/" + name + ".png", img);
 }
 
+// The stretches of the clip where nothing touches the gel (by eye).
+const std::vector<std::pair<int, int>> kUntouched = {{0, 1600}, {2700, 2931}};
+
 int fingervision(real::Transform tf, const std::string& profile) {
-  const std::string root = real::data_dir();
   const auto marks = real::read_fixture(std::string(TACTILE_SOURCE_DIR_DEFAULT) +
                                         "/tests/fixtures/real/fingervision-cam1_0002.yaml");
-  std::vector<cv::Mat> frames = real::read_video(root + "/fingervision/cam1_0002.m4v");
+  std::vector<cv::Mat> frames = real::read_video(real::data_dir() + "/fingervision/cam1_0002.m4v");
   const cv::Size original = frames.front().size();
   for (auto& f : frames) f = real::apply(f, tf);
-  std::vector<int> keep;
-  for (const auto& m : marks) keep.push_back(m.index);
-  const real::Run run = real::run(frames, options_for(profile), keep);
-  const float scale = tf == real::Transform::Upscale ? 2.f : 1.f;
+  const auto s = real::score_fingervision(frames, marks, tf, original, options_for(profile), kUntouched);
   std::printf("FingerVision clip %s (%dx%d), %s: reference at frame %d, %s\n", real::transform_name(tf),
-              frames.front().cols, frames.front().rows, profile.c_str(), run.reference_frame,
-              run.quality.summary().c_str());
-  // The reference against the marks of the first marked frame after it (the gel untouched: at rest).
-  std::vector<int> held;
-  for (size_t k = 0; k < marks.size(); ++k) {
-    if (marks[k].index <= run.reference_frame) continue;
-    std::vector<cv::Point2f> m;
-    for (const auto& p : marks[k].markers) m.push_back(real::apply(p, tf, original));
-    const auto by_ref = real::match_marks(m, run.reference, {}, 2.f * scale);
-    const auto by_track = real::match_marks(m, run.positions_at[k], run.tracked_at[k], 2.f * scale);
-    const int in_ref = static_cast<int>(std::count_if(by_ref.begin(), by_ref.end(), [](int i) { return i >= 0; }));
-    const int tracked = static_cast<int>(std::count_if(by_track.begin(), by_track.end(), [](int i) { return i >= 0; }));
-    std::printf("  frame %d: %zu marked, %d in the reference, %d tracked there (within %.0f px)\n", marks[k].index,
-                m.size(), in_ref, tracked, 2.f * scale);
-    if (held.empty()) held = by_ref;
+              frames.front().cols, frames.front().rows, profile.c_str(), s.reference_frame, s.quality.summary().c_str());
+  for (const auto& m : s.marked) {
+    std::printf("  frame %d: %zu marked, %d in the reference, %d tracked there\n", m.index, m.marked, m.in_reference,
+                m.tracked);
   }
-  save_reference_picture(std::string("fingervision_") + (tf == real::Transform::Upscale ? "upscaled" : tf == real::Transform::Mirror ? "mirrored" : "recorded"),
-                         frames[static_cast<size_t>(run.reference_frame)], run.reference);
-  // Tracked share of each marked marker the reference holds.
-  int steady = 0, n = 0;
-  for (int i : held) {
-    if (i < 0) continue;
-    ++n;
-    int frames_with = 0, tracked = 0;
-    for (const auto& row : run.tracked) {
-      if (row.size() <= static_cast<size_t>(i)) continue;
-      ++frames_with;
-      tracked += row[static_cast<size_t>(i)];
-    }
-    steady += frames_with && tracked >= 0.95 * frames_with;
+  if (s.reference_frame >= 0) {
+    save_reference_picture(std::string("fingervision_") + (tf == real::Transform::Upscale ? "upscaled"
+                                                           : tf == real::Transform::Mirror ? "mirrored" : "recorded"),
+                           frames[static_cast<size_t>(s.reference_frame)], s.reference);
   }
-  float largest = 0.f;
-  for (float v : run.largest) largest = std::max(largest, v);
-  // Drift of the inner grid's mean field where nothing touches the gel.
-  float drift = 0.f;
-  for (const auto& [a, b] : std::vector<std::pair<int, int>>{{run.reference_frame, 1600}, {2700, 2931}}) {
-    for (int f = std::max(a, 0); f <= b && f < static_cast<int>(run.inner_mean.size()); ++f) {
-      drift = std::max(drift, std::hypot(run.inner_mean[static_cast<size_t>(f)].x, run.inner_mean[static_cast<size_t>(f)].y));
-    }
-  }
-  int ok = 0;
-  for (auto s : run.status) ok += s == TrackingStatus::Ok;
   std::printf("  %d of %d marked markers tracked in >= 95 %% of the frames; largest field value %.2f px; inner grid "
-              "drift while untouched %.2f px; %d of %zu frames ok\n",
-              steady, n, largest, drift, ok, run.status.size());
+              "drift while untouched %.2f px; %d of %d frames ok\n",
+              s.steady, s.held, s.largest, s.drift, s.ok_frames, s.frames);
   std::printf("  (targets: >= 23 in the reference, >= 90 %% tracked so, no field value above 40 px, drift < 1.5 px)\n");
   return 0;
 }
@@ -116,58 +83,29 @@ int gelsight(const std::string& dir, const std::string& profile) {
   int recall_ok = 0, motion_videos = 0, motion_ok = 0;
   std::vector<double> recalls;
   for (const auto& v : videos) {
-    const auto frames = real::read_video(v);
-    // Two passes: the first finds when the reference is taken, the second keeps the positions a second later.
-    const real::Run first = real::run(frames, o, {});
-    const int keep_at = std::min(static_cast<int>(frames.size()) - 1, std::max(0, first.reference_frame) + 25);
-    const real::Run run = real::run(frames, o, {keep_at});
     const std::string name = std::filesystem::path(v).stem().string();
-    if (run.reference_frame < 0) {
+    const auto s = real::score_gelsight(real::read_video(v), o);
+    recalls.push_back(s.recall);
+    if (s.reference_frame < 0) {
       std::printf("%-48s no reference\n", name.c_str());
-      recalls.push_back(0);
       continue;
     }
-    // The markers OpenCV's blob detector finds a second after the reference was taken, against the tracker's markers
-    // there (the reference as it stands then: markers that moved too fast while it was taken are adopted into it).
-    const int at = std::min(static_cast<int>(frames.size()) - 1, run.reference_frame + 25);
-    const cv::Mat& ref_frame = frames[static_cast<size_t>(at)];
-    const auto blobs = real::opencv_blobs(ref_frame);
-    std::vector<cv::Point2f> bp;
-    for (const auto& k : blobs) bp.push_back(k.pt);
-    const auto& pos = run.positions_at.front();
-    const auto m = real::match_marks(bp, pos, {}, 4.f);
-    const int held = static_cast<int>(std::count_if(m.begin(), m.end(), [](int i) { return i >= 0; }));
-    const double recall = blobs.empty() ? 1.0 : static_cast<double>(held) / static_cast<double>(blobs.size());
-    recalls.push_back(recall);
-    recall_ok += recall >= 0.9;
-    save_reference_picture("gelsight_" + name, ref_frame, pos);
-    // The inner grid's mean field against Lucas-Kanade's mean flow of the blobs in the same region.
-    const auto lk = real::lucas_kanade_mean(frames, run.reference_frame, run.inner);
+    recall_ok += s.recall >= 0.9;
+    motion_videos += s.moving();
+    motion_ok += s.follows();
+    save_reference_picture("gelsight_" + name, s.frame, s.positions);
     std::string axes;
-    bool moving = false, all_ok = true;
     for (int a = 0; a < 2; ++a) {
-      std::vector<double> ours, theirs;
-      for (size_t f = static_cast<size_t>(run.reference_frame); f < frames.size(); ++f) {
-        ours.push_back(a ? run.inner_mean[f].y : run.inner_mean[f].x);
-        theirs.push_back(a ? lk[f].y : lk[f].x);
-      }
-      const auto [lo, hi] = std::minmax_element(theirs.begin(), theirs.end());
-      const double range = theirs.empty() ? 0.0 : *hi - *lo;
       char b[64];
-      if (range > 0.3) {
-        const double r = real::pearson(ours, theirs);
-        moving = true;
-        all_ok = all_ok && r >= 0.9;
-        std::snprintf(b, sizeof b, " %s r %.3f (range %.1f px)", a ? "y" : "x", r, range);
+      if (s.range[a] > 0.3) {
+        std::snprintf(b, sizeof b, " %s r %.3f (range %.1f px)", a ? "y" : "x", s.r[a], s.range[a]);
       } else {
-        std::snprintf(b, sizeof b, " %s still (%.2f px)", a ? "y" : "x", range);
+        std::snprintf(b, sizeof b, " %s still (%.2f px)", a ? "y" : "x", s.range[a]);
       }
       axes += b;
     }
-    motion_videos += moving;
-    motion_ok += moving && all_ok;
     std::printf("%-48s %3zu frames, reference %2zu markers, blobs %2zu, held %2d (%.0f %%);%s\n", name.c_str(),
-                frames.size(), run.reference.size(), blobs.size(), held, 100.0 * recall, axes.c_str());
+                s.frames, s.reference_markers, s.blobs, s.held, 100.0 * s.recall, axes.c_str());
   }
   std::sort(recalls.begin(), recalls.end());
   std::printf("%zu videos: the reference holds >= 90 %% of the blobs in %d (%.1f %%; target >= 95 %%), median %.1f %%; "

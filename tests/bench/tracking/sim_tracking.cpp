@@ -59,6 +59,7 @@ int main(int argc, char** argv) {
   env("SIM_ADOPT_FRAMES", po.tracker.adoption.frames);
   env("SIM_ADOPT_STEADY", po.tracker.adoption.steady_fraction);
   env("SIM_ADOPT_SITE", po.tracker.adoption.site_fraction);
+  env("SIM_ADOPT_MOVING_SITE", po.tracker.adoption.moving_site_fraction);
   env("SIM_ADOPT_STILL", po.tracker.adoption.still_fraction);
   env("SIM_ADOPT_NCC", po.tracker.adoption.moving_ncc);
   env("SIM_ADOPT_CLEAN", po.tracker.adoption.clean_edge_rays);
@@ -81,6 +82,17 @@ int main(int argc, char** argv) {
   const auto run = [&](EventClass c, uint64_t seed) {
     const auto ep = gen.generate(c, seed);
     const eval::Score s = eval::run_pipeline(ep, gen.options().lead_in_frames, po);
+    if (std::getenv("SIM_PRINT_MODEL")) {  // the marker model the tracker used (calibrated or the profile's)
+      Pipeline p(po);
+      FrameResult r;
+      for (size_t f = 0; f < ep.images.size() && !p.tracker().model(); ++f) p.process(ep.images[f], r);
+      if (const auto& m = p.tracker().model()) {
+        std::printf("seed %llu model: spacing %.2f radius %.2f, %zu sites, gel", static_cast<unsigned long long>(seed),
+                    m->spacing, m->radius, m->sites.size());
+        for (const auto& q : m->gel.polygon) std::printf(" (%.0f,%.0f)", q.x, q.y);
+        std::printf("\n");
+      }
+    }
     if (split) {
       Pipeline p(po);
       FrameResult r;

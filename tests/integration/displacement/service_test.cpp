@@ -8,6 +8,8 @@
 #include <thread>
 #include <vector>
 
+#include <opencv2/imgproc.hpp>
+
 #include "tactile/dds/convert.hpp"
 #include "tactile/dds/naming.hpp"
 #include "tactile/dds/pubsub.hpp"
@@ -135,6 +137,27 @@ TEST(DisplacementService, ImagesInFieldsOutCommandsAndDiagnostics) {
   EXPECT_GE(service.counters("a").fields, f0 + 10 - ref_frames - 1);
   for (size_t i = 45; i < 50; ++i) send(ep.images[i]);
   ASSERT_TRUE(wait_until([&] { return service.counters("a").fields >= f0 + 3; }));
+  ASSERT_TRUE(wait_until([&] { return service.counters("a").frames >= 51; }));
+
+  // The whole image shifted by half a marker spacing from one frame to the next (a knocked camera): a jump,
+  // reported and counted, no field published for it.
+  {
+    const auto k = service.counters("a");
+    EXPECT_GT(k.reference_markers, 100u);
+    EXPECT_GT(k.reference_coverage_permille, 500u);
+    EXPECT_FALSE(k.reference_poor);
+    cv::Mat shifted;
+    const cv::Mat t = (cv::Mat_<double>(2, 3) << 1, 0, 9, 0, 1, 0);
+    cv::warpAffine(ep.images[50], shifted, t, ep.images[50].size(), cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+    send(shifted);
+    ASSERT_TRUE(wait_until([&] { return service.counters("a").frames >= 52; }));
+    const auto after = service.counters("a");
+    EXPECT_TRUE(after.status == tracking::TrackingStatus::Jump ||
+                after.status == tracking::TrackingStatus::Implausible)
+        << tracking::status_name(after.status);
+    EXPECT_EQ(after.jumps + after.implausible, k.jumps + k.implausible + 1);
+    EXPECT_EQ(after.fields, k.fields);
+  }
 
   // Sensor b never got an image: STALE; sensor a reports its marker counts.
   ASSERT_TRUE(wait_until([&] {
@@ -143,7 +166,9 @@ TEST(DisplacementService, ImagesInFieldsOutCommandsAndDiagnostics) {
     for (const auto& d : diags) {
       if (d.process() == "displacement" && d.sensor() == "b" && d.level() == 3) b_stale = true;
       if (d.process() == "displacement" && d.sensor() == "a") {
-        for (const auto& k : d.counters()) a_counts = a_counts || (k.name() == "markers_expected" && k.value() > 100);
+        for (const auto& k : d.counters()) {
+          a_counts = a_counts || (k.name() == "reference_markers" && k.value() > 100);
+        }
       }
     }
     return b_stale && a_counts;

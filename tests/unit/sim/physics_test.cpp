@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 
 #include "field_metrics.hpp"
 #include "tactile/sim/episode.hpp"
@@ -119,11 +120,14 @@ TEST(SimPhysics, NoncontactStaysAtTheRealSensorNoiseFloor) {
     }
   }
   const double mean = sum / n;
-  // Real FingerVision (fv_raspi): mean |d| 0.07-0.10 px, per-frame max 0.4-1.0 px.
-  EXPECT_GT(mean, 0.065);
-  EXPECT_LT(mean, 0.105);
-  EXPECT_GT(peak, 0.25);
-  EXPECT_LT(peak, 1.5);
+  // The gel's own jitter, before any camera or tracker: below what a tracker measures on a real FingerVision at rest
+  // (fv_raspi: mean |d| 0.07-0.10 px, per-frame max 0.4-1.0 px), which adds the camera's noise through the tracker;
+  // SimRegression.NoncontactFieldsAtTheRealSensorNoiseFloor holds the whole pipeline's fields to that floor.
+  std::printf("noncontact truth: mean |d| %.3f px, largest %.2f px\n", mean, peak);
+  EXPECT_GT(mean, 0.02);
+  EXPECT_LT(mean, 0.05);
+  EXPECT_GT(peak, 0.08);
+  EXPECT_LT(peak, 1.0);
 }
 
 TEST(SimPhysics, NoiseFloorScalesWithTheImageAt320x240) {
@@ -136,7 +140,8 @@ TEST(SimPhysics, NoiseFloorScalesWithTheImageAt320x240) {
       ++n;
     }
   }
-  EXPECT_NEAR(sum / n, 0.085 / 2, 0.02);
+  // Jitter is set in 640x480 pixels: half at 320x240.
+  EXPECT_NEAR(sum / n, 0.031 / 2, 0.006);
 }
 
 TEST(SimPhysics, BreakingContactDecaysToTheNoiseFloor) {

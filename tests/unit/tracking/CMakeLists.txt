@@ -19,3 +19,10 @@ if(TARGET tactile-track)
   tactile_add_test(tracking_tool_test SOURCES test_track_tool.cpp LABELS unit TIMEOUT 180)
   add_dependencies(tracking_tool_test tactile-track)
 endif()
+# On real footage (../shared/data/real; skipped where it is absent): see the file.
+find_package(OpenCV QUIET COMPONENTS features2d video videoio)
+if(TARGET opencv_features2d AND TARGET opencv_video)
+  tactile_add_test(tracking_real_footage_test SOURCES test_real_footage.cpp
+                   LIBS tactile::tracking opencv_features2d opencv_video opencv_videoio yaml-cpp LABELS unit TIMEOUT 900)
+  target_compile_definitions(tracking_real_footage_test PRIVATE TACTILE_SOURCE_DIR_DEFAULT="${PROJECT_SOURCE_DIR}")
+endif()

@@ -95,6 +95,7 @@ struct Run {
   std::vector<cv::Point2f> first_positions;   // the markers' positions in the first frame with a reference
   int reference_frame = -1;                    // the first frame with a reference
   ReferenceQuality quality;
+  float spacing = 0.f;                         // the marker model's spacing, px
   std::vector<std::vector<cv::Point2f>> positions_at;  // positions at each frame of `keep`
   std::vector<std::vector<uint8_t>> tracked_at;
 };
@@ -146,6 +147,7 @@ inline Run run(const std::vector<cv::Mat>& frames, const PipelineOptions& option
     }
   }
   out.reference.assign(p.tracker().reference().begin(), p.tracker().reference().end());
+  if (const auto& m = p.tracker().model()) out.spacing = m->spacing;
   return out;
 }
 
@@ -248,6 +250,131 @@ inline std::vector<cv::Point2f> lucas_kanade_mean(const std::vector<cv::Mat>& fr
     out[f] = n ? sum * (1.f / static_cast<float>(n)) : out[f - 1];
     pts = next;
     prev = cur;
+  }
+  return out;
+}
+
+/// The FingerVision clip scored against its hand-marked frames (the figures).
+struct FingerVisionScore {
+  int reference_frame = -1;
+  ReferenceQuality quality;
+  struct Marked {
+    int index = 0;
+    size_t marked = 0;
+    int in_reference = 0, tracked = 0;
+  };
+  std::vector<Marked> marked;  // per marked frame after the reference
+  int held = 0;                // marked markers of the first marked frame after the reference that it holds
+  int steady = 0;              // ... of them tracked in >= 95 % of the frames
+  float largest = 0.f;         // the largest field value over the clip, px
+  float drift = 0.f;           // the largest inner-grid mean field while nothing touches the gel, px
+  int ok_frames = 0, frames = 0;
+  std::vector<cv::Point2f> reference;
+};
+
+/// `frames` (already transformed by `tf`) against the marks (in the recorded clip's coordinates, `original` its size);
+/// `untouched` the frame ranges where nothing touches the gel (drift).
+inline FingerVisionScore score_fingervision(const std::vector<cv::Mat>& frames, const std::vector<MarkedFrame>& marks,
+                                            Transform tf, cv::Size original, const PipelineOptions& options,
+                                            const std::vector<std::pair<int, int>>& untouched) {
+  std::vector<int> keep;
+  for (const auto& m : marks) keep.push_back(m.index);
+  const Run r = run(frames, options, keep);
+  FingerVisionScore out;
+  out.reference_frame = r.reference_frame;
+  out.quality = r.quality;
+  out.reference = r.reference;
+  const float tol = 2.f * (tf == Transform::Upscale ? 2.f : 1.f);
+  std::vector<int> held;
+  bool first = true;
+  for (size_t k = 0; k < marks.size(); ++k) {
+    if (r.reference_frame < 0 || marks[k].index <= r.reference_frame) continue;
+    std::vector<cv::Point2f> m;
+    for (const auto& p : marks[k].markers) m.push_back(apply(p, tf, original));
+    const auto by_ref = match_marks(m, r.reference, {}, tol);
+    const auto by_track = match_marks(m, r.positions_at[k], r.tracked_at[k], tol);
+    const auto count = [](const std::vector<int>& v) {
+      return static_cast<int>(std::count_if(v.begin(), v.end(), [](int i) { return i >= 0; }));
+    };
+    out.marked.push_back({marks[k].index, m.size(), count(by_ref), count(by_track)});
+    if (first) held = by_ref, first = false;
+  }
+  for (int i : held) {
+    if (i < 0) continue;
+    ++out.held;
+    int frames_with = 0, tracked = 0;
+    for (const auto& row : r.tracked) {
+      if (row.size() <= static_cast<size_t>(i)) continue;
+      ++frames_with;
+      tracked += row[static_cast<size_t>(i)];
+    }
+    out.steady += frames_with && tracked >= 0.95 * frames_with;
+  }
+  for (float v : r.largest) out.largest = std::max(out.largest, v);
+  for (const auto& [a, b] : untouched) {
+    for (int f = std::max({a, r.reference_frame, 0}); f <= b && f < static_cast<int>(r.inner_mean.size()); ++f) {
+      const auto& m = r.inner_mean[static_cast<size_t>(f)];
+      out.drift = std::max(out.drift, std::hypot(m.x, m.y));
+    }
+  }
+  for (auto st : r.status) out.ok_frames += st == TrackingStatus::Ok;
+  out.frames = static_cast<int>(r.status.size());
+  return out;
+}
+
+/// One GelSight Mini video scored against OpenCV: the markers its blob detector finds a second after the reference was
+/// taken against the tracker's markers there (the reference as it stands then: markers that moved too fast while it
+/// was taken are adopted into it); the inner grid's mean field against Lucas-Kanade's mean flow of the blobs there.
+struct GelSightScore {
+  int reference_frame = -1;  // -1: no reference at all
+  size_t frames = 0, reference_markers = 0, blobs = 0;
+  int held = 0;
+  double recall = 0.0;
+  int moving_axes = 0, following_axes = 0;  // axes whose LK motion spans > 0.3 px; of them with r >= 0.9
+  double r[2] = {0, 0}, range[2] = {0, 0};
+  float largest = 0.f;  // the largest field value over the video, px
+  float spacing = 0.f;  // the marker model's spacing, px
+  cv::Mat frame;                      // the frame compared
+  std::vector<cv::Point2f> positions;  // the tracker's markers there
+  bool moving() const { return moving_axes > 0; }
+  bool follows() const { return moving_axes > 0 && following_axes == moving_axes; }
+};
+
+inline GelSightScore score_gelsight(const std::vector<cv::Mat>& frames, const PipelineOptions& options) {
+  GelSightScore out;
+  out.frames = frames.size();
+  // Two passes: the first finds when the reference is taken, the second keeps the positions a second later.
+  const Run first = run(frames, options, {});
+  const int at = std::min(static_cast<int>(frames.size()) - 1, std::max(0, first.reference_frame) + 25);
+  const Run r = run(frames, options, {at});
+  out.reference_frame = r.reference_frame;
+  if (r.reference_frame < 0) return out;
+  out.reference_markers = r.reference.size();
+  for (float v : r.largest) out.largest = std::max(out.largest, v);
+  out.spacing = r.spacing;
+  out.frame = frames[static_cast<size_t>(at)];
+  out.positions = r.positions_at.front();
+  const auto blobs = opencv_blobs(out.frame);
+  out.blobs = blobs.size();
+  std::vector<cv::Point2f> bp;
+  for (const auto& k : blobs) bp.push_back(k.pt);
+  const auto m = match_marks(bp, out.positions, {}, 4.f);
+  out.held = static_cast<int>(std::count_if(m.begin(), m.end(), [](int i) { return i >= 0; }));
+  out.recall = blobs.empty() ? 1.0 : static_cast<double>(out.held) / static_cast<double>(blobs.size());
+  const auto lk = lucas_kanade_mean(frames, r.reference_frame, r.inner);
+  for (int a = 0; a < 2; ++a) {
+    std::vector<double> ours, theirs;
+    for (size_t f = static_cast<size_t>(r.reference_frame); f < frames.size(); ++f) {
+      ours.push_back(a ? r.inner_mean[f].y : r.inner_mean[f].x);
+      theirs.push_back(a ? lk[f].y : lk[f].x);
+    }
+    const auto [lo, hi] = std::minmax_element(theirs.begin(), theirs.end());
+    out.range[a] = theirs.empty() ? 0.0 : *hi - *lo;
+    if (out.range[a] > 0.3) {
+      out.r[a] = pearson(ours, theirs);
+      ++out.moving_axes;
+      out.following_axes += out.r[a] >= 0.9;
+    }
   }
   return out;
 }

@@ -56,11 +56,13 @@ struct RenderOptions {
   void validate() const;
 };
 
-/// Marker position noise, fitted to the real sensor's noise floor (fv_raspi: mean |d| 0.07-0.10 px in
-/// noncontact, per-frame max 0.4-1.0 px, at 640x480; scaled by image width for other sizes).
+/// Marker position noise: the gel's own jitter, fitted so that the fields a tracker measures on rendered noncontact
+/// frames (render -> track -> interpolate, which adds the tracker's localisation and reference noise) match the real
+/// sensor's noise floor (fv_raspi: mean |d| 0.07-0.10 px in noncontact, per-frame max 0.4-1.0 px, at 640x480; scaled
+/// by image width for other sizes). The ground-truth fields (a perfect tracker) are therefore quieter than that.
 struct NoiseModel {
   /// Per-marker jitter, px (standard deviation per axis, at 640x480), AR(1) over frames.
-  double jitter_px = 0.09;
+  double jitter_px = 0.03;
   double jitter_correlation = 0.6;
   /// Probability per marker and frame of a one-frame outlier of spike_px.
   double spike_rate = 0.008;

@@ -24,6 +24,9 @@ struct AdoptionOptions {
   float steady_fraction = 0.1f;
   /// ... and lie within this x the spacing of the hole's site.
   float site_fraction = 0.2f;
+  /// On a moving gel, within this x the spacing (the neighbours' fit places a moving site less well, and a spot of
+  /// the scene near it is likelier than on a still gel).
+  float moving_site_fraction = 0.15f;
   /// The gel around a hole is still while its tracked neighbours are displaced less than this x the radius, in median;
   /// on a moving gel a find needs a disc correlation of at least moving_ncc.
   float still_fraction = 0.3f;

@@ -53,7 +53,11 @@ struct SensorCounters {
   uint64_t bad_input = 0;  // unusable images
   uint64_t covered = 0;
   uint64_t jumps = 0;
+  uint64_t implausible = 0;  // frames whose field was physically absurd (not published)
   uint64_t rereferences = 0;
+  /// The reference's quality (markers held, per mille of the gel area covered, whether it is poor).
+  uint32_t reference_markers = 0, reference_coverage_permille = 0;
+  bool reference_poor = false;
   uint32_t tracked = 0, filled = 0, expected = 0;  // last frame
   tracking::TrackingStatus status = tracking::TrackingStatus::NoReference;
 };

@@ -2,8 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
 #include <string>
 
 #include "local_fit.hpp"
@@ -88,10 +86,6 @@ int Adoption::update(const PaddedFrame& frame, MarkerSet& set, const MarkerDetec
       const cv::Point2f at = hole.site + disp;
       const float reach = options_.site_fraction * hole.spacing;
       auto d = frame.refine(loc, at, reach, hole.radius);
-      if (std::getenv("TACTILE_ADOPT_DEBUG"))
-        std::fprintf(stderr, "frame %ld hole (%.1f,%.1f) at (%.1f,%.1f) still %d -> %s (%.1f,%.1f) ncc %.2f rest n %zu\n", frame_,
-                     hole.site.x, hole.site.y, at.x, at.y, still, d ? "found" : "none", d ? d->position.x : 0.f,
-                     d ? d->position.y : 0.f, d ? d->score : 0.f, hole.rest.size());
       if (d) {
         bool held = false;
         for (size_t i = 0; i < set.size() && !held; ++i) {
@@ -144,10 +138,6 @@ int Adoption::update(const PaddedFrame& frame, MarkerSet& set, const MarkerDetec
     }
     std::vector<float> c = hole.contrast;
     const float contrast = detail::median_of(c);
-    if (std::getenv("TACTILE_ADOPT_DEBUG"))
-      std::fprintf(stderr, "adopted %zu at frame %ld: site (%.1f,%.1f) rest (%.1f,%.1f) found (%.1f,%.1f) still_run %d n %zu\n",
-                   set.size(), frame_, hole.site.x, hole.site.y, mean.x, mean.y, hole.found.x, hole.found.y, hole.still_run,
-                   hole.rest.size());
     set.append(mean, hole.found, hole.radius, contrast, set.near, hole.edge);
     holes_.erase(holes_.begin() + static_cast<std::ptrdiff_t>(h));
   }

@@ -2,8 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
 #include <opencv2/imgproc.hpp>
 #include <string>
 
@@ -174,13 +172,6 @@ Selection select_markers(const std::vector<cv::Mat>& images, Polarity pol, const
     if (c.scale >= 0.5f * r0 && c.scale <= 1.7f * r0) sized.push_back(c);
   }
   float s0 = spacing_of(sized);
-  if (std::getenv("TACTILE_CAL_DEBUG")) {
-    std::fprintf(stderr, "polarity %d: r0 %.2f s0 %.1f, %zu candidates, %zu best, %zu sized\n", int(pol), r0, s0,
-                 cand.size(), best.size(), sized.size());
-    for (const auto& c : cand)
-      std::fprintf(stderr, "  %.1f %.1f scale %.2f radius %.2f ncc %.2f con %.0f q %.0f\n", c.detection.position.x,
-                   c.detection.position.y, c.scale, c.radius(), c.detection.score, c.detection.contrast, c.quality());
-  }
   if (!(s0 > 2.f * r0)) s0 = 4.f * r0;
   auto kept = select_on_lattice(sized, [&](cv::Point2f) { return s0; }, o.lattice);
   // Second pass: the radius over the image (perspective), the spacing scaled with it.

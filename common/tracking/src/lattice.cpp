@@ -2,8 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
 #include <numbers>
 #include <string>
 
@@ -279,23 +277,6 @@ std::vector<size_t> select_on_lattice(const std::vector<Candidate>& c, const Spa
     }
     kept.swap(next);
     local.swap(next_local);
-  }
-  if (std::getenv("TACTILE_LATTICE_DEBUG")) {
-    std::vector<cv::Point2f> pos;
-    for (size_t i : kept) pos.push_back(c[i].detection.position);
-    for (size_t k = 0; k < kept.size(); ++k) {
-      const auto& d = c[kept[k]].detection;
-      std::fprintf(stderr, "kept %.1f %.1f q %.0f ncc %.2f con %.0f r %.2f step %.1f local %.1f\n", d.position.x,
-                   d.position.y, c[kept[k]].quality(), d.score, d.contrast, c[kept[k]].radius(), equal_step(pos, k, kRowLow * local[k], kRowHigh * local[k]),
-                   local[k]);
-    }
-    for (size_t i = 0; i < c.size(); ++i) {
-      if (std::find(kept.begin(), kept.end(), i) == kept.end()) {
-        const auto& d = c[i].detection;
-        std::fprintf(stderr, "dropped %.1f %.1f q %.0f ncc %.2f con %.0f r %.2f row %d\n", d.position.x, d.position.y,
-                     c[i].quality(), d.score, d.contrast, c[i].radius(), in_row[i]);
-      }
-    }
   }
   // Neighbour support, repeated: removing an isolated spot can isolate another.
   for (bool changed = true; changed && o.min_neighbours > 0;) {

@@ -2,8 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
 #include <opencv2/imgproc.hpp>
 
 #include "local_fit.hpp"
@@ -128,7 +126,6 @@ bool ReferenceBuilder::add(const PaddedFrame& frame) {
       // The marker's own radius (quantised: the localiser keeps tables per radius), within the model's range, and
       // its position located again with it (the blob was located at its blob scale).
       float r = std::max(1.f, std::round(std::clamp(all[i].radius(), model_.radius_min, model_.radius_max) * 4.f) / 4.f);
-      if (const char* e = std::getenv("TACTILE_FIXED_RADIUS")) r = static_cast<float>(std::atof(e));
       cv::Point2f p = all[i].detection.position;
       bool strict = true;
       float edge = 0.f;
@@ -198,9 +195,6 @@ bool ReferenceBuilder::finish() {
   std::vector<uint8_t> keep(n, 1);
   for (size_t i = 0; i < n; ++i) {
     if (misses_[i] * 3 > static_cast<int>(frames)) keep[i] = 0;  // missed in more than a third
-    if (std::getenv("TACTILE_REF_DEBUG") && !keep[i])
-      std::fprintf(stderr, "reference: dropped (%.1f, %.1f): missed in %d of %zu frames\n", tracks_[i][0].x,
-                   tracks_[i][0].y, misses_[i], frames);
   }
   if (frames > 1) {
     std::vector<std::vector<int>> near(n);
@@ -237,9 +231,6 @@ bool ReferenceBuilder::finish() {
       if (moved > options_.min_relative_motion_px)
         limit = std::max(limit, std::min(options_.moving_motion_fraction * moved, options_.moving_relative_motion * s));
       if (worst > limit) keep[i] = 0;
-      if (std::getenv("TACTILE_REF_DEBUG") && !keep[i])
-        std::fprintf(stderr, "reference: dropped (%.1f, %.1f): moved %.2f px from its neighbours' fit (limit %.2f)\n",
-                     tracks_[i][0].x, tracks_[i][0].y, worst, limit);
     }
   }
   // The kept candidates' median motion since the first frame, per frame: averaging a moving gel's frames would blur

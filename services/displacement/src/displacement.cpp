@@ -2,6 +2,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "tactile/core/error.hpp"
@@ -28,6 +29,23 @@ void DisplacementConfig::validate() const {
   }
   if (!(stale_after_s > 0)) throw InvalidInput("displacement: stale-after " + std::to_string(stale_after_s) + " s");
   if (pipeline.grid) pipeline.grid->validate();
+  for (const auto& [name, p] : sensor_profiles) {
+    if (std::find(sensors.begin(), sensors.end(), name) == sensors.end()) {
+      throw InvalidInput("displacement: sensor profile given for '" + name + "', which is not a served sensor");
+    }
+    p.validate();
+  }
+  if (profile) profile->validate();
+}
+
+tracking::PipelineOptions DisplacementConfig::pipeline_for(const std::string& sensor) const {
+  tracking::PipelineOptions o = pipeline;
+  if (const auto it = sensor_profiles.find(sensor); it != sensor_profiles.end()) {
+    o.profile = it->second;
+  } else if (profile) {
+    o.profile = profile;
+  }
+  return o;
 }
 
 struct DisplacementService::Sensor {
@@ -59,7 +77,8 @@ td::Level level_of(tracking::TrackingStatus s) {
     case tracking::TrackingStatus::Ok: return td::Level::Ok;
     case tracking::TrackingStatus::NoReference:
     case tracking::TrackingStatus::Covered:
-    case tracking::TrackingStatus::Jump: return td::Level::Warn;
+    case tracking::TrackingStatus::Jump:
+    case tracking::TrackingStatus::Implausible: return td::Level::Warn;
     case tracking::TrackingStatus::BadInput: return td::Level::Error;
   }
   return td::Level::Error;
@@ -86,12 +105,20 @@ void DisplacementService::process_image(Sensor& sensor, const sensor_msgs::msg::
   if (st.status == tracking::TrackingStatus::BadInput) ++c.bad_input;
   if (st.status == tracking::TrackingStatus::Covered) ++c.covered;
   if (st.status == tracking::TrackingStatus::Jump) ++c.jumps;
+  if (st.status == tracking::TrackingStatus::Implausible) ++c.implausible;
+  c.reference_markers = static_cast<uint32_t>(st.reference.markers);
+  c.reference_coverage_permille = static_cast<uint32_t>(std::lround(1000.0 * st.reference.coverage));
+  c.reference_poor = st.reference.poor;
   status = std::string(tracking::status_name(st.status));
   if (!st.message.empty()) status += ": " + st.message;
   level = level_of(st.status);
   if (st.status == tracking::TrackingStatus::BadInput || st.status == tracking::TrackingStatus::NoReference) {
     return;  // nothing measured
   }
+  status += "; reference " + st.reference.summary();
+  if (st.reference.poor && level == td::Level::Ok) level = td::Level::Warn;  // flagged, never silently used
+  // A jump of the whole marker set between frames or a physically absurd field is reported, not published as a field.
+  if (st.status == tracking::TrackingStatus::Jump || st.status == tracking::TrackingStatus::Implausible) return;
   td::FieldMeta meta;
   meta.sensor = sensor.name;
   meta.frame_id = m.header().frame_id();
@@ -118,7 +145,7 @@ void DisplacementService::process_image(Sensor& sensor, const sensor_msgs::msg::
 DisplacementService::DisplacementService(td::Participant& participant, DisplacementConfig config)
     : config_((config.validate(), std::move(config))) {
   for (const auto& name : config_.sensors) {
-    auto s = std::make_unique<Sensor>(config_.pipeline);
+    auto s = std::make_unique<Sensor>(config_.pipeline_for(name));
     s->name = name;
     Sensor* sp = s.get();
     s->field_pub = std::make_unique<td::Publisher<tactile_msgs::msg::DisplacementField>>(
@@ -163,8 +190,12 @@ DisplacementService::DisplacementService(td::Participant& participant, Displacem
       const auto& c = sp->counters;
       return std::vector<std::pair<std::string, uint64_t>>{
           {"frames", c.frames},         {"fields", c.fields},   {"bad_input", c.bad_input},
-          {"covered", c.covered},       {"jumps", c.jumps},     {"rereferences", c.rereferences},
-          {"markers_tracked", c.tracked}, {"markers_filled", c.filled}, {"markers_expected", c.expected}};
+          {"covered", c.covered},       {"jumps", c.jumps},     {"implausible", c.implausible},
+          {"rereferences", c.rereferences},
+          {"markers_tracked", c.tracked}, {"markers_filled", c.filled}, {"markers_expected", c.expected},
+          {"reference_markers", c.reference_markers},
+          {"reference_coverage_permille", c.reference_coverage_permille},
+          {"reference_poor", c.reference_poor ? 1u : 0u}};
     });
     sensors_.push_back(std::move(s));
   }

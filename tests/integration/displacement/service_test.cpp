@@ -8,12 +8,15 @@
 #include <thread>
 #include <vector>
 
+#include <opencv2/imgproc.hpp>
+
 #include "tactile/dds/convert.hpp"
 #include "tactile/dds/naming.hpp"
 #include "tactile/dds/pubsub.hpp"
 #include "tactile/dds/qos.hpp"
 #include "tactile/services/displacement.hpp"
 #include "tactile/sim/episode.hpp"
+#include "tactile/tracking/profile.hpp"
 
 using namespace tactile;
 using namespace std::chrono_literals;
@@ -46,6 +49,7 @@ TEST(DisplacementService, ImagesInFieldsOutCommandsAndDiagnostics) {
   c.hsv_rate_hz = 1000;  // every frame, to see it
   c.stale_after_s = 0.5;
   c.diagnostics_period = 100ms;
+  c.profile = tracking::load_profile("fingervision-sim-320");  // as deployed: no calibration on the first frames
   services::DisplacementService service(p, c);
 
   std::mutex m;
@@ -82,7 +86,7 @@ TEST(DisplacementService, ImagesInFieldsOutCommandsAndDiagnostics) {
   ASSERT_TRUE(wait_until([&] { return service.counters("a").frames >= 30; })) << service.counters("a").frames;
   {
     const auto k = service.counters("a");
-    EXPECT_GE(k.fields, 15u);  // 10 reference frames give no field
+    EXPECT_GE(k.fields, 20u);  // the reference frames give no field
     EXPECT_GT(k.expected, 100u);
     EXPECT_GE(k.tracked, k.expected - 10);
   }
@@ -113,8 +117,8 @@ TEST(DisplacementService, ImagesInFieldsOutCommandsAndDiagnostics) {
   ASSERT_TRUE(wait_until([&] { return service.counters("a").fields >= fields_before + 5; }));
   EXPECT_EQ(service.counters("a").status, tracking::TrackingStatus::Ok);
 
-  // Re-reference by command: the next 10 frames take the reference (no fields but for the last), then
-  // fields resume.
+  // Re-reference by command: the next frames take the reference (no fields but for the last), then fields
+  // resume.
   tactile_msgs::msg::Command cmd;
   cmd.target("displacement");
   cmd.sensor("a");
@@ -126,9 +130,34 @@ TEST(DisplacementService, ImagesInFieldsOutCommandsAndDiagnostics) {
   const uint64_t f0 = service.counters("a").fields;
   for (size_t i = 35; i < 45; ++i) send(ep.images[i]);
   ASSERT_TRUE(wait_until([&] { return service.counters("a").frames >= 46; }));
-  EXPECT_LE(service.counters("a").fields, f0 + 1);  // the frame completing the reference gives a field
+  const auto ref_frames = static_cast<uint64_t>(c.pipeline.tracker.reference.frames);
+  ASSERT_LT(ref_frames, 10u);
+  // The frame completing the reference gives a field, and so do the frames after it.
+  EXPECT_LE(service.counters("a").fields, f0 + 10 - ref_frames + 1);
+  EXPECT_GE(service.counters("a").fields, f0 + 10 - ref_frames - 1);
   for (size_t i = 45; i < 50; ++i) send(ep.images[i]);
   ASSERT_TRUE(wait_until([&] { return service.counters("a").fields >= f0 + 3; }));
+  ASSERT_TRUE(wait_until([&] { return service.counters("a").frames >= 51; }));
+
+  // The whole image shifted by half a marker spacing from one frame to the next (a knocked camera): a jump,
+  // reported and counted, no field published for it.
+  {
+    const auto k = service.counters("a");
+    EXPECT_GT(k.reference_markers, 100u);
+    EXPECT_GT(k.reference_coverage_permille, 500u);
+    EXPECT_FALSE(k.reference_poor);
+    cv::Mat shifted;
+    const cv::Mat t = (cv::Mat_<double>(2, 3) << 1, 0, 9, 0, 1, 0);
+    cv::warpAffine(ep.images[50], shifted, t, ep.images[50].size(), cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+    send(shifted);
+    ASSERT_TRUE(wait_until([&] { return service.counters("a").frames >= 52; }));
+    const auto after = service.counters("a");
+    EXPECT_TRUE(after.status == tracking::TrackingStatus::Jump ||
+                after.status == tracking::TrackingStatus::Implausible)
+        << tracking::status_name(after.status);
+    EXPECT_EQ(after.jumps + after.implausible, k.jumps + k.implausible + 1);
+    EXPECT_EQ(after.fields, k.fields);
+  }
 
   // Sensor b never got an image: STALE; sensor a reports its marker counts.
   ASSERT_TRUE(wait_until([&] {
@@ -137,7 +166,9 @@ TEST(DisplacementService, ImagesInFieldsOutCommandsAndDiagnostics) {
     for (const auto& d : diags) {
       if (d.process() == "displacement" && d.sensor() == "b" && d.level() == 3) b_stale = true;
       if (d.process() == "displacement" && d.sensor() == "a") {
-        for (const auto& k : d.counters()) a_counts = a_counts || (k.name() == "markers_expected" && k.value() > 100);
+        for (const auto& k : d.counters()) {
+          a_counts = a_counts || (k.name() == "reference_markers" && k.value() > 100);
+        }
       }
     }
     return b_stale && a_counts;

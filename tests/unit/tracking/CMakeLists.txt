@@ -7,7 +7,9 @@ tactile_add_test(tracking_interpolate_checked_test
                  LIBS tactile::tracking Eigen3::Eigen LABELS unit TIMEOUT 120)
 target_compile_options(tracking_interpolate_checked_test PRIVATE -UNDEBUG)
 tactile_add_test(tracking_visualize_test SOURCES test_visualize.cpp LIBS tactile::tracking LABELS unit TIMEOUT 60)
-tactile_add_test(tracking_tracker_test SOURCES test_tracker.cpp LIBS tactile::tracking LABELS unit TIMEOUT 60)
+tactile_add_test(tracking_localise_test SOURCES test_localise.cpp LIBS tactile::tracking LABELS unit TIMEOUT 60)
+tactile_add_test(tracking_stages_test SOURCES test_stages.cpp LIBS tactile::tracking LABELS unit TIMEOUT 120)
+tactile_add_test(tracking_tracker_test SOURCES test_tracker.cpp LIBS tactile::tracking LABELS unit TIMEOUT 120)
 tactile_add_test(tracking_kernels_test SOURCES test_kernels.cpp LIBS tactile::tracking Eigen3::Eigen LABELS unit TIMEOUT 60)
 if(TARGET tactile::sim)
   tactile_add_test(tracking_sim_acceptance_test SOURCES test_sim_acceptance.cpp LIBS tactile::tracking tactile::sim
@@ -16,4 +18,11 @@ endif()
 if(TARGET tactile-track)
   tactile_add_test(tracking_tool_test SOURCES test_track_tool.cpp LABELS unit TIMEOUT 180)
   add_dependencies(tracking_tool_test tactile-track)
+endif()
+# On real footage (../shared/data/real; skipped where it is absent): see the file.
+find_package(OpenCV QUIET COMPONENTS features2d video videoio)
+if(TARGET opencv_features2d AND TARGET opencv_video)
+  tactile_add_test(tracking_real_footage_test SOURCES test_real_footage.cpp
+                   LIBS tactile::tracking opencv_features2d opencv_video opencv_videoio yaml-cpp LABELS unit TIMEOUT 900)
+  target_compile_definitions(tracking_real_footage_test PRIVATE TACTILE_SOURCE_DIR_DEFAULT="${PROJECT_SOURCE_DIR}")
 endif()

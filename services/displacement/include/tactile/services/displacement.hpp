@@ -7,6 +7,8 @@
 // the camera stops). One process serves several sensors. The algorithms are tactile::tracking's.
 #include <atomic>
 #include <chrono>
+#include <map>
+#include <optional>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -35,6 +37,11 @@ struct DisplacementConfig {
   double stale_after_s = 1.0;
   std::chrono::milliseconds diagnostics_period{1000};
   tracking::PipelineOptions pipeline;
+  /// The sensor profile of every sensor (pipeline.profile for all), and of single sensors by name (these win).
+  std::optional<tracking::SensorProfile> profile;
+  std::map<std::string, tracking::SensorProfile> sensor_profiles;
+  /// The pipeline options of one sensor: `pipeline` with its profile.
+  tracking::PipelineOptions pipeline_for(const std::string& sensor) const;
   /// Throws InvalidInput naming the bad value.
   void validate() const;
 };
@@ -46,7 +53,11 @@ struct SensorCounters {
   uint64_t bad_input = 0;  // unusable images
   uint64_t covered = 0;
   uint64_t jumps = 0;
+  uint64_t implausible = 0;  // frames whose field was physically absurd (not published)
   uint64_t rereferences = 0;
+  /// The reference's quality (markers held, per mille of the gel area covered, whether it is poor).
+  uint32_t reference_markers = 0, reference_coverage_permille = 0;
+  bool reference_poor = false;
   uint32_t tracked = 0, filled = 0, expected = 0;  // last frame
   tracking::TrackingStatus status = tracking::TrackingStatus::NoReference;
 };

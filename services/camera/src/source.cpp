@@ -20,6 +20,7 @@
 #include "tactile/sim/episode.hpp"
 #include "tactile/sim/objects.hpp"
 #include "tactile/sim/simulator.hpp"
+#include "tactile/tracking/profile.hpp"
 
 namespace fs = std::filesystem;
 
@@ -103,11 +104,11 @@ std::vector<EventClass> parse_classes(const std::string& text, const std::string
 }
 
 const std::set<std::string>& keys_of(SourceKind k) {
-  static const std::set<std::string> sim{"order", "seed", "objects", "object", "episodes", "preset",
-                                         "size", "encoding", "fps", "class", "classes"};
-  static const std::set<std::string> live{"seed", "preset", "size", "encoding", "fps"};
-  static const std::set<std::string> v4l2{"width", "height", "fps", "fourcc", "encoding", "size"};
-  static const std::set<std::string> file{"loop", "fps", "encoding", "size"};
+  static const std::set<std::string> sim{"order", "seed", "objects", "object", "episodes", "preset", "size",
+                                         "encoding", "fps", "class", "classes", "profile"};
+  static const std::set<std::string> live{"seed", "preset", "size", "encoding", "fps", "profile"};
+  static const std::set<std::string> v4l2{"width", "height", "fps", "fourcc", "encoding", "size", "profile"};
+  static const std::set<std::string> file{"loop", "fps", "encoding", "size", "profile"};
   switch (k) {
     case SourceKind::Sim: return sim;
     case SourceKind::SimLive: return live;
@@ -168,13 +169,30 @@ void apply_key(SourceSpec& s, const std::string& key, const std::string& value, 
     s.format = parse_format(value, what);
   } else if (key == "loop") {
     s.loop = parse_bool(value, what);
+  } else if (key == "profile") {
+    if (value.empty()) throw InvalidInput(what + ": empty (a profile name or YAML path, see tactile calibrate)");
+    tracking::load_profile(value);  // validates: a missing or malformed profile is named here
+    s.profile = value;
   } else if (key == "fourcc") {
     if (value.size() != 4) throw InvalidInput(what + ": '" + value + "' is not a four-character code (MJPG, YUYV)");
     s.fourcc = value;
   }
 }
 
-void check_sim_size(const SourceSpec& s) {
+// The camera block of the source's profile, where the source gives no size or rate of its own.
+void apply_profile(SourceSpec& s) {
+  if (s.profile.empty()) return;
+  const tracking::SensorProfile p = tracking::load_profile(s.profile);
+  if (!s.width && !s.height && p.model.image_size.width > 0) {
+    s.width = p.model.image_size.width;
+    s.height = p.model.image_size.height;
+  }
+  if (!s.fps && p.fps > 0) s.fps = p.fps;
+}
+
+// After all keys: the profile's camera block, then the simulator's sizes checked.
+void finish_spec(SourceSpec& s) {
+  apply_profile(s);
   if (s.kind != SourceKind::Sim && s.kind != SourceKind::SimLive) return;
   if (!s.width) return;
   if (!((*s.width == 640 && *s.height == 480) || (*s.width == 320 && *s.height == 240))) {
@@ -267,7 +285,7 @@ SourceSpec parse_source(const std::string& text_in, const std::string& origin) {
     }
     apply_key(s, trim(item.substr(0, eq)), trim(item.substr(eq + 1)), origin);
   }
-  check_sim_size(s);
+  finish_spec(s);
   return s;
 }
 
@@ -362,7 +380,7 @@ CameraConfig parse_config(const std::string& yaml, const std::string& origin) {
         }
         apply_key(s.source, k, scalar(opt.second, where + "." + k), where);
       }
-      check_sim_size(s.source);
+      finish_spec(s.source);
     } else {
       throw InvalidInput(where + ": expected a source string or a map with 'source:'");
     }

@@ -251,9 +251,9 @@ int main(int argc, char** argv) {
           }
           int cnt[8] = {};
           std::vector<float> res;
-          for (const auto& c : p.tracker().checks()) {
-            ++cnt[std::min<int>(7, static_cast<int>(c.check))];
-            if (c.check == MarkerCheck::Replaced) res.push_back(c.residual);
+          for (const auto& ck : p.tracker().checks()) {
+            ++cnt[std::min<int>(7, static_cast<int>(ck.check))];
+            if (ck.check == MarkerCheck::Replaced) res.push_back(ck.residual);
           }
           std::sort(res.begin(), res.end());
           if (seed == 4001) {

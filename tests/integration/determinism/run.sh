@@ -36,7 +36,9 @@ stop $cam
 # 2. Replay it twice into fresh services.
 run_once() {  # run_once N
   local n=$1
-  "$bin/tactile-displacement" --sensor left --hsv-rate 0 > "$tmp/displacement$n.log" 2>&1 & local dsp=$!; pids+=($dsp)
+  # With the simulated sensor's profile, as the launch files deploy it: a self-calibrating service spends its first
+  # frames' time measuring the markers, and a best-effort reader may drop a different image in each run meanwhile.
+  "$bin/tactile-displacement" --sensor left --hsv-rate 0 --sensor-profile fingervision-sim-320 > "$tmp/displacement$n.log" 2>&1 & local dsp=$!; pids+=($dsp)
   local clf=""
   if [ -f "$model" ]; then
     "$bin/tactile-classifier" -m "$model" -s left > "$tmp/classifier$n.log" 2>&1 & clf=$!; pids+=($clf)

@@ -7,6 +7,7 @@
 
 #include "tactile/core/error.hpp"
 #include "tactile/services/camera_source.hpp"
+#include "tactile/tracking/profile.hpp"
 
 namespace fs = std::filesystem;
 using namespace tactile;
@@ -86,6 +87,32 @@ TEST(ParseSource, ErrorsNameTheBadPartAndOrigin) {
   EXPECT_NE(error_of([] { parse_source("sim,seed=abc"); }).find("'abc' is not an integer"), std::string::npos);
   EXPECT_NE(error_of([] { parse_source("sim,object=teapot"); }).find("'teapot' is not an object"), std::string::npos);
   EXPECT_NE(error_of([] { parse_source(""); }).find("empty source"), std::string::npos);
+}
+
+TEST(ParseSource, ProfileGivesTheCameraSizeAndRateWhereTheSourceDoesNot) {
+  // The shipped GelSight Mini profile: 320x240 at 25 frames/s.
+  const auto p = tracking::load_profile("gelsight-mini");
+  const auto v = parse_source("v4l2:/dev/video3,profile=gelsight-mini");
+  EXPECT_EQ(v.profile, "gelsight-mini");
+  ASSERT_TRUE(v.width && v.height);
+  EXPECT_EQ(*v.width, p.model.image_size.width);
+  EXPECT_EQ(*v.height, p.model.image_size.height);
+  ASSERT_EQ(v.fps.has_value(), p.fps > 0);
+  if (p.fps > 0) {
+    EXPECT_DOUBLE_EQ(*v.fps, p.fps);
+  }
+  // The source's own keys win, in either order.
+  const auto own = parse_source("v4l2:/dev/video3,width=640,height=480,profile=gelsight-mini,fps=60");
+  EXPECT_EQ(*own.width, 640);
+  EXPECT_EQ(*own.height, 480);
+  EXPECT_DOUBLE_EQ(*own.fps, 60.0);
+  // The simulator's profile on a sim source; a missing profile is named.
+  const auto sim = parse_source("sim,profile=fingervision-sim-320");
+  EXPECT_EQ(*sim.width, 320);
+  EXPECT_EQ(*sim.height, 240);
+  EXPECT_NE(error_of([] { parse_source("video:/x.mp4,profile=no-such-sensor"); }).find("no-such-sensor"),
+            std::string::npos);
+  EXPECT_EQ(*parse_source("sim-live,profile=fingervision-sim-640").width, 640);
 }
 
 TEST(ParseSensor, NameAndSource) {

@@ -56,6 +56,9 @@ struct SourceSpec {
   std::optional<PixelFormat> format;
   std::optional<bool> loop;
   std::string fourcc;
+  /// profile=NAME|PATH: the sensor profile (tactile calibrate) whose camera block gives the size and frame rate
+  /// where the source does not (its displacement service takes the same profile: --sensor-profile).
+  std::string profile;
   /// Where the spec came from ("--sensor left=..." or "config.yaml: sensors.left"), for messages.
   std::string origin;
 };

@@ -1,6 +1,8 @@
 #include "tactile/tracking/interpolate.hpp"
 
 #include <Eigen/Dense>
+#include <algorithm>
+#include <opencv2/imgproc.hpp>
 #include <cmath>
 #include <string>
 
@@ -368,6 +370,54 @@ Field interpolate_field(std::span<const cv::Point2f> reference, std::span<const 
   thread_local FieldInterpolator cache;
   if (!cache.matches(reference, valid, grid, options)) cache = FieldInterpolator(reference, valid, grid, options);
   return cache.apply(current);
+}
+
+void SupportOptions::validate() const {
+  if (!(margin >= 0.f && margin < 100.f)) throw InvalidInput("support options: margin must be in [0, 100) spacings");
+  if (!(ramp > 0.f && ramp < 100.f)) throw InvalidInput("support options: ramp must be in (0, 100) spacings");
+  if (nearest < 1 || nearest > 64) throw InvalidInput("support options: nearest must be 1..64");
+}
+
+void limit_to_support(Field& field, std::span<const cv::Point2f> reference, std::span<const cv::Point2f> current,
+                      std::span<const uint8_t> known, float spacing, const SupportOptions& o) {
+  o.validate();
+  if (!o.enabled || !(spacing > 0.f) || field.size() == 0) return;
+  if (reference.size() != current.size() || known.size() != reference.size()) {
+    throw InvalidInput("limit_to_support: " + std::to_string(reference.size()) + " reference, " +
+                       std::to_string(current.size()) + " current and " + std::to_string(known.size()) +
+                       " known entries");
+  }
+  std::vector<cv::Point2f> pts;
+  std::vector<cv::Point2f> disp;
+  for (size_t i = 0; i < reference.size(); ++i) {
+    if (!known[i]) continue;
+    pts.push_back(reference[i]);
+    disp.push_back(current[i] - reference[i]);
+  }
+  if (pts.size() < 3) return;
+  std::vector<cv::Point2f> hull;
+  cv::convexHull(pts, hull);
+  if (hull.size() < 3) return;
+  const GridSpec g = GridSpec::from_bounds(field.bounds, field.rows, field.cols);
+  const size_t k = std::min(pts.size(), static_cast<size_t>(o.nearest));
+  std::vector<std::pair<float, size_t>> d(pts.size());
+  for (int r = 0; r < field.rows; ++r) {
+    for (int c = 0; c < field.cols; ++c) {
+      const cv::Point2f p = g.point(r, c);
+      if (cv::pointPolygonTest(hull, p, false) >= 0) continue;  // inside (the cheap test first)
+      const double outside = -cv::pointPolygonTest(hull, p, true);  // px beyond the hull
+      const double w = std::clamp((outside / spacing - o.margin) / o.ramp, 0.0, 1.0);
+      if (w <= 0.0) continue;
+      for (size_t i = 0; i < pts.size(); ++i) d[i] = {std::hypot(pts[i].x - p.x, pts[i].y - p.y), i};
+      std::partial_sort(d.begin(), d.begin() + static_cast<std::ptrdiff_t>(k), d.end());
+      cv::Point2f mean(0, 0);
+      for (size_t q = 0; q < k; ++q) mean += disp[d[q].second];
+      mean *= 1.f / static_cast<float>(k);
+      const size_t cell = static_cast<size_t>(r) * static_cast<size_t>(field.cols) + static_cast<size_t>(c);
+      field.dx[cell] = static_cast<float>((1.0 - w) * field.dx[cell] + w * mean.x);
+      field.dy[cell] = static_cast<float>((1.0 - w) * field.dy[cell] + w * mean.y);
+    }
+  }
 }
 
 }  // namespace tactile::tracking

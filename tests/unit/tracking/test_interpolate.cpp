@@ -295,3 +295,60 @@ TEST(Interpolate, ChainedExtensionsEqualBuiltFromScratch) {
     EXPECT_LT(worst, 1e-3f) << ref.size() << " markers";
   }
 }
+
+TEST(Support, NoExtrapolationFarBeyondTheMeasuredMarkers) {
+  // Markers measured on the left half only, under a rotation: the spline carries the rotation across the right half
+  // (a displacement growing with the distance); limited to the markers' support, the far cells take what the
+  // nearest markers show, the cells inside their hull keep the spline's values.
+  const auto& s = scene640();
+  const auto grid = GridSpec::inset(s.size);
+  const cv::Point2f c(160, 240);
+  const float th = 0.05f;
+  auto motion = [&](cv::Point2f p) {
+    const cv::Point2f d = p - c;
+    return cv::Point2f((std::cos(th) - 1) * d.x - std::sin(th) * d.y, std::sin(th) * d.x + (std::cos(th) - 1) * d.y);
+  };
+  const auto cur = s.positions(motion);
+  std::vector<uint8_t> known(s.reference.size(), 0);
+  float largest = 0.f, x_max = 0.f;
+  for (size_t i = 0; i < known.size(); ++i) {
+    known[i] = s.reference[i].x < 300.f;
+    if (!known[i]) continue;
+    largest = std::max(largest, std::hypot(cur[i].x - s.reference[i].x, cur[i].y - s.reference[i].y));
+    x_max = std::max(x_max, s.reference[i].x);
+  }
+  const Field spline = interpolate_field(s.reference, cur, known, grid);
+  Field limited = spline;
+  const float spacing = 40.f;
+  limit_to_support(limited, s.reference, cur, known, spacing);
+  float spline_far = 0.f, limited_far = 0.f;
+  int inside_changed = 0;
+  for (int r = 0; r < grid.rows; ++r) {
+    for (int col = 0; col < grid.cols; ++col) {
+      const cv::Point2f p = grid.point(r, col);
+      const float a = std::hypot(spline.x(r, col), spline.y(r, col));
+      const float b = std::hypot(limited.x(r, col), limited.y(r, col));
+      if (p.x > x_max + 1.5f * spacing) spline_far = std::max(spline_far, a), limited_far = std::max(limited_far, b);
+      if (p.x < x_max - 1.f && (spline.x(r, col) != limited.x(r, col) || spline.y(r, col) != limited.y(r, col))) {
+        ++inside_changed;
+      }
+    }
+  }
+  EXPECT_GT(spline_far, 1.5f * largest);  // the spline's extrapolation grows past the markers
+  EXPECT_LE(limited_far, largest);        // limited: no more than the markers show
+  EXPECT_EQ(inside_changed, 0);
+  // Disabled, or too few markers: unchanged; bad sizes and options are named.
+  Field same = spline;
+  SupportOptions off;
+  off.enabled = false;
+  limit_to_support(same, s.reference, cur, known, spacing, off);
+  EXPECT_EQ(same, spline);
+  std::vector<uint8_t> two(known.size(), 0);
+  two[0] = two[1] = 1;
+  limit_to_support(same, s.reference, cur, two, spacing);
+  EXPECT_EQ(same, spline);
+  EXPECT_THROW(limit_to_support(same, s.reference, cur, std::vector<uint8_t>(3, 1), spacing), InvalidInput);
+  SupportOptions bad;
+  bad.ramp = 0.f;
+  EXPECT_THROW(limit_to_support(same, s.reference, cur, known, spacing, bad), InvalidInput);
+}

@@ -86,4 +86,23 @@ class FieldInterpolator {
 Field interpolate_field(std::span<const cv::Point2f> reference, std::span<const cv::Point2f> current,
                         std::span<const uint8_t> valid, const GridSpec& grid, InterpolationOptions options = {});
 
+/// Where the markers support a field: beyond their hull a spline extrapolates affinely and grows without bound
+/// (a block of markers lost at one side leaves a corner of the grid to a tilt of the rest). A cell farther than
+/// `margin` spacings outside the hull of the measured markers' reference positions is blended towards the mean
+/// displacement of its `nearest` measured markers, fully so at `margin + ramp` spacings: it takes what the markers
+/// nearest to it show, never a trend carried past them.
+struct SupportOptions {
+  float margin = 0.5f;
+  float ramp = 1.0f;
+  int nearest = 3;
+  bool enabled = true;
+  /// Throws InvalidInput naming the bad value.
+  void validate() const;
+};
+
+/// Applies SupportOptions to `field` (its own bounds give the cells' positions): reference and current positions of
+/// the markers, `known` the measured ones, `spacing` the markers' spacing (px). Fewer than 3 known markers: unchanged.
+void limit_to_support(Field& field, std::span<const cv::Point2f> reference, std::span<const cv::Point2f> current,
+                      std::span<const uint8_t> known, float spacing, const SupportOptions& options = {});
+
 }  // namespace tactile::tracking

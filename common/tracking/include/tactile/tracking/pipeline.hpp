@@ -17,6 +17,8 @@ struct PipelineOptions {
   DetectorOptions detector;
   TrackerOptions tracker;
   InterpolationOptions interpolation;
+  /// No extrapolation far beyond the measured markers' hull (limit_to_support).
+  SupportOptions support;
   /// Field grid; nullopt: the profile's grid (scaled to the frames), else GridSpec::inset(image size).
   std::optional<GridSpec> grid;
   /// The sensor's profile: its marker model (unless tracker.model is set) and field grid. nullopt: the model is

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <opencv2/imgproc.hpp>
 #include <string>
 
 #include "local_fit.hpp"
@@ -20,6 +21,8 @@ void AdoptionOptions::validate() const {
   if (!(moving_site_fraction > 0.f && moving_site_fraction <= site_fraction))
     bad("moving_site_fraction must be in (0, site_fraction]");
   if (idle_after < 1) bad("idle_after must be >= 1");
+  if (!(gel_margin >= 0.f && gel_margin <= 3.f)) bad("gel_margin must be in [0, 3]");
+  if (outside_together < 1) bad("outside_together must be >= 1");
 }
 
 void Adoption::reset(const MarkerSet& set, const MarkerModel& model) {
@@ -42,12 +45,20 @@ void Adoption::add_holes(const MarkerSet& set, size_t first_new) {
       around += d <= 1.3f * s;
       from_new = from_new || (i >= first_new && d <= 1.3f * s);
     }
-    if (!from_new || (around < 2 && !options_.outer) || !model_.gel.contains(site)) continue;
+    // Beyond the gel region (within gel_margin), only where the whole marker is in the image.
+    const bool outside = !model_.gel.contains(site);
+    const float r = model_.radius_at(site);
+    const bool in_image = site.x >= r && site.y >= r && site.x <= static_cast<float>(model_.image_size.width) - 1.f - r &&
+                          site.y <= static_cast<float>(model_.image_size.height) - 1.f - r;
+    if (!from_new || (around < 2 && !options_.outer) || !model_.gel.contains(site)) {
+      if (!outside || !options_.outer || !in_image || !model_.gel.contains(site, options_.gel_margin * s)) continue;
+    }
     bool known = false;
     for (const auto& h : holes_) known = known || dist(h.site, site) < 0.5f * s;
     if (known) continue;
     Hole h;
     h.site = site;
+    h.outside = outside;
     h.radius = std::max(1.f, std::round(model_.radius_at(site) * 4.f) / 4.f);
     h.spacing = s;
     std::vector<std::pair<float, int>> d;
@@ -57,6 +68,22 @@ void Adoption::add_holes(const MarkerSet& set, size_t first_new) {
     for (size_t q = 0; q < k; ++q) h.near.push_back(d[q].second);
     holes_.push_back(std::move(h));
   }
+}
+
+void Adoption::grow_gel(const MarkerSet& set, size_t first_new) {
+  if (model_.gel.polygon.size() < 3) return;
+  std::vector<cv::Point2f> pts = model_.gel.polygon;
+  const float w = static_cast<float>(model_.image_size.width) - 1.f, h = static_cast<float>(model_.image_size.height) - 1.f;
+  for (size_t i = first_new; i < set.size(); ++i) {
+    const cv::Point2f p = set.reference[i];
+    const float m = 0.5f * model_.spacing_at(p);
+    for (const cv::Point2f d : {cv::Point2f(m, 0), cv::Point2f(-m, 0), cv::Point2f(0, m), cv::Point2f(0, -m)}) {
+      pts.emplace_back(std::clamp(p.x + d.x, 0.f, w), std::clamp(p.y + d.y, 0.f, h));
+    }
+  }
+  std::vector<cv::Point2f> hull;
+  cv::convexHull(pts, hull);
+  model_.gel.polygon = hull;
 }
 
 int Adoption::update(const PaddedFrame& frame, MarkerSet& set, const MarkerDetector& loc) {
@@ -109,6 +136,7 @@ int Adoption::update(const PaddedFrame& frame, MarkerSet& set, const MarkerDetec
       }
     }
     if (!found) {
+      hole.ready = false;
       hole.still_run = 0;
       hole.rest.clear();
       hole.contrast.clear();
@@ -136,13 +164,34 @@ int Adoption::update(const PaddedFrame& frame, MarkerSet& set, const MarkerDetec
       ++h;
       continue;
     }
+    if (hole.outside) {  // adopted below, in company
+      hole.ready = true;
+      hole.ready_rest = mean;
+      ++h;
+      continue;
+    }
     std::vector<float> c = hole.contrast;
     const float contrast = detail::median_of(c);
     set.append(mean, hole.found, hole.radius, contrast, set.near, hole.edge);
     holes_.erase(holes_.begin() + static_cast<std::ptrdiff_t>(h));
   }
+  const auto ready = std::count_if(holes_.begin(), holes_.end(), [](const Hole& x) { return x.ready; });
+  if (ready >= options_.outside_together) {
+    for (size_t h = 0; h < holes_.size();) {
+      if (!holes_[h].ready) {
+        ++h;
+        continue;
+      }
+      std::vector<float> c = holes_[h].contrast;
+      set.append(holes_[h].ready_rest, holes_[h].found, holes_[h].radius, detail::median_of(c), set.near, holes_[h].edge);
+      holes_.erase(holes_.begin() + static_cast<std::ptrdiff_t>(h));
+    }
+  }
   const size_t added = set.size() - before;
-  if (added > 0 && options_.outer) add_holes(set, before);
+  if (added > 0 && options_.outer) {
+    grow_gel(set, before);
+    add_holes(set, before);
+  }
   return static_cast<int>(added);
 }
 

@@ -29,6 +29,7 @@ PipelineOptions options_for(const std::string& profile) {
   if (const char* e = std::getenv("REAL_ADOPT_RAYS")) o.tracker.adoption.clean_edge_rays = std::atoi(e);
   if (const char* e = std::getenv("REAL_REF_MOVING_FRAC")) o.tracker.reference.moving_motion_fraction = static_cast<float>(std::atof(e));
   if (const char* e = std::getenv("REAL_REF_MOVING")) o.tracker.reference.moving_relative_motion = static_cast<float>(std::atof(e));
+  if (const char* e = std::getenv("REAL_ADOPT_GEL")) o.tracker.adoption.gel_margin = static_cast<float>(std::atof(e));
   if (const char* e = std::getenv("REAL_ADOPT_RMS")) o.tracker.adoption.clean_edge_rms = static_cast<float>(std::atof(e));
   return o;
 }

@@ -60,6 +60,7 @@ int main(int argc, char** argv) {
   env("SIM_ADOPT_STEADY", po.tracker.adoption.steady_fraction);
   env("SIM_ADOPT_SITE", po.tracker.adoption.site_fraction);
   env("SIM_ADOPT_MOVING_SITE", po.tracker.adoption.moving_site_fraction);
+  env("SIM_ADOPT_GEL", po.tracker.adoption.gel_margin);
   env("SIM_ADOPT_STILL", po.tracker.adoption.still_fraction);
   env("SIM_ADOPT_NCC", po.tracker.adoption.moving_ncc);
   env("SIM_ADOPT_CLEAN", po.tracker.adoption.clean_edge_rays);

@@ -395,6 +395,45 @@ TEST(Adoption, JoinsMarkersHiddenWhileTheReferenceWasTaken) {
   }
 }
 
+TEST(Adoption, JoinsARowTheGelRegionMissedOnlyInCompany) {
+  // The model's gel region leaves out the lattice's leftmost column (measured on frames where it was pressed out of
+  // shape): those markers, seen steadily, are adopted together - but not where fewer of them are steady together
+  // than outside_together (a spot of the scene past a gel's edge is rarely in company).
+  synth::Scene s({320, 240}, 12, false);
+  MarkerModel m = model_of(s);
+  float x_min = 1e9f;
+  for (const auto& p : s.reference) x_min = std::min(x_min, p.x);
+  const float cut = x_min + 0.5f * m.spacing;
+  std::vector<cv::Point2f> ref, column;
+  for (const auto& p : s.reference) (p.x < cut ? column : ref).push_back(p);
+  ASSERT_GE(column.size(), 4u);
+  std::vector<cv::Point2f> inner;
+  for (const auto& p : m.gel.polygon) inner.emplace_back(std::max(p.x, cut), p.y);
+  m.gel.polygon = inner;
+  for (const auto& p : column) ASSERT_FALSE(m.gel.contains(p)) << p;
+  const auto run = [&](int together) {
+    MarkerSet set;
+    set.reset(ref, {}, {}, {}, s.radius);
+    AdoptionOptions o;
+    o.outside_together = together;
+    Adoption a(o);
+    a.reset(set, m);
+    const MarkerDetector loc;
+    int adopted = 0;
+    for (int f = 0; f < 8; ++f) {
+      const PaddedFrame frame(s.render(synth::none(), {}, 1.f, 0.6f, 2.f, 50 + f), 2 * s.radius);
+      track_markers(frame, set, predict(set), loc);
+      check_consistency(set);
+      adopted += a.update(frame, set, loc);
+    }
+    return std::make_pair(adopted, set.reference);
+  };
+  const auto [adopted, reference] = run(3);
+  EXPECT_GE(adopted, static_cast<int>(column.size()) - 1);
+  EXPECT_GE(recall(column, reference, 0.4f), 0.75);
+  EXPECT_EQ(run(static_cast<int>(column.size()) + 5).first, 0);
+}
+
 TEST(WideSearch, FindsAMarkerFarFromItsNeighboursFit) {
   // The state the stages leave a marker in under a sharp tip: untracked, placed at its neighbours' fit, they all
   // tracked, moved, and off their own fits by 3 px (a steep field). Its marker is 7 px from the fit, out of the

@@ -35,8 +35,15 @@ struct AdoptionOptions {
   /// (0 rays: not needed).
   int clean_edge_rays = 20;
   float clean_edge_rms = 0.03f;
-  /// Holes one step beyond the lattice's edge too (a row hidden while the reference was taken).
+  /// Holes one step beyond the lattice's edge too (a row hidden while the reference was taken), up to gel_margin x
+  /// the spacing outside the model's gel region (measured on a few frames, it may have missed a row: a gel pressed
+  /// out of shape while they were taken); the region grows by the markers adopted. Never within a radius of the
+  /// image's border.
   bool outer = true;
+  float gel_margin = 0.6f;
+  /// Holes beyond the gel region are adopted only when at least this many of them are steady together (a row of
+  /// markers the region missed; a spot of the scene past a gel's edge is rarely in company).
+  int outside_together = 3;
   /// A hole not found for this many frames in a row is searched only every 4th frame (cost).
   int idle_after = 10;
   /// Throws InvalidInput naming the bad value.
@@ -59,6 +66,7 @@ class Adoption {
   }
 
  private:
+  void grow_gel(const MarkerSet& set, size_t first_new);
   struct Hole {
     cv::Point2f site;             // lattice site, reference coordinates
     float radius = 0.f, spacing = 0.f;
@@ -69,6 +77,9 @@ class Adoption {
     float edge = 0.f;         // and its clean edge circle's radius there (0: not clean)
     int still_run = 0;        // frames in a row it was found on a still gel
     int misses = 0;
+    bool outside = false;     // beyond the model's gel region (within gel_margin)
+    bool ready = false;       // outside, steady: waiting for outside_together others
+    cv::Point2f ready_rest{0, 0};
   };
   void add_holes(const MarkerSet& set, size_t first_new);
   AdoptionOptions options_;

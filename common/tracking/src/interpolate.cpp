@@ -380,43 +380,64 @@ void SupportOptions::validate() const {
 
 void limit_to_support(Field& field, std::span<const cv::Point2f> reference, std::span<const cv::Point2f> current,
                       std::span<const uint8_t> known, float spacing, const SupportOptions& o) {
-  o.validate();
+  FieldSupport(o).apply(field, reference, current, known, spacing);
+}
+
+void FieldSupport::apply(Field& field, std::span<const cv::Point2f> reference, std::span<const cv::Point2f> current,
+                         std::span<const uint8_t> known, float spacing) {
+  const SupportOptions& o = options_;
   if (!o.enabled || !(spacing > 0.f) || field.size() == 0) return;
   if (reference.size() != current.size() || known.size() != reference.size()) {
     throw InvalidInput("limit_to_support: " + std::to_string(reference.size()) + " reference, " +
                        std::to_string(current.size()) + " current and " + std::to_string(known.size()) +
                        " known entries");
   }
-  std::vector<cv::Point2f> pts;
-  std::vector<cv::Point2f> disp;
-  for (size_t i = 0; i < reference.size(); ++i) {
-    if (!known[i]) continue;
-    pts.push_back(reference[i]);
-    disp.push_back(current[i] - reference[i]);
-  }
-  if (pts.size() < 3) return;
-  std::vector<cv::Point2f> hull;
-  cv::convexHull(pts, hull);
-  if (hull.size() < 3) return;
-  const GridSpec g = GridSpec::from_bounds(field.bounds, field.rows, field.cols);
-  const size_t k = std::min(pts.size(), static_cast<size_t>(o.nearest));
-  std::vector<std::pair<float, size_t>> d(pts.size());
-  for (int r = 0; r < field.rows; ++r) {
-    for (int c = 0; c < field.cols; ++c) {
-      const cv::Point2f p = g.point(r, c);
-      if (cv::pointPolygonTest(hull, p, false) >= 0) continue;  // inside (the cheap test first)
-      const double outside = -cv::pointPolygonTest(hull, p, true);  // px beyond the hull
-      const double w = std::clamp((outside / spacing - o.margin) / o.ramp, 0.0, 1.0);
-      if (w <= 0.0) continue;
-      for (size_t i = 0; i < pts.size(); ++i) d[i] = {std::hypot(pts[i].x - p.x, pts[i].y - p.y), i};
-      std::partial_sort(d.begin(), d.begin() + static_cast<std::ptrdiff_t>(k), d.end());
-      cv::Point2f mean(0, 0);
-      for (size_t q = 0; q < k; ++q) mean += disp[d[q].second];
-      mean *= 1.f / static_cast<float>(k);
-      const size_t cell = static_cast<size_t>(r) * static_cast<size_t>(field.cols) + static_cast<size_t>(c);
-      field.dx[cell] = static_cast<float>((1.0 - w) * field.dx[cell] + w * mean.x);
-      field.dy[cell] = static_cast<float>((1.0 - w) * field.dy[cell] + w * mean.y);
+  const bool same = valid_ && spacing == spacing_ && field.rows == rows_ && field.cols == cols_ &&
+                    field.bounds == bounds_ && std::equal(known.begin(), known.end(), known_.begin(), known_.end()) &&
+                    std::equal(reference.begin(), reference.end(), reference_.begin(), reference_.end());
+  if (!same) {
+    valid_ = true;
+    spacing_ = spacing;
+    rows_ = field.rows;
+    cols_ = field.cols;
+    bounds_ = field.bounds;
+    known_.assign(known.begin(), known.end());
+    reference_.assign(reference.begin(), reference.end());
+    cells_.clear();
+    std::vector<cv::Point2f> pts;
+    std::vector<size_t> ids;
+    for (size_t i = 0; i < reference.size(); ++i) {
+      if (known[i]) pts.push_back(reference[i]), ids.push_back(i);
     }
+    if (pts.size() < 3) return;
+    std::vector<cv::Point2f> hull;
+    cv::convexHull(pts, hull);
+    if (hull.size() < 3) return;
+    const GridSpec g = GridSpec::from_bounds(field.bounds, field.rows, field.cols);
+    const size_t k = std::min(pts.size(), static_cast<size_t>(o.nearest));
+    std::vector<std::pair<float, size_t>> d(pts.size());
+    for (int r = 0; r < field.rows; ++r) {
+      for (int c = 0; c < field.cols; ++c) {
+        const cv::Point2f p = g.point(r, c);
+        if (cv::pointPolygonTest(hull, p, false) >= 0) continue;  // inside (the cheap test first)
+        const double outside = -cv::pointPolygonTest(hull, p, true);  // px beyond the hull
+        const double w = std::clamp((outside / spacing - o.margin) / o.ramp, 0.0, 1.0);
+        if (w <= 0.0) continue;
+        for (size_t i = 0; i < pts.size(); ++i) d[i] = {std::hypot(pts[i].x - p.x, pts[i].y - p.y), ids[i]};
+        std::partial_sort(d.begin(), d.begin() + static_cast<std::ptrdiff_t>(k), d.end());
+        Cell cell{static_cast<size_t>(r) * static_cast<size_t>(field.cols) + static_cast<size_t>(c),
+                  static_cast<float>(w), {}};
+        for (size_t q = 0; q < k; ++q) cell.nearest.push_back(d[q].second);
+        cells_.push_back(std::move(cell));
+      }
+    }
+  }
+  for (const Cell& cell : cells_) {
+    cv::Point2f mean(0, 0);
+    for (size_t i : cell.nearest) mean += current[i] - reference[i];
+    mean *= 1.f / static_cast<float>(cell.nearest.size());
+    field.dx[cell.index] = (1.f - cell.weight) * field.dx[cell.index] + cell.weight * mean.x;
+    field.dy[cell.index] = (1.f - cell.weight) * field.dy[cell.index] + cell.weight * mean.y;
   }
 }
 

@@ -14,10 +14,12 @@ TrackerOptions tracker_options(const PipelineOptions& o) {
 }  // namespace
 
 Pipeline::Pipeline(PipelineOptions options)
-    : options_(options), tracker_(tracker_options(options), options.detector), grid_(options.grid) {
+    : options_(options),
+      tracker_(tracker_options(options), options.detector),
+      grid_(options.grid),
+      support_(options.support) {
   if (grid_) grid_->validate();
   if (options_.profile) options_.profile->validate();
-  options_.support.validate();
 }
 
 std::optional<GridSpec> Pipeline::grid() const { return grid_; }
@@ -85,7 +87,7 @@ void Pipeline::process(const cv::Mat& image, FrameResult& out) {
     if (known_[i]) largest = std::max(largest, std::hypot(pos[i].x - ref[i].x, pos[i].y - ref[i].y));
   }
   interpolator_.apply(fpos, known_, out.field);
-  limit_to_support(out.field, ref, fpos, known_, tracker_.spacing(), options_.support);
+  support_.apply(out.field, ref, fpos, known_, tracker_.spacing());
   // Never beyond what the markers support: no cell larger than the largest measured displacement (a spline can
   // overshoot between sparse markers and extrapolates beyond their hull).
   const float cap = largest + 0.05f;

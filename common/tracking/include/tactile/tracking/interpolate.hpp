@@ -105,4 +105,28 @@ struct SupportOptions {
 void limit_to_support(Field& field, std::span<const cv::Point2f> reference, std::span<const cv::Point2f> current,
                       std::span<const uint8_t> known, float spacing, const SupportOptions& options = {});
 
+/// limit_to_support for a stream of frames: which cells lie beyond the support, their weights and nearest markers
+/// are kept while the reference, the known markers, the grid and the spacing stay the same (the usual frame).
+class FieldSupport {
+ public:
+  explicit FieldSupport(SupportOptions options = {}) : options_((options.validate(), options)) {}
+  void apply(Field& field, std::span<const cv::Point2f> reference, std::span<const cv::Point2f> current,
+             std::span<const uint8_t> known, float spacing);
+
+ private:
+  struct Cell {
+    size_t index;
+    float weight;
+    std::vector<size_t> nearest;  // marker indices
+  };
+  SupportOptions options_;
+  std::vector<cv::Point2f> reference_;
+  std::vector<uint8_t> known_;
+  GridBounds bounds_{};
+  int rows_ = 0, cols_ = 0;
+  float spacing_ = 0.f;
+  bool valid_ = false;
+  std::vector<Cell> cells_;
+};
+
 }  // namespace tactile::tracking

@@ -57,7 +57,8 @@ class Pipeline {
   FieldInterpolator interpolator_;
   uint64_t interpolator_version_ = 0;  // the tracker's marker_set_version() the interpolator was made for
   std::optional<GridSpec> grid_;
-  std::vector<uint8_t> known_;  // markers the field is made from (tracked and consistent with their neighbours)
+  std::vector<uint8_t> known_;
+  FieldSupport support_;  // markers the field is made from (tracked and consistent with their neighbours)
   Field held_;                  // the last measured field (held while covered or implausible)
 };
 

@@ -316,6 +316,14 @@ void MarkerTracker::track(const PaddedFrame& frame) {
   if (status == TrackingStatus::Ok && adoption_.update(frame, set_, localiser_) > 0) {
     ++marker_set_version_;
     stats_.expected = static_cast<int>(set_.size());
+    // The reference's quality as it stands now: a poor one completed by adoption is no longer poor.
+    quality_.markers = static_cast<int>(set_.size());
+    quality_.coverage = gel_coverage(set_.reference, *model_);
+    const auto& ro = options_.reference;
+    quality_.poor = (quality_.expected > 0 && static_cast<float>(quality_.markers) <
+                                                  ro.min_share * static_cast<float>(quality_.expected)) ||
+                    quality_.coverage < ro.min_coverage;
+    stats_.reference = quality_;
   }
   stats_.status = status;
   stats_.message = std::move(message);

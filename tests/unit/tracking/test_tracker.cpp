@@ -7,6 +7,7 @@
 
 #include "synth.hpp"
 #include "tactile/core/error.hpp"
+#include "tactile/tracking/calibrate.hpp"
 #include "tactile/tracking/pipeline.hpp"
 
 using namespace tactile;
@@ -60,6 +61,31 @@ TEST(Pipeline, CalibratesTakesAReferenceAndMeasuresAContact) {
     std::printf("%dx%d contact: worst field RMSE %.3f px\n", size.width, size.height, worst_rmse);
     EXPECT_LT(worst_rmse, 0.35) << size;
   }
+}
+
+TEST(Pipeline, AReferenceCompletedByAdoptionIsReportedAsItStands) {
+  // Half of the lattice hidden while the reference is taken (with the sensor's profile, as deployed): a poor
+  // reference, flagged; once the hidden markers show, they are adopted and the quality reported follows.
+  synth::Scene s({320, 240}, 31);
+  const MarkerModel model = calibrate(std::vector<cv::Mat>{s.render(synth::none())}).model;
+  PipelineOptions o;
+  o.tracker.model = model;
+  Pipeline p(o);
+  std::vector<uint8_t> hidden(s.reference.size(), 0);
+  for (size_t i = 0; i < hidden.size(); ++i) hidden[i] = s.reference[i].x < 150.f;
+  FrameResult r;
+  for (int f = 0; f < 10 && r.stats.status != TrackingStatus::Ok; ++f) {
+    p.process(s.render(synth::none(), {}, 1.f, 0.6f, 2.f, 300 + f, hidden), r);
+  }
+  ASSERT_EQ(r.stats.status, TrackingStatus::Ok) << r.stats.message;
+  EXPECT_TRUE(r.stats.reference.poor) << r.stats.reference.summary();
+  const int first = r.stats.reference.markers;
+  for (int f = 0; f < 40; ++f) p.process(s.render(synth::none(), {}, 1.f, 0.6f, 2.f, 400 + f), r);
+  std::printf("reference %d, after 40 frames %s\n", first, r.stats.reference.summary().c_str());
+  const int hidden_count = static_cast<int>(std::count(hidden.begin(), hidden.end(), 1));
+  EXPECT_GE(r.stats.reference.markers, first + hidden_count / 2) << r.stats.reference.summary();
+  EXPECT_FALSE(r.stats.reference.poor) << r.stats.reference.summary();
+  EXPECT_EQ(r.stats.reference.markers, static_cast<int>(p.tracker().reference().size()));
 }
 
 TEST(Pipeline, ReportsCoveredJumpAndBadInputAndRecovers) {

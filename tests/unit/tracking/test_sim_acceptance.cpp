@@ -78,7 +78,7 @@ TEST(SimRegression, SeventyEpisodesAt640Typical) {
   print("640x480 typical, 7 classes x 10", total);
   EXPECT_GE(total.frames, 3500);
   EXPECT_LE(total.median_error(), 0.1);         // the target
-  EXPECT_LE(total.field_marker_rmse(), 0.275);  // the target is 0.25 (not met yet)
+  EXPECT_LE(total.field_marker_rmse(), 0.25);   // the target
   EXPECT_GE(total.tracked_fraction(), 0.99);    // the target
   EXPECT_LE(total.swaps, 0);                    // the target
 }

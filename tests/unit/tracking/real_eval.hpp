@@ -22,14 +22,21 @@
 
 namespace tactile::tracking::real {
 
-/// Where the real footage is: $TACTILE_REAL_DATA, else ../shared/data/real beside the source tree; empty if neither.
+/// Where the real footage is: $TACTILE_REAL_DATA, else shared/data/real beside the source tree or beside one of its
+/// parent folders (a clone anywhere under the folder that holds `shared/`), else /work/shared/data/real (the
+/// project's machine); empty if none exists.
 inline std::string data_dir() {
   if (const char* e = std::getenv("TACTILE_REAL_DATA")) return e;
   for (const char* base : {static_cast<const char*>(std::getenv("TACTILE_SOURCE_DIR")), TACTILE_SOURCE_DIR_DEFAULT}) {
     if (!base) continue;
-    const auto p = std::filesystem::path(base) / ".." / "shared" / "data" / "real";
-    if (std::filesystem::is_directory(p)) return std::filesystem::weakly_canonical(p).string();
+    std::error_code ec;
+    for (auto dir = std::filesystem::weakly_canonical(base, ec); !dir.empty(); dir = dir.parent_path()) {
+      const auto p = dir / "shared" / "data" / "real";
+      if (std::filesystem::is_directory(p, ec)) return p.string();
+      if (dir == dir.parent_path()) break;
+    }
   }
+  if (std::filesystem::is_directory("/work/shared/data/real")) return "/work/shared/data/real";
   return {};
 }
 

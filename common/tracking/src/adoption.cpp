@@ -70,6 +70,13 @@ void Adoption::add_holes(const MarkerSet& set, size_t first_new) {
   }
 }
 
+void Adoption::adopt(MarkerSet& set, size_t h) {
+  Hole& hole = holes_[h];
+  std::vector<float> c = hole.contrast;
+  set.append(hole.ready_rest, hole.found, hole.radius, detail::median_of(c), set.near, hole.edge);
+  holes_.erase(holes_.begin() + static_cast<std::ptrdiff_t>(h));
+}
+
 void Adoption::grow_gel(const MarkerSet& set, size_t first_new) {
   if (model_.gel.polygon.size() < 3) return;
   std::vector<cv::Point2f> pts = model_.gel.polygon;
@@ -164,27 +171,22 @@ int Adoption::update(const PaddedFrame& frame, MarkerSet& set, const MarkerDetec
       ++h;
       continue;
     }
+    hole.ready = true;
+    hole.ready_rest = mean;
     if (hole.outside) {  // adopted below, in company
-      hole.ready = true;
-      hole.ready_rest = mean;
       ++h;
       continue;
     }
-    std::vector<float> c = hole.contrast;
-    const float contrast = detail::median_of(c);
-    set.append(mean, hole.found, hole.radius, contrast, set.near, hole.edge);
-    holes_.erase(holes_.begin() + static_cast<std::ptrdiff_t>(h));
+    adopt(set, h);
   }
   const auto ready = std::count_if(holes_.begin(), holes_.end(), [](const Hole& x) { return x.ready; });
   if (ready >= options_.outside_together) {
     for (size_t h = 0; h < holes_.size();) {
-      if (!holes_[h].ready) {
+      if (holes_[h].ready) {
+        adopt(set, h);
+      } else {
         ++h;
-        continue;
       }
-      std::vector<float> c = holes_[h].contrast;
-      set.append(holes_[h].ready_rest, holes_[h].found, holes_[h].radius, detail::median_of(c), set.near, holes_[h].edge);
-      holes_.erase(holes_.begin() + static_cast<std::ptrdiff_t>(h));
     }
   }
   const size_t added = set.size() - before;

@@ -171,8 +171,7 @@ void apply_key(SourceSpec& s, const std::string& key, const std::string& value, 
     s.loop = parse_bool(value, what);
   } else if (key == "profile") {
     if (value.empty()) throw InvalidInput(what + ": empty (a profile name or YAML path, see tactile calibrate)");
-    tracking::load_profile(value);  // validates: a missing or malformed profile is named here
-    s.profile = value;
+    s.profile = value;  // read once all keys are known (finish_spec)
   } else if (key == "fourcc") {
     if (value.size() != 4) throw InvalidInput(what + ": '" + value + "' is not a four-character code (MJPG, YUYV)");
     s.fourcc = value;
@@ -182,7 +181,12 @@ void apply_key(SourceSpec& s, const std::string& key, const std::string& value, 
 // The camera block of the source's profile, where the source gives no size or rate of its own.
 void apply_profile(SourceSpec& s) {
   if (s.profile.empty()) return;
-  const tracking::SensorProfile p = tracking::load_profile(s.profile);
+  tracking::SensorProfile p;
+  try {
+    p = tracking::load_profile(s.profile);
+  } catch (const Error& e) {
+    throw InvalidInput(s.origin + ": profile: " + e.what());
+  }
   if (!s.width && !s.height && p.model.image_size.width > 0) {
     s.width = p.model.image_size.width;
     s.height = p.model.image_size.height;

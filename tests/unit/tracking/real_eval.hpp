@@ -103,16 +103,14 @@ struct Run {
   int reference_frame = -1;                    // the first frame with a reference
   ReferenceQuality quality;
   float spacing = 0.f;                         // the marker model's spacing, px
-  std::vector<std::vector<cv::Point2f>> positions_at;  // positions at each frame of `keep`
-  std::vector<std::vector<uint8_t>> tracked_at;
+  std::vector<std::vector<cv::Point2f>> positions_at;  // [frame] the markers' positions (every frame)
+  std::vector<std::vector<uint8_t>> tracked_at;         // [frame] whether each was tracked (every frame)
 };
 
-inline Run run(const std::vector<cv::Mat>& frames, const PipelineOptions& options, const std::vector<int>& keep = {}) {
+inline Run run(const std::vector<cv::Mat>& frames, const PipelineOptions& options) {
   Pipeline p(options);
   Run out;
   FrameResult r;
-  out.positions_at.resize(keep.size());
-  out.tracked_at.resize(keep.size());
   for (size_t f = 0; f < frames.size(); ++f) {
     p.process(frames[f], r);
     const auto& t = p.tracker();
@@ -146,12 +144,8 @@ inline Run run(const std::vector<cv::Mat>& frames, const PipelineOptions& option
     out.inner_mean.push_back(measured && cells ? mean * (1.f / static_cast<float>(cells)) : cv::Point2f(0, 0));
     out.tracked.emplace_back(measured ? std::vector<uint8_t>(t.tracked().begin(), t.tracked().end())
                                       : std::vector<uint8_t>{});
-    for (size_t k = 0; k < keep.size(); ++k) {
-      if (keep[k] == static_cast<int>(f)) {
-        out.positions_at[k].assign(t.positions().begin(), t.positions().end());
-        out.tracked_at[k].assign(t.tracked().begin(), t.tracked().end());
-      }
-    }
+    out.positions_at.emplace_back(t.positions().begin(), t.positions().end());
+    out.tracked_at.emplace_back(t.tracked().begin(), t.tracked().end());
   }
   out.reference.assign(p.tracker().reference().begin(), p.tracker().reference().end());
   if (const auto& m = p.tracker().model()) out.spacing = m->spacing;
@@ -284,9 +278,7 @@ struct FingerVisionScore {
 inline FingerVisionScore score_fingervision(const std::vector<cv::Mat>& frames, const std::vector<MarkedFrame>& marks,
                                             Transform tf, cv::Size original, const PipelineOptions& options,
                                             const std::vector<std::pair<int, int>>& untouched) {
-  std::vector<int> keep;
-  for (const auto& m : marks) keep.push_back(m.index);
-  const Run r = run(frames, options, keep);
+  const Run r = run(frames, options);
   FingerVisionScore out;
   out.reference_frame = r.reference_frame;
   out.quality = r.quality;
@@ -299,7 +291,8 @@ inline FingerVisionScore score_fingervision(const std::vector<cv::Mat>& frames, 
     std::vector<cv::Point2f> m;
     for (const auto& p : marks[k].markers) m.push_back(apply(p, tf, original));
     const auto by_ref = match_marks(m, r.reference, {}, tol);
-    const auto by_track = match_marks(m, r.positions_at[k], r.tracked_at[k], tol);
+    const auto idx = static_cast<size_t>(marks[k].index);
+    const auto by_track = match_marks(m, r.positions_at[idx], r.tracked_at[idx], tol);
     const auto count = [](const std::vector<int>& v) {
       return static_cast<int>(std::count_if(v.begin(), v.end(), [](int i) { return i >= 0; }));
     };
@@ -350,17 +343,16 @@ struct GelSightScore {
 inline GelSightScore score_gelsight(const std::vector<cv::Mat>& frames, const PipelineOptions& options) {
   GelSightScore out;
   out.frames = frames.size();
-  // Two passes: the first finds when the reference is taken, the second keeps the positions a second later.
-  const Run first = run(frames, options, {});
-  const int at = std::min(static_cast<int>(frames.size()) - 1, std::max(0, first.reference_frame) + 25);
-  const Run r = run(frames, options, {at});
+  const Run r = run(frames, options);
   out.reference_frame = r.reference_frame;
   if (r.reference_frame < 0) return out;
   out.reference_markers = r.reference.size();
   for (float v : r.largest) out.largest = std::max(out.largest, v);
   out.spacing = r.spacing;
+  // A second after the reference was taken.
+  const int at = std::min(static_cast<int>(frames.size()) - 1, r.reference_frame + 25);
   out.frame = frames[static_cast<size_t>(at)];
-  out.positions = r.positions_at.front();
+  out.positions = r.positions_at[static_cast<size_t>(at)];
   const auto blobs = opencv_blobs(out.frame);
   out.blobs = blobs.size();
   std::vector<cv::Point2f> bp;

@@ -45,6 +45,20 @@ MarkerSet set_of(const synth::Scene& s) {
   return m;
 }
 
+// `frames` frames of the scene at rest (noise seeds from `seed`) through tracking, consistency and adoption; the
+// markers adopted.
+int adopt_at_rest(const synth::Scene& s, MarkerSet& set, Adoption& a, int frames, uint64_t seed) {
+  const MarkerDetector loc;
+  int adopted = 0;
+  for (int f = 0; f < frames; ++f) {
+    const PaddedFrame frame(s.render(synth::none(), {}, 1.f, 0.6f, 2.f, seed + static_cast<uint64_t>(f)), 2 * s.radius);
+    track_markers(frame, set, predict(set), loc);
+    check_consistency(set);
+    adopted += a.update(frame, set, loc);
+  }
+  return adopted;
+}
+
 }  // namespace
 
 TEST(MarkerModel, ScalesMirrorsAndValidates) {
@@ -381,14 +395,7 @@ TEST(Adoption, JoinsMarkersHiddenWhileTheReferenceWasTaken) {
   Adoption a;
   a.reset(set, m);
   EXPECT_GE(a.holes(), hidden_ids.size());
-  const MarkerDetector loc;
-  int adopted = 0;
-  for (int f = 0; f < 4; ++f) {
-    const PaddedFrame frame(s.render(synth::none(), {}, 1.f, 0.6f, 2.f, 30 + f), 2 * s.radius);
-    track_markers(frame, set, predict(set), loc);
-    check_consistency(set);
-    adopted += a.update(frame, set, loc);
-  }
+  const int adopted = adopt_at_rest(s, set, a, 4, 30);
   EXPECT_EQ(adopted, static_cast<int>(hidden_ids.size()));
   for (size_t k : hidden_ids) {
     EXPECT_DOUBLE_EQ(recall({s.reference[k]}, set.reference, 0.4f), 1.0) << "marker " << k;
@@ -418,14 +425,7 @@ TEST(Adoption, JoinsARowTheGelRegionMissedOnlyInCompany) {
     o.outside_together = together;
     Adoption a(o);
     a.reset(set, m);
-    const MarkerDetector loc;
-    int adopted = 0;
-    for (int f = 0; f < 8; ++f) {
-      const PaddedFrame frame(s.render(synth::none(), {}, 1.f, 0.6f, 2.f, 50 + f), 2 * s.radius);
-      track_markers(frame, set, predict(set), loc);
-      check_consistency(set);
-      adopted += a.update(frame, set, loc);
-    }
+    const int adopted = adopt_at_rest(s, set, a, 8, 50);
     return std::make_pair(adopted, set.reference);
   };
   const auto [adopted, reference] = run(3);

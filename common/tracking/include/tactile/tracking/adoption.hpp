@@ -67,6 +67,7 @@ class Adoption {
 
  private:
   void grow_gel(const MarkerSet& set, size_t first_new);
+  void adopt(MarkerSet& set, size_t hole);  // appends holes_[hole]'s marker at its steady rest, drops the hole
   struct Hole {
     cv::Point2f site;             // lattice site, reference coordinates
     float radius = 0.f, spacing = 0.f;
@@ -78,7 +79,7 @@ class Adoption {
     int still_run = 0;        // frames in a row it was found on a still gel
     int misses = 0;
     bool outside = false;     // beyond the model's gel region (within gel_margin)
-    bool ready = false;       // outside, steady: waiting for outside_together others
+    bool ready = false;       // steady (outside the gel region: waiting for outside_together others)
     cv::Point2f ready_rest{0, 0};
   };
   void add_holes(const MarkerSet& set, size_t first_new);
